@@ -1,0 +1,1 @@
+//! The task language: grammar, typed AST with spans, structural checks, diagnostics, formatter.

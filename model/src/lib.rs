@@ -1,0 +1,1 @@
+//! Robot and object models: URDF loading, kinematics, centroidal dynamics, collision geometry.
