@@ -1,0 +1,118 @@
+//! A first pass over the URDF text with quick-xml, before urdf-rs sees it.
+//!
+//! urdf-rs reports serde errors without positions; this pass checks that the document is
+//! well-formed XML with a `<robot>` root, rejects joint types we do not model by name, and records
+//! the line of each `<link>` and `<joint>` so later errors can point at them.
+
+use crate::error::{ModelError, ModelErrorKind};
+use quick_xml::events::{BytesStart, Event};
+use quick_xml::Reader;
+use std::collections::{HashMap, HashSet};
+
+/// What the first pass learnt about the document.
+#[derive(Debug, Default)]
+pub(crate) struct Scan {
+    pub link_lines: HashMap<String, usize>,
+    pub joint_lines: HashMap<String, usize>,
+    /// Links that have an explicit `<inertial>` element.
+    pub explicit_inertial: HashSet<String>,
+}
+
+/// 1-based line number of a byte offset.
+pub(crate) fn line_of(text: &str, offset: usize) -> usize {
+    let end = offset.min(text.len());
+    text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
+}
+
+fn attr(e: &BytesStart<'_>, key: &str) -> Option<String> {
+    e.try_get_attribute(key)
+        .ok()
+        .flatten()
+        .and_then(|a| a.unescape_value().ok().map(|v| v.into_owned()))
+}
+
+const JOINT_TYPES: [&str; 4] = ["revolute", "continuous", "prismatic", "fixed"];
+
+pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
+    let mut reader = Reader::from_str(text);
+    reader.config_mut().check_end_names = true;
+    let mut out = Scan::default();
+    // Stack of open element names; the link name of the enclosing <link>, if any.
+    let mut stack: Vec<String> = Vec::new();
+    let mut current_link: Option<String> = None;
+    let mut saw_root = false;
+    loop {
+        let pos = reader.buffer_position() as usize;
+        let event = reader.read_event().map_err(|e| {
+            let at = reader.error_position() as usize;
+            ModelError::new(ModelErrorKind::MalformedXml, "", format!("malformed XML: {e}"))
+                .at_line(Some(line_of(text, at)))
+        })?;
+        let (start, empty) = match &event {
+            Event::Start(e) => (Some(e.clone()), false),
+            Event::Empty(e) => (Some(e.clone()), true),
+            Event::End(_) => {
+                if stack.pop().as_deref() == Some("link") {
+                    current_link = None;
+                }
+                continue;
+            }
+            Event::Eof => break,
+            _ => continue,
+        };
+        let Some(e) = start else { continue };
+        let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+        let line = line_of(text, pos);
+        if stack.is_empty() {
+            if saw_root || name != "robot" {
+                return Err(ModelError::new(
+                    ModelErrorKind::MalformedXml,
+                    format!("<{name}>"),
+                    "the document root must be a single <robot> element",
+                )
+                .at_line(Some(line)));
+            }
+            saw_root = true;
+        } else if stack.len() == 1 && name == "link" {
+            let link = attr(&e, "name").unwrap_or_default();
+            out.link_lines.entry(link.clone()).or_insert(line);
+            current_link = Some(link);
+        } else if stack.len() == 1 && name == "joint" {
+            let joint = attr(&e, "name").unwrap_or_default();
+            out.joint_lines.entry(joint.clone()).or_insert(line);
+            let kind = attr(&e, "type").unwrap_or_default();
+            if !JOINT_TYPES.contains(&kind.as_str()) {
+                let why = match kind.as_str() {
+                    "floating" | "planar" | "spherical" => "is not supported (only the root is floating)",
+                    "" => "is missing",
+                    _ => "is unknown",
+                };
+                return Err(ModelError::new(
+                    ModelErrorKind::UnknownJointType,
+                    format!("joint \"{joint}\""),
+                    format!("joint type \"{kind}\" {why}; expected one of revolute, continuous, prismatic, fixed"),
+                )
+                .at_line(Some(line)));
+            }
+        } else if stack.len() == 2 && name == "inertial" {
+            if let Some(link) = &current_link {
+                out.explicit_inertial.insert(link.clone());
+            }
+        }
+        if !empty {
+            stack.push(name);
+        }
+    }
+    if let Some(open) = stack.last() {
+        return Err(ModelError::new(
+            ModelErrorKind::MalformedXml,
+            format!("<{open}>"),
+            "malformed XML: element is never closed",
+        )
+        .at_line(Some(line_of(text, text.len()))));
+    }
+    if !saw_root {
+        return Err(ModelError::new(ModelErrorKind::MalformedXml, "", "no <robot> element in the document"));
+    }
+    Ok(out)
+}

@@ -1,0 +1,79 @@
+#!/usr/bin/env python3
+"""Pinocchio reference values for locoman's kinematics conformance test.
+
+Usage: pinocchio_reference.py INPUT.json OUTPUT.json
+
+INPUT: {"urdf": PATH, "joints": [names in locoman's order], "frames": [names],
+        "configs": [[q in locoman's layout: p(3), quat xyzw(4), one angle per joint]]}
+OUTPUT: {"mass": m, "pinocchio_version": str,
+         "results": [{"frames": {name: {"position": [3], "rotation": [9 row-major],
+                                        "jacobian": [6*nv row-major]}},
+                      "com": [3], "ag": [6*nv row-major]}]}
+Jacobian and A_G columns are permuted into locoman's velocity order (base 6, then `joints`).
+Continuous joints take (cos, sin) in Pinocchio's q.
+"""
+import json
+import sys
+
+import numpy as np
+import pinocchio as pin
+
+
+def main():
+    with open(sys.argv[1]) as f:
+        inp = json.load(f)
+    model = pin.buildModelFromUrdf(inp["urdf"], pin.JointModelFreeFlyer())
+    data = model.createData()
+    names = inp["joints"]
+    jids = []
+    for n in names:
+        if not model.existJointName(n):
+            raise SystemExit(f"pinocchio has no joint named {n!r}")
+        jids.append(model.getJointId(n))
+    cols = list(range(6)) + [model.joints[j].idx_v for j in jids]
+    if len(cols) != model.nv:
+        raise SystemExit(f"nv mismatch: pinocchio {model.nv}, locoman {len(cols)}")
+    fids = {}
+    for n in inp["frames"]:
+        cands = [i for i, fr in enumerate(model.frames) if fr.name == n
+                 and fr.type in (pin.FrameType.BODY, pin.FrameType.FIXED_JOINT)]
+        if not cands:
+            raise SystemExit(f"pinocchio has no body/fixed-joint frame named {n!r}")
+        body = [i for i in cands if model.frames[i].type == pin.FrameType.BODY]
+        fids[n] = (body or cands)[0]
+    results = []
+    for ql in inp["configs"]:
+        q = np.zeros(model.nq)
+        q[:7] = ql[:7]
+        for k, j in enumerate(jids):
+            jm = model.joints[j]
+            val = ql[7 + k]
+            if jm.nq == 1:
+                q[jm.idx_q] = val
+            elif jm.nq == 2:
+                q[jm.idx_q] = np.cos(val)
+                q[jm.idx_q + 1] = np.sin(val)
+            else:
+                raise SystemExit(f"unexpected joint nq {jm.nq}")
+        pin.forwardKinematics(model, data, q)
+        pin.updateFramePlacements(model, data)
+        pin.computeJointJacobians(model, data, q)
+        frames = {}
+        for n, fid in fids.items():
+            M = data.oMf[fid]
+            J = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, cols]
+            frames[n] = {
+                "position": M.translation.tolist(),
+                "rotation": M.rotation.reshape(-1).tolist(),
+                "jacobian": J.reshape(-1).tolist(),
+            }
+        com = pin.centerOfMass(model, data, q)
+        pin.ccrba(model, data, q, np.zeros(model.nv))
+        results.append({"frames": frames, "com": com.tolist(), "ag": data.Ag[:, cols].reshape(-1).tolist()})
+    out = {"mass": float(pin.computeTotalMass(model)), "pinocchio_version": pin.__version__, "results": results}
+    with open(sys.argv[2], "w") as f:
+        json.dump(out, f)
+
+
+if __name__ == "__main__":
+    main()
