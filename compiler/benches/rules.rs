@@ -6,9 +6,9 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use locoman_compiler::{
-    Affordance, AffordanceKind, Catalog, ContactCap, ContactType, EndEffector, ForbidPairing,
-    LimbCategory, RuleConfig, RuleSet, RuleTable, StateIndex, Step, Action, EndEffectorId,
-    AffordanceId,
+    Action, Affordance, AffordanceId, AffordanceKind, Catalog, ContactCap, ContactType,
+    EndEffector, EndEffectorId, ForbidPairing, LimbCategory, RuleConfig, RuleSet, RuleTable,
+    StateIndex, Step,
 };
 
 /// Four point feet and a gripper arm; ten mixed object contacts on three objects.
@@ -62,9 +62,17 @@ fn bench(c: &mut Criterion) {
         from: StateIndex(0),
         action: Action::Establish(EndEffectorId(4), AffordanceId(0)),
     };
-    let state = table.space().apply_index(StateIndex(0), prev.action).unwrap();
+    let state = table
+        .space()
+        .apply_index(StateIndex(0), prev.action)
+        .unwrap();
     c.bench_function("admitted_actions_one_state_5x10", |b| {
-        b.iter(|| table.admitted_actions(black_box(state), Some(prev), None).unwrap().count())
+        b.iter(|| {
+            table
+                .admitted_actions(black_box(state), Some(prev), None)
+                .unwrap()
+                .count()
+        })
     });
 }
 

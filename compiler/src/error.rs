@@ -61,7 +61,9 @@ pub enum CatalogError {
         affordance: String,
     },
     /// A reach radius is not a positive finite length.
-    #[error("end effector #{index} `{name}` has reach radius {radius}; it must be positive and finite (metres)")]
+    #[error(
+        "end effector #{index} `{name}` has reach radius {radius}; it must be positive and finite (metres)"
+    )]
     InvalidReach {
         /// Position in the input list.
         index: usize,
@@ -90,7 +92,7 @@ pub enum RuleConfigError {
     /// A rule names an end effector the catalog lacks.
     #[error("{rule}: no end effector is named `{name}`")]
     UnknownEndEffector {
-        /// Which rule, e.g. "disabled[0]" or "forbid[2]".
+        /// Which rule, e.g. `disabled[0]` or `forbid[2]`.
         rule: String,
         /// The name.
         name: String,

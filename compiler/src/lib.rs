@@ -9,6 +9,45 @@
 //!
 //! The crate does no IO and knows nothing of the robot model: positions for the reach gate
 //! come through the [`GateContext`] trait.
+//!
+//! ```
+//! use locoman_compiler::contact::notation::{parse_action, parse_state};
+//! use locoman_compiler::*;
+//!
+//! let foot = |name: &str| EndEffector {
+//!     name: name.into(),
+//!     category: LimbCategory::Foot,
+//!     contact: ContactType::Nonprehensile,
+//!     reach_radius: None,
+//! };
+//! let mut ees: Vec<_> = ["LF", "RF", "LH", "RH"].into_iter().map(foot).collect();
+//! ees.push(EndEffector {
+//!     name: "arm".into(),
+//!     category: LimbCategory::Arm,
+//!     contact: ContactType::Prehensile,
+//!     reach_radius: None,
+//! });
+//! let handle = Affordance {
+//!     name: "handle".into(),
+//!     object: "door".into(),
+//!     kind: AffordanceKind::PrehensilePoint,
+//! };
+//! let catalog = Catalog::new(ees, vec![handle])?;
+//! let table = RuleTable::build(RuleSet::new(catalog, RuleConfig::default())?);
+//! let rules = table.rules();
+//!
+//! let open = rules.space().index(&parse_state(rules.catalog(), "open")?)?;
+//! // Keep, or the arm grasps the handle; feet cannot take a prehensile contact.
+//! let admitted: Vec<Action> = table.admitted_actions(open, None, None)?.collect();
+//! assert_eq!(admitted.len(), 2);
+//! let v = table.admitted(open, parse_action(rules.catalog(), "LF=handle")?, None, None)?;
+//! let Verdict::Pruned(why) = v else { panic!() };
+//! assert_eq!(
+//!     rules.describe_violation(&why),
+//!     "pruned by rule `prehensile-pairing` (paper): `LF` is nonprehensile and `handle` is a prehensile contact"
+//! );
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 #![warn(missing_docs)]
 
@@ -22,6 +61,6 @@ pub use contact::{
 };
 pub use error::{CatalogError, NotationError, QueryError, RuleConfigError, TableError};
 pub use rules::{
-    ContactCap, Explanation, ForbidPairing, GateContext, GateFns, Origin, Outcome, Pass, Reason, Rule, RuleConfig,
-    RuleId, RuleKind, RuleSet, RuleTable, Stage, Step, Verdict, Violation,
+    ContactCap, Explanation, ForbidPairing, GateContext, GateFns, Origin, Outcome, Pass, Reason,
+    Rule, RuleConfig, RuleId, RuleKind, RuleSet, RuleTable, Stage, Step, Verdict, Violation,
 };

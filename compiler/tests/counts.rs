@@ -40,7 +40,10 @@ fn one_affordance() {
     // keep: 32. breaks: every closed slot, 5 · 16 = 80. establishes: only the arm may take the
     // prehensile handle, and only when it and every foot are open: 1. Total 113.
     // Reachable: all-open and arm-on-handle; each admits keep plus one switch: 4 pairs.
-    assert_eq!(counts(&table(1, RuleConfig::default())), (32, 11, 113, 2, 4));
+    assert_eq!(
+        counts(&table(1, RuleConfig::default())),
+        (32, 11, 113, 2, 4)
+    );
 }
 
 #[test]

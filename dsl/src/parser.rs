@@ -106,9 +106,11 @@ struct Builder {
 }
 
 impl Builder {
+    /// The pair's span without the whitespace and comments pest's implicit skipping leaves
+    /// at the end of rules with optional or repeated tails.
     fn span(&self, p: &Pair<Rule>) -> Span {
         let s = p.as_span();
-        Span::new(self.file, s.start(), s.end())
+        Span::new(self.file, s.start(), s.start() + trimmed_len(p.as_str()))
     }
 
     fn spanned(&self, p: &Pair<Rule>) -> Spanned<String> {
@@ -334,6 +336,37 @@ impl Builder {
     }
 }
 
+/// Length of `text` without trailing whitespace and line comments. Strings never span lines,
+/// so scanning the last line from its start finds comments reliably.
+fn trimmed_len(text: &str) -> usize {
+    let mut end = text.len();
+    loop {
+        end = text[..end].trim_end().len();
+        let line_start = text[..end].rfind('\n').map_or(0, |i| i + 1);
+        match comment_start(&text[line_start..end]) {
+            Some(c) => end = line_start + c,
+            None => return end,
+        }
+    }
+}
+
+/// Offset of a `//` comment in one line, outside string literals.
+fn comment_start(line: &str) -> Option<usize> {
+    let b = line.as_bytes();
+    let mut i = 0;
+    let mut in_str = false;
+    while i < b.len() {
+        match b[i] {
+            b'\\' if in_str => i += 1,
+            b'"' => in_str = !in_str,
+            b'/' if !in_str && b.get(i + 1) == Some(&b'/') => return Some(i),
+            _ => {}
+        }
+        i += 1;
+    }
+    None
+}
+
 /// The contents of a string literal with `\"`, `\\`, `\n` and `\t` unescaped.
 fn string_value(p: &Pair<Rule>) -> String {
     let raw = p.as_str();
@@ -420,6 +453,14 @@ mod tests {
         let Entry::Property(p) = &b.entries[1] else { panic!() };
         let ExprKind::Number { text, unit } = &p.value.kind else { panic!() };
         assert_eq!((text.as_str(), unit.as_ref().unwrap().value.as_str()), ("1.5", "N*m/rad"));
+    }
+
+    #[test]
+    fn spans_exclude_trailing_comments() {
+        let src = "a = 1 + 2 // c\nb = \"x//y\" // d\n";
+        let f = parse_ok(src);
+        let spans: Vec<&str> = f.entries.iter().map(|e| &src[e.span().range()]).collect();
+        assert_eq!(spans, ["a = 1 + 2", "b = \"x//y\""]);
     }
 
     #[test]

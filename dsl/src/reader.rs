@@ -148,12 +148,18 @@ impl<'e> Reader<'e> {
         self.quantity(cx, key, &[dim]).unwrap_or(Param { value: default, span: self.at, tunable: None })
     }
 
-    /// A required quantity: reports it missing and returns 0 in its place.
-    pub fn req_quantity(&mut self, cx: &mut Cx<'_>, key: &'static str, dims: &[Dim]) -> Param {
+    /// A required quantity with bounds checked only on a real value (not the placeholder).
+    pub fn req_bounded(&mut self, cx: &mut Cx<'_>, key: &'static str, dims: &[Dim], what: &str, lo: Option<f64>, hi: Option<f64>, strict_lo: bool) -> Param {
         if !self.has(key) {
             self.missing(cx, key, &format!("{}", dims[0]));
         }
-        self.quantity(cx, key, dims).unwrap_or(Param { value: 0.0, span: self.at, tunable: None })
+        match self.quantity(cx, key, dims) {
+            Some(p) => {
+                check_bounds(cx, &p, what, lo, hi, strict_lo);
+                p
+            }
+            None => Param { value: 0.0, span: self.at, tunable: None },
+        }
     }
 
     pub fn has(&self, key: &str) -> bool {
@@ -384,6 +390,15 @@ impl<'e> Reader<'e> {
             }
         }
         out
+    }
+
+    /// Mark `let` statements as read (the top level evaluates them beforehand).
+    pub fn accept_lets(&mut self) {
+        for it in &mut self.items {
+            if matches!(it.entry, Entry::Let(_)) {
+                it.used = true;
+            }
+        }
     }
 
     /// Report everything that was not read: unknown keys and blocks, misplaced statements.

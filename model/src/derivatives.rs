@@ -115,6 +115,10 @@ impl RobotModel {
     /// d(CoM)/dq (3 × nv), after [`Self::centroidal_momentum_matrix`].
     pub fn com_jacobian(&self, data: &KinematicsData, out: &mut Matrix3xX<f64>) {
         let m = data.composite[0].m;
-        out.copy_from(&(data.ag.fixed_rows::<3>(0) / m));
+        for c in 0..data.ag.ncols() {
+            for r in 0..3 {
+                out[(r, c)] = data.ag[(r, c)] / m;
+            }
+        }
     }
 }

@@ -13,6 +13,9 @@ pub mod spatial;
 pub mod srdf;
 pub mod urdf;
 
+/// The linear-algebra crate of this API's types, re-exported so callers match its version.
+pub use nalgebra;
+
 pub use error::{ModelError, ModelErrorKind, Warning};
 pub use geometry::{LinkGeometry, Shape};
 pub use kinematics::KinematicsData;

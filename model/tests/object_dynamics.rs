@@ -2,9 +2,13 @@
 //! finite differences, for revolute, prismatic and planar objects.
 
 use locoman_model::object::{
-    Affordance, AppliedWrench, ArticulatedJoint, GravityLoad, ObjectError, ObjectKind, ObjectModel, PlanarBody, SmoothFriction, Spring,
+    Affordance, AppliedWrench, ArticulatedJoint, GravityLoad, ObjectError, ObjectKind, ObjectModel,
+    PlanarBody, SmoothFriction, Spring,
 };
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{
+    DMatrix, DVector, Isometry3, Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3,
+    Vector6,
+};
 
 const H: f64 = 1e-6;
 
@@ -15,31 +19,75 @@ fn dishwasher() -> ObjectModel {
     let frame = Isometry3::from_parts(Translation3::new(1.0, 0.2, 0.1), UnitQuaternion::identity());
     let mut joint = ArticulatedJoint::revolute(frame, Vector3::y_axis(), 0.0);
     let com = Point3::new(0.0, 0.0, 0.3);
-    joint.inertia = ArticulatedJoint::inertia_about_axis(8.0, &com, &Matrix3::from_diagonal(&Vector3::new(0.3, 0.25, 0.06)), &Vector3::y_axis());
+    joint.inertia = ArticulatedJoint::inertia_about_axis(
+        8.0,
+        &com,
+        &Matrix3::from_diagonal(&Vector3::new(0.3, 0.25, 0.06)),
+        &Vector3::y_axis(),
+    );
     joint.damping = 1.0;
-    joint.friction = SmoothFriction { kinetic: 3.0, stiction: 2.0, epsilon: 0.05 };
-    joint.spring = Some(Spring { stiffness: 1.5, rest: -1.5 });
+    joint.friction = SmoothFriction {
+        kinetic: 3.0,
+        stiction: 2.0,
+        epsilon: 0.05,
+    };
+    joint.spring = Some(Spring {
+        stiffness: 1.5,
+        rest: -1.5,
+    });
     joint.gravity_load = Some(GravityLoad { mass: 8.0, com });
     joint.range = Some([-1.6, 0.0]);
     ObjectModel::new("dishwasher", ObjectKind::Articulated(joint), affordances()).unwrap()
 }
 
 fn affordances() -> Vec<Affordance> {
-    let handle = Isometry3::from_parts(Translation3::new(0.05, 0.0, 0.55), UnitQuaternion::from_euler_angles(0.1, -0.4, 0.3));
+    let handle = Isometry3::from_parts(
+        Translation3::new(0.05, 0.0, 0.55),
+        UnitQuaternion::from_euler_angles(0.1, -0.4, 0.3),
+    );
     vec![
         Affordance::prehensile_point("handle", handle).unwrap(),
-        Affordance::nonprehensile_surface("front", Point3::new(0.02, 0.1, 0.3), Vector3::x(), Vector3::y(), [0.25, 0.28]).unwrap(),
-        Affordance::nonprehensile_point("edge", Point3::new(-0.03, -0.2, 0.6), Vector3::new(-1.0, 0.0, 0.2)).unwrap(),
+        Affordance::nonprehensile_surface(
+            "front",
+            Point3::new(0.02, 0.1, 0.3),
+            Vector3::x(),
+            Vector3::y(),
+            [0.25, 0.28],
+        )
+        .unwrap(),
+        Affordance::nonprehensile_point(
+            "edge",
+            Point3::new(-0.03, -0.2, 0.6),
+            Vector3::new(-1.0, 0.0, 0.2),
+        )
+        .unwrap(),
     ]
 }
 
 fn drawer() -> ObjectModel {
-    let frame = Isometry3::from_parts(Translation3::new(0.3, -0.4, 0.5), UnitQuaternion::from_euler_angles(0.0, 0.0, 0.7));
-    let mut joint = ArticulatedJoint::prismatic(frame, Unit::new_normalize(Vector3::new(1.0, 0.0, -0.2)), 4.0);
+    let frame = Isometry3::from_parts(
+        Translation3::new(0.3, -0.4, 0.5),
+        UnitQuaternion::from_euler_angles(0.0, 0.0, 0.7),
+    );
+    let mut joint = ArticulatedJoint::prismatic(
+        frame,
+        Unit::new_normalize(Vector3::new(1.0, 0.0, -0.2)),
+        4.0,
+    );
     joint.damping = 2.0;
-    joint.friction = SmoothFriction { kinetic: 5.0, stiction: 1.0, epsilon: 0.02 };
-    joint.spring = Some(Spring { stiffness: 30.0, rest: 0.1 });
-    joint.gravity_load = Some(GravityLoad { mass: 4.0, com: Point3::new(0.2, 0.0, 0.0) });
+    joint.friction = SmoothFriction {
+        kinetic: 5.0,
+        stiction: 1.0,
+        epsilon: 0.02,
+    };
+    joint.spring = Some(Spring {
+        stiffness: 30.0,
+        rest: 0.1,
+    });
+    joint.gravity_load = Some(GravityLoad {
+        mass: 4.0,
+        com: Point3::new(0.2, 0.0, 0.0),
+    });
     ObjectModel::new("drawer", ObjectKind::Articulated(joint), affordances()).unwrap()
 }
 
@@ -54,18 +102,52 @@ fn off_centre_box() -> ObjectModel {
 
 fn objects() -> Vec<(ObjectModel, DVector<f64>, DVector<f64>)> {
     vec![
-        (dishwasher(), DVector::from_vec(vec![-0.7]), DVector::from_vec(vec![0.03])),
-        (dishwasher(), DVector::from_vec(vec![-0.2]), DVector::from_vec(vec![-0.8])),
-        (drawer(), DVector::from_vec(vec![0.15]), DVector::from_vec(vec![-0.01])),
-        (off_centre_box(), DVector::from_vec(vec![0.3, -0.2, 0.8]), DVector::from_vec(vec![0.05, -0.02, 0.3])),
-        (off_centre_box(), DVector::from_vec(vec![0.0, 0.0, -2.0]), DVector::from_vec(vec![0.0, 0.0, 0.0])),
-        (off_centre_box(), DVector::from_vec(vec![1.0, 2.0, 3.0]), DVector::from_vec(vec![0.4, 0.2, 0.0])),
+        (
+            dishwasher(),
+            DVector::from_vec(vec![-0.7]),
+            DVector::from_vec(vec![0.03]),
+        ),
+        (
+            dishwasher(),
+            DVector::from_vec(vec![-0.2]),
+            DVector::from_vec(vec![-0.8]),
+        ),
+        (
+            drawer(),
+            DVector::from_vec(vec![0.15]),
+            DVector::from_vec(vec![-0.01]),
+        ),
+        (
+            off_centre_box(),
+            DVector::from_vec(vec![0.3, -0.2, 0.8]),
+            DVector::from_vec(vec![0.05, -0.02, 0.3]),
+        ),
+        (
+            off_centre_box(),
+            DVector::from_vec(vec![0.0, 0.0, -2.0]),
+            DVector::from_vec(vec![0.0, 0.0, 0.0]),
+        ),
+        (
+            off_centre_box(),
+            DVector::from_vec(vec![1.0, 2.0, 3.0]),
+            DVector::from_vec(vec![0.4, 0.2, 0.0]),
+        ),
     ]
 }
 
 fn wrenches(n_aff: usize) -> Vec<AppliedWrench> {
     (0..n_aff)
-        .map(|i| AppliedWrench { affordance: i, wrench: Vector6::new(3.0 - i as f64, 1.5, -2.0 + i as f64, 0.4, -0.3 * i as f64, 0.7) })
+        .map(|i| AppliedWrench {
+            affordance: i,
+            wrench: Vector6::new(
+                3.0 - i as f64,
+                1.5,
+                -2.0 + i as f64,
+                0.4,
+                -0.3 * i as f64,
+                0.7,
+            ),
+        })
         .collect()
 }
 
@@ -73,7 +155,10 @@ fn assert_close(what: &str, fd: &DMatrix<f64>, an: &DMatrix<f64>, tol: f64) {
     assert_eq!(fd.shape(), an.shape(), "{what}: shape");
     let err = (fd - an).abs().max();
     let scale = 1.0 + an.abs().max();
-    assert!(err <= tol * scale, "{what}: max error {err:e}\nfinite difference {fd}\nanalytic {an}");
+    assert!(
+        err <= tol * scale,
+        "{what}: max error {err:e}\nfinite difference {fd}\nanalytic {an}"
+    );
 }
 
 fn unit(n: usize, k: usize) -> DVector<f64> {
@@ -84,7 +169,9 @@ fn unit(n: usize, k: usize) -> DVector<f64> {
 
 /// Central difference of a matrix-valued function of a vector.
 fn central(n: usize, f: impl Fn(&DVector<f64>) -> DMatrix<f64>) -> DMatrix<f64> {
-    let cols: Vec<DMatrix<f64>> = (0..n).map(|k| (f(&(unit(n, k) * H)) - f(&(unit(n, k) * -H))) / (2.0 * H)).collect();
+    let cols: Vec<DMatrix<f64>> = (0..n)
+        .map(|k| (f(&(unit(n, k) * H)) - f(&(unit(n, k) * -H))) / (2.0 * H))
+        .collect();
     let rows = cols[0].len();
     DMatrix::from_fn(rows, n, |i, k| cols[k][i])
 }
@@ -99,7 +186,12 @@ fn forward_dynamics_derivatives_match_finite_differences() {
         let n = obj.nq();
         let ws = wrenches(obj.affordances().len());
         let d = obj.forward_dynamics_derivatives(&q, &v, &ws);
-        assert_close("acceleration", &vec_mat(obj.forward_dynamics(&q, &v, &ws)), &vec_mat(d.acceleration.clone()), 1e-14);
+        assert_close(
+            "acceleration",
+            &vec_mat(obj.forward_dynamics(&q, &v, &ws)),
+            &vec_mat(d.acceleration.clone()),
+            1e-14,
+        );
         let fd_q = central(n, |dq| vec_mat(obj.forward_dynamics(&(&q + dq), &v, &ws)));
         assert_close(&format!("{} d/dq", obj.name()), &fd_q, &d.d_q, 1e-6);
         let fd_v = central(n, |dv| vec_mat(obj.forward_dynamics(&q, &(&v + dv), &ws)));
@@ -110,7 +202,12 @@ fn forward_dynamics_derivatives_match_finite_differences() {
                 ws2[c].wrench = w.wrench + Vector6::from_column_slice(dw.as_slice());
                 vec_mat(obj.forward_dynamics(&q, &v, &ws2))
             });
-            assert_close(&format!("{} d/dw{c}", obj.name()), &fd_w, &d.d_wrench[c], 1e-7);
+            assert_close(
+                &format!("{} d/dw{c}", obj.name()),
+                &fd_w,
+                &d.d_wrench[c],
+                1e-7,
+            );
         }
     }
 }
@@ -128,7 +225,11 @@ fn affordance_jacobians_match_pose_finite_differences() {
                 let rot = pose.rotation.to_rotation_matrix().into_inner();
                 DMatrix::from_iterator(12, 1, p.iter().copied().chain(rot.iter().copied()))
             });
-            let r0 = obj.affordance_pose(&q, i).rotation.to_rotation_matrix().into_inner();
+            let r0 = obj
+                .affordance_pose(&q, i)
+                .rotation
+                .to_rotation_matrix()
+                .into_inner();
             for k in 0..n {
                 let dp = Vector3::new(fd[(0, k)], fd[(1, k)], fd[(2, k)]);
                 let dr = Matrix3::from_iterator((3..12).map(|r| fd[(r, k)]));
@@ -137,23 +238,54 @@ fn affordance_jacobians_match_pose_finite_differences() {
                 let col = jac.column(k);
                 let lin = Vector3::new(col[0], col[1], col[2]);
                 let ang = Vector3::new(col[3], col[4], col[5]);
-                assert!((dp - lin).norm() < 1e-8, "{} aff {i} col {k}: linear {dp} vs {lin}", obj.name());
-                assert!((omega - ang).norm() < 1e-8, "{} aff {i} col {k}: angular {omega} vs {ang}", obj.name());
-                assert!((omega_hat + omega_hat.transpose()).norm() < 1e-7, "finite-difference rotation rate is skew");
+                assert!(
+                    (dp - lin).norm() < 1e-8,
+                    "{} aff {i} col {k}: linear {dp} vs {lin}",
+                    obj.name()
+                );
+                assert!(
+                    (omega - ang).norm() < 1e-8,
+                    "{} aff {i} col {k}: angular {omega} vs {ang}",
+                    obj.name()
+                );
+                assert!(
+                    (omega_hat + omega_hat.transpose()).norm() < 1e-7,
+                    "finite-difference rotation rate is skew"
+                );
             }
             // ∂(J v)/∂q and ∂(Jᵀ w)/∂q.
             let local = obj.affordances()[i].local;
             let an = obj.frame_jacobian_times_vector_derivative(&q, &local, &v);
-            let fd = central(n, |dq| DMatrix::from_column_slice(6, 1, (obj.frame_jacobian(&(&q + dq), &local) * &v).as_slice()));
-            assert_close("d(Jv)/dq", &fd, &DMatrix::from_column_slice(6, n, an.as_slice()), 1e-8);
+            let fd = central(n, |dq| {
+                DMatrix::from_column_slice(
+                    6,
+                    1,
+                    (obj.frame_jacobian(&(&q + dq), &local) * &v).as_slice(),
+                )
+            });
+            assert_close(
+                "d(Jv)/dq",
+                &fd,
+                &DMatrix::from_column_slice(6, n, an.as_slice()),
+                1e-8,
+            );
             let w = Vector6::new(1.0, -2.0, 0.5, 0.3, 0.2, -0.9);
             let an = obj.frame_jacobian_transpose_times_wrench_derivative(&q, &local, &w);
-            let fd = central(n, |dq| vec_mat(obj.frame_jacobian(&(&q + dq), &local).transpose() * w));
+            let fd = central(n, |dq| {
+                vec_mat(obj.frame_jacobian(&(&q + dq), &local).transpose() * w)
+            });
             assert_close("d(J^T w)/dq", &fd, &an, 1e-8);
             // Normal derivative.
             let an = obj.affordance_normal_jacobian(&q, i);
-            let fd = central(n, |dq| DMatrix::from_column_slice(3, 1, obj.affordance_normal(&(&q + dq), i).as_slice()));
-            assert_close("dn/dq", &fd, &DMatrix::from_column_slice(3, n, an.as_slice()), 1e-8);
+            let fd = central(n, |dq| {
+                DMatrix::from_column_slice(3, 1, obj.affordance_normal(&(&q + dq), i).as_slice())
+            });
+            assert_close(
+                "dn/dq",
+                &fd,
+                &DMatrix::from_column_slice(3, n, an.as_slice()),
+                1e-8,
+            );
         }
     }
 }
@@ -163,13 +295,25 @@ fn hinge_passive_torque_has_the_drake_door_form() {
     // No gravity load: τ = −k(θ−θ0) − bθ̇ − τ_d s − τ_s 2s(1−s²).
     let mut joint = ArticulatedJoint::revolute(Isometry3::identity(), Vector3::z_axis(), 0.5);
     joint.damping = 1.0;
-    joint.friction = SmoothFriction { kinetic: 3.0, stiction: 2.0, epsilon: 1e-3 };
-    joint.spring = Some(Spring { stiffness: 1.5, rest: -1.5 });
+    joint.friction = SmoothFriction {
+        kinetic: 3.0,
+        stiction: 2.0,
+        epsilon: 1e-3,
+    };
+    joint.spring = Some(Spring {
+        stiffness: 1.5,
+        rest: -1.5,
+    });
     let door = ObjectModel::new("door", ObjectKind::Articulated(joint), vec![]).unwrap();
     let (theta, rate) = (-0.4_f64, 4e-4_f64);
     let s = (rate / 1e-3).tanh();
     let expected = -1.5 * (theta + 1.5) - rate - 3.0 * s - 2.0 * 2.0 * s * (1.0 - s * s);
-    let tau = door.passive_force(&DVector::from_vec(vec![theta]), &DVector::from_vec(vec![rate])).force[0];
+    let tau = door
+        .passive_force(
+            &DVector::from_vec(vec![theta]),
+            &DVector::from_vec(vec![rate]),
+        )
+        .force[0];
     assert!((tau - expected).abs() < 1e-12, "{tau} vs {expected}");
     // Released at rest away from the spring's rest position, the door recoils
     // towards it: the acceleration points to θ0 = −1.5.
@@ -182,12 +326,20 @@ fn gravity_torque_of_a_horizontal_hinge_is_m_g_lever() {
     // Hinge along y at the origin, CoM 0.3 m up the door: at θ the CoM is at
     // (0.3 sin θ, 0, 0.3 cos θ), so gravity (−z) gives τ_y = m g 0.3 sin θ.
     let mut joint = ArticulatedJoint::revolute(Isometry3::identity(), Vector3::y_axis(), 1.0);
-    joint.gravity_load = Some(GravityLoad { mass: 8.0, com: Point3::new(0.0, 0.0, 0.3) });
+    joint.gravity_load = Some(GravityLoad {
+        mass: 8.0,
+        com: Point3::new(0.0, 0.0, 0.3),
+    });
     let door = ObjectModel::new("door", ObjectKind::Articulated(joint), vec![]).unwrap();
     for theta in [-1.2, -0.3, 0.0, 0.5] {
-        let tau = door.passive_force(&DVector::from_vec(vec![theta]), &DVector::zeros(1)).force[0];
+        let tau = door
+            .passive_force(&DVector::from_vec(vec![theta]), &DVector::zeros(1))
+            .force[0];
         let expected = 8.0 * 9.81 * 0.3 * f64::sin(theta);
-        assert!((tau - expected).abs() < 1e-12, "θ={theta}: {tau} vs {expected}");
+        assert!(
+            (tau - expected).abs() < 1e-12,
+            "θ={theta}: {tau} vs {expected}"
+        );
     }
 }
 
@@ -196,7 +348,12 @@ fn inertia_about_axis_uses_the_parallel_axis_theorem() {
     // Thin rod of length L along z, rotating about y through one end: m L²/3.
     let (m, l) = (2.0, 0.9);
     let ic = Matrix3::from_diagonal(&Vector3::new(m * l * l / 12.0, m * l * l / 12.0, 0.0));
-    let i = ArticulatedJoint::inertia_about_axis(m, &Point3::new(0.0, 0.0, l / 2.0), &ic, &Vector3::y_axis());
+    let i = ArticulatedJoint::inertia_about_axis(
+        m,
+        &Point3::new(0.0, 0.0, l / 2.0),
+        &ic,
+        &Vector3::y_axis(),
+    );
     assert!((i - m * l * l / 3.0).abs() < 1e-12);
 }
 
@@ -205,17 +362,29 @@ fn planar_box_weight_split_and_sliding_friction() {
     let body = PlanarBody::cuboid(2.0, [0.6, 0.4, 0.5], 0.4, 1e-3);
     let normals = body.normal_forces("box").unwrap();
     for n in &normals {
-        assert!((n - 2.0 * 9.81 / 4.0).abs() < 1e-12, "equal split for a symmetric box: {n}");
+        assert!(
+            (n - 2.0 * 9.81 / 4.0).abs() < 1e-12,
+            "equal split for a symmetric box: {n}"
+        );
     }
     let boxed = ObjectModel::new("box", ObjectKind::Planar(body), vec![]).unwrap();
     // Sliding fast along +x without rotation: total friction −μ m g along x, no torque.
     let q = DVector::from_vec(vec![0.5, 0.1, 0.7]);
-    let force = boxed.passive_force(&q, &DVector::from_vec(vec![1.0, 0.0, 0.0])).force;
-    assert!((force[0] + 0.4 * 2.0 * 9.81).abs() < 1e-9 && force[1].abs() < 1e-9 && force[2].abs() < 1e-9, "{force}");
+    let force = boxed
+        .passive_force(&q, &DVector::from_vec(vec![1.0, 0.0, 0.0]))
+        .force;
+    assert!(
+        (force[0] + 0.4 * 2.0 * 9.81).abs() < 1e-9
+            && force[1].abs() < 1e-9
+            && force[2].abs() < 1e-9,
+        "{force}"
+    );
     // At rest, no friction.
     assert!(boxed.passive_force(&q, &DVector::zeros(3)).force.norm() < 1e-15);
     // Spinning fast: the torque is −μ (m g / 4) Σ ‖c_k‖.
-    let tau = boxed.passive_force(&q, &DVector::from_vec(vec![0.0, 0.0, 50.0])).force[2];
+    let tau = boxed
+        .passive_force(&q, &DVector::from_vec(vec![0.0, 0.0, 50.0]))
+        .force[2];
     let expected = -0.4 * 2.0 * 9.81 * (0.3f64.hypot(0.2));
     assert!((tau - expected).abs() < 1e-9, "{tau} vs {expected}");
     // The mass matrix is diag(m, m, m (a² + b²)/12).
@@ -226,14 +395,33 @@ fn planar_box_weight_split_and_sliding_friction() {
 #[test]
 fn planar_weight_split_balances_an_asymmetric_support() {
     let mut body = PlanarBody::cuboid(3.0, [0.6, 0.4, 0.5], 0.4, 1e-3);
-    body.support_points = vec![nalgebra::Vector2::new(0.5, 0.0), nalgebra::Vector2::new(-0.1, 0.3), nalgebra::Vector2::new(-0.1, -0.3)];
+    body.support_points = vec![
+        nalgebra::Vector2::new(0.5, 0.0),
+        nalgebra::Vector2::new(-0.1, 0.3),
+        nalgebra::Vector2::new(-0.1, -0.3),
+    ];
     let n = body.normal_forces("tri").unwrap();
     let total: f64 = n.iter().sum();
-    let mx: f64 = n.iter().zip(&body.support_points).map(|(f, c)| f * c.x).sum();
-    let my: f64 = n.iter().zip(&body.support_points).map(|(f, c)| f * c.y).sum();
-    assert!((total - 3.0 * 9.81).abs() < 1e-9 && mx.abs() < 1e-9 && my.abs() < 1e-9, "{n:?}");
+    let mx: f64 = n
+        .iter()
+        .zip(&body.support_points)
+        .map(|(f, c)| f * c.x)
+        .sum();
+    let my: f64 = n
+        .iter()
+        .zip(&body.support_points)
+        .map(|(f, c)| f * c.y)
+        .sum();
+    assert!(
+        (total - 3.0 * 9.81).abs() < 1e-9 && mx.abs() < 1e-9 && my.abs() < 1e-9,
+        "{n:?}"
+    );
     // CoM outside the support: an error naming the field.
-    body.support_points = vec![nalgebra::Vector2::new(0.5, 0.1), nalgebra::Vector2::new(0.6, 0.3), nalgebra::Vector2::new(0.7, -0.3)];
+    body.support_points = vec![
+        nalgebra::Vector2::new(0.5, 0.1),
+        nalgebra::Vector2::new(0.6, 0.3),
+        nalgebra::Vector2::new(0.7, -0.3),
+    ];
     let err = ObjectModel::new("tri", ObjectKind::Planar(body), vec![]).unwrap_err();
     assert!(err.to_string().contains("support_points"), "{err}");
 }
@@ -243,9 +431,13 @@ fn wrench_at_an_affordance_gives_the_expected_generalised_force() {
     // A vertical-axis door (hinge along z through the origin): a force along +y at
     // a handle 0.8 m out along x produces τ = 0.8 f.
     let joint = ArticulatedJoint::revolute(Isometry3::identity(), Vector3::z_axis(), 2.0);
-    let handle = Affordance::prehensile_point("handle", Isometry3::translation(0.8, 0.0, 1.0)).unwrap();
+    let handle =
+        Affordance::prehensile_point("handle", Isometry3::translation(0.8, 0.0, 1.0)).unwrap();
     let door = ObjectModel::new("door", ObjectKind::Articulated(joint), vec![handle]).unwrap();
-    let w = AppliedWrench { affordance: 0, wrench: Vector6::new(0.0, 10.0, 0.0, 0.0, 0.0, 1.0) };
+    let w = AppliedWrench {
+        affordance: 0,
+        wrench: Vector6::new(0.0, 10.0, 0.0, 0.0, 0.0, 1.0),
+    };
     let tau = door.applied_force(&DVector::zeros(1), &[w]);
     assert!((tau[0] - (8.0 + 1.0)).abs() < 1e-12, "{tau}");
     let acc = door.forward_dynamics(&DVector::zeros(1), &DVector::zeros(1), &[w]);
@@ -256,13 +448,69 @@ fn wrench_at_an_affordance_gives_the_expected_generalised_force() {
 fn invalid_parameters_are_errors_naming_the_field() {
     let base = ArticulatedJoint::revolute(Isometry3::identity(), Vector3::z_axis(), 1.0);
     let cases: Vec<(ArticulatedJoint, &str)> = vec![
-        (ArticulatedJoint { inertia: 0.0, ..base.clone() }, "inertia"),
-        (ArticulatedJoint { damping: -1.0, ..base.clone() }, "damping"),
-        (ArticulatedJoint { friction: SmoothFriction { kinetic: 1.0, stiction: 0.0, epsilon: 0.0 }, ..base.clone() }, "friction.epsilon"),
-        (ArticulatedJoint { friction: SmoothFriction { kinetic: f64::NAN, stiction: 0.0, epsilon: 0.1 }, ..base.clone() }, "friction.kinetic"),
-        (ArticulatedJoint { range: Some([1.0, -1.0]), ..base.clone() }, "range"),
-        (ArticulatedJoint { spring: Some(Spring { stiffness: -2.0, rest: 0.0 }), ..base.clone() }, "spring.stiffness"),
-        (ArticulatedJoint { gravity_load: Some(GravityLoad { mass: -1.0, com: Point3::origin() }), ..base.clone() }, "gravity_load.mass"),
+        (
+            ArticulatedJoint {
+                inertia: 0.0,
+                ..base.clone()
+            },
+            "inertia",
+        ),
+        (
+            ArticulatedJoint {
+                damping: -1.0,
+                ..base.clone()
+            },
+            "damping",
+        ),
+        (
+            ArticulatedJoint {
+                friction: SmoothFriction {
+                    kinetic: 1.0,
+                    stiction: 0.0,
+                    epsilon: 0.0,
+                },
+                ..base.clone()
+            },
+            "friction.epsilon",
+        ),
+        (
+            ArticulatedJoint {
+                friction: SmoothFriction {
+                    kinetic: f64::NAN,
+                    stiction: 0.0,
+                    epsilon: 0.1,
+                },
+                ..base.clone()
+            },
+            "friction.kinetic",
+        ),
+        (
+            ArticulatedJoint {
+                range: Some([1.0, -1.0]),
+                ..base.clone()
+            },
+            "range",
+        ),
+        (
+            ArticulatedJoint {
+                spring: Some(Spring {
+                    stiffness: -2.0,
+                    rest: 0.0,
+                }),
+                ..base.clone()
+            },
+            "spring.stiffness",
+        ),
+        (
+            ArticulatedJoint {
+                gravity_load: Some(GravityLoad {
+                    mass: -1.0,
+                    com: Point3::origin(),
+                }),
+                ..base.clone()
+            },
+            "gravity_load.mass",
+        ),
     ];
     for (joint, field) in cases {
         let err = ObjectModel::new("door", ObjectKind::Articulated(joint), vec![]).unwrap_err();
@@ -272,7 +520,12 @@ fn invalid_parameters_are_errors_naming_the_field() {
     }
     let mut body = PlanarBody::cuboid(2.0, [0.6, 0.4, 0.5], 0.4, 1e-3);
     body.mass = 0.0;
-    assert!(ObjectModel::new("box", ObjectKind::Planar(body), vec![]).unwrap_err().to_string().contains("mass"));
+    assert!(
+        ObjectModel::new("box", ObjectKind::Planar(body), vec![])
+            .unwrap_err()
+            .to_string()
+            .contains("mass")
+    );
     let twice = vec![affordances()[0].clone(), affordances()[0].clone()];
     let err = ObjectModel::new("door", ObjectKind::Articulated(base), twice).unwrap_err();
     assert!(err.to_string().contains("used twice"), "{err}");

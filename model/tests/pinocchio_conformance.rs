@@ -169,3 +169,8 @@ fn b1_with_z1_arm_matches_pinocchio() {
 fn locobot_matches_pinocchio() {
     check_robot("locobot", 4);
 }
+
+#[test]
+fn mixed_joint_kinds_match_pinocchio() {
+    check_robot("mixed_joints", 5);
+}

@@ -1,1 +1,6 @@
 //! The planner: the contact-driven OCP, its solvers, and the bilevel contact-mode search.
+//!
+//! [`qp`]: the QP layer (stage-wise OCP QP, structured interior-point solver, Clarabel reference).
+
+pub mod qp;
+pub mod ocp;

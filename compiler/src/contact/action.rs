@@ -1,5 +1,8 @@
 //! Contact switching actions a = (e, c) of the paper.
 //!
+//! (The paper writes the action space as {0..n_e} × {0..n_e}; the second factor indexes object
+//! contacts, so it is {0..n_c}.)
+//!
 //! In the paper's 1-based notation, e = 0 keeps every contact, c = 0 breaks limb e's contact and
 //! any other c makes limb e establish object contact c. Here the same three cases are an enum
 //! with 0-based ids, so "keep" has one representation and a keep cannot carry a contact.
@@ -33,7 +36,10 @@ impl Action {
         if c == 0 {
             Some(Action::Break(limb))
         } else {
-            Some(Action::Establish(limb, AffordanceId(u16::try_from(c - 1).ok()?)))
+            Some(Action::Establish(
+                limb,
+                AffordanceId(u16::try_from(c - 1).ok()?),
+            ))
         }
     }
 

@@ -217,8 +217,14 @@ impl Catalog {
                 max: MAX_AFFORDANCES,
             });
         }
-        check_names("end effector", end_effectors.iter().map(|e| e.name.as_str()))?;
-        check_names("object contact", affordances.iter().map(|a| a.name.as_str()))?;
+        check_names(
+            "end effector",
+            end_effectors.iter().map(|e| e.name.as_str()),
+        )?;
+        check_names(
+            "object contact",
+            affordances.iter().map(|a| a.name.as_str()),
+        )?;
         for (index, a) in affordances.iter().enumerate() {
             if a.object.is_empty() {
                 return Err(CatalogError::EmptyObjectName {

@@ -153,7 +153,11 @@ pub fn describe_state(catalog: &Catalog, state: &ContactState) -> String {
         .zip(state.slots())
         .map(|(e, &k)| match k {
             0 => format!("{} open", e.name),
-            k => format!("{} on {}", e.name, catalog.affordances()[usize::from(k) - 1].name),
+            k => format!(
+                "{} on {}",
+                e.name,
+                catalog.affordances()[usize::from(k) - 1].name
+            ),
         })
         .collect();
     parts.join(", ")

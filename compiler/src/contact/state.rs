@@ -202,8 +202,8 @@ impl StateSpace {
         (0..self.n_states).map(StateIndex)
     }
 
-    /// The transition map Γ of the paper's Eq. 3: s'[i] = s[i] for i ≠ e, s'[e] = c
-    /// (the paper prints s_k[1] for s_k[i]). Γ applies no rules: breaking an open limb leaves
+    /// The transition map Γ of the paper's Eq. 3: `s'[i] = s[i]` for i ≠ e, `s'[e] = c`
+    /// (the paper prints `s_k[1]` for `s_k[i]`). Γ applies no rules: breaking an open limb leaves
     /// it open, establishing from a closed one switches it.
     pub fn apply(&self, state: &ContactState, action: Action) -> Result<ContactState, QueryError> {
         self.index(state)?;

@@ -6,6 +6,8 @@
 
 use std::fmt;
 
+use serde::Serialize;
+
 use super::gate::{GateContext, Step};
 use super::rule::{Origin, Pass, Rule, RuleKind, Verdict};
 use super::set::{RuleSet, origin_word};
@@ -15,7 +17,8 @@ use crate::contact::{Action, LimbCategory, StateIndex};
 use crate::error::QueryError;
 
 /// How one rule relates to the explained action.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Outcome {
     /// The rule applies and admits.
     Admits,
@@ -28,7 +31,7 @@ pub enum Outcome {
 }
 
 /// One rule's outcome, in words.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct Finding {
     /// Rule name.
     pub rule: String,
@@ -41,7 +44,7 @@ pub struct Finding {
 }
 
 /// Why an action is admitted or pruned in a state.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Explanation {
     /// The state in the paper's notation, then by name.
     pub state: String,
@@ -58,7 +61,7 @@ pub struct Explanation {
 }
 
 /// The admitted actions of one state.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct StateListing {
     /// The state in the paper's notation, then by name.
     pub state: String,
@@ -85,7 +88,10 @@ fn satisfied_text(set: &RuleSet, rule: &Rule, slots: &[u8], action: Action) -> S
             if cat.affordance(c).kind.is_point() {
                 format!("no other limb holds the point `{}`", cat.aff_name(c))
             } else {
-                format!("`{}` is a surface; it may host several limbs", cat.aff_name(c))
+                format!(
+                    "`{}` is a surface; it may host several limbs",
+                    cat.aff_name(c)
+                )
             }
         }
         (RuleKind::PrehensilePairing, Action::Establish(e, c)) => {
@@ -111,11 +117,9 @@ fn satisfied_text(set: &RuleSet, rule: &Rule, slots: &[u8], action: Action) -> S
         (RuleKind::NoImmediateUndo, _) => "it does not undo the previous action".to_owned(),
         (RuleKind::ForbidPairing { .. }, _) => "the pairing is not the forbidden one".to_owned(),
         (RuleKind::ContactCap { max, .. }, _) => format!("at most {max} stay closed"),
-        (RuleKind::ReachGate, Action::Establish(e, c)) => format!(
-            "`{}` is within the reach of `{}`",
-            cat.aff_name(c),
-            ee(e)
-        ),
+        (RuleKind::ReachGate, Action::Establish(e, c)) => {
+            format!("`{}` is within the reach of `{}`", cat.aff_name(c), ee(e))
+        }
         _ => "met".to_owned(),
     }
 }
@@ -136,8 +140,9 @@ fn not_applicable_text(rule: &Rule, action: Action) -> String {
         (RuleKind::ReachGate, Action::Establish(..)) => {
             "the end effector has no reach radius".to_owned()
         }
-        (_, Action::Break(_)) => "breaking a contact is allowed unless a rule says otherwise"
-            .to_owned(),
+        (_, Action::Break(_)) => {
+            "breaking a contact is allowed unless a rule says otherwise".to_owned()
+        }
         _ => "does not apply".to_owned(),
     }
 }

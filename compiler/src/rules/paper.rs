@@ -95,12 +95,10 @@ fn mismatch(catalog: &Catalog, e: EndEffectorId, c: AffordanceId) -> bool {
 /// Establish (e, c) with e nonprehensile needs c nonprehensile.
 pub(crate) fn prehensile_pairing(cx: &Cx) -> Result<Pass, Reason> {
     match cx.action {
-        Action::Establish(e, c) if mismatch(cx.catalog, e, c) => {
-            Err(Reason::PrehensileMismatch {
-                limb: e,
-                affordance: c,
-            })
-        }
+        Action::Establish(e, c) if mismatch(cx.catalog, e, c) => Err(Reason::PrehensileMismatch {
+            limb: e,
+            affordance: c,
+        }),
         Action::Establish(..) => Ok(Pass::Satisfied),
         _ => Ok(Pass::NotApplicable),
     }

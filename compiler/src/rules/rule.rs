@@ -2,7 +2,7 @@
 //!
 //! Every rule answers one question about one candidate action (a = (e, c) in state s, maybe
 //! with the previous step and the continuous state): does it admit it, and why or why not.
-//! Rules have two evaluators: [`Rule::check`], the definition, which also gives the reason; and
+//! Rules have two evaluators: `Rule::check`, the definition, which also gives the reason; and
 //! a fused mask form used to precompute rule tables fast. Tests hold the two equal.
 //! Breaking a closed contact and keeping are admitted by every rule unless its doc says
 //! otherwise.
@@ -111,8 +111,12 @@ pub enum Pass {
     NotEvaluated,
 }
 
+/// One rule's answer for one action: how it passes, or why it prunes.
+pub type RuleOutcome = Result<Pass, Reason>;
+
 /// Why a rule prunes an action. Render with `RuleSet::describe_reason`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Reason {
     /// Breaking an open limb: there is no contact to break.
     NothingToBreak {
@@ -194,7 +198,7 @@ pub enum Reason {
 }
 
 /// A rule that prunes, and why.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Violation {
     /// The pruning rule.
     pub rule: RuleId,
@@ -203,7 +207,8 @@ pub struct Violation {
 }
 
 /// The answer for one candidate action.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Verdict {
     /// Every rule admits the action.
     Admitted,

@@ -12,7 +12,9 @@ use serde::{Deserialize, Serialize, Serializer};
 
 use super::config::RuleConfig;
 use super::gate::{GateContext, Step};
-use super::rule::{Cx, Origin, Pass, Reason, Rule, RuleId, RuleKind, Stage, Verdict, Violation};
+use super::rule::{
+    Cx, Origin, Reason, Rule, RuleId, RuleKind, RuleOutcome, Stage, Verdict, Violation,
+};
 use crate::contact::notation::format_action;
 use crate::contact::{Action, AffordanceId, Catalog, ContactState, StateIndex, StateSpace};
 use crate::error::{QueryError, RuleConfigError};
@@ -243,11 +245,7 @@ impl RuleSet {
     }
 
     /// First violation among rules of the given stages.
-    pub(crate) fn first_violation(
-        &self,
-        cx: &Cx,
-        stages: &[Stage],
-    ) -> Option<Violation> {
+    pub(crate) fn first_violation(&self, cx: &Cx, stages: &[Stage]) -> Option<Violation> {
         self.rules
             .iter()
             .enumerate()
@@ -303,7 +301,7 @@ impl RuleSet {
         action: Action,
         prev: Option<Step>,
         gate: Option<&dyn GateContext>,
-    ) -> Result<Vec<(RuleId, Result<Pass, Reason>)>, QueryError> {
+    ) -> Result<Vec<(RuleId, RuleOutcome)>, QueryError> {
         let slots = self.space.state(state)?;
         let cx = self.context(slots.slots(), action, prev, gate)?;
         Ok(self
@@ -312,6 +310,41 @@ impl RuleSet {
             .enumerate()
             .map(|(i, r)| (RuleId(i as u16), r.check(&cx)))
             .collect())
+    }
+
+    /// Whether a state can exist under the rules that restrict contact configurations
+    /// (prehensile pairing, point occupancy, forbidden pairings, caps): each closed contact is
+    /// checked as if its limb had established it last. For validating a task's start state;
+    /// the support and disabled rules concern actions, so they are not applied here.
+    pub fn check_state(&self, state: &ContactState) -> Result<Option<Violation>, QueryError> {
+        self.space.index(state)?;
+        let mut slots = state.slots().to_vec();
+        for e in self.catalog.end_effector_ids() {
+            let Some(c) = state.contact(e) else { continue };
+            slots[e.index()] = 0;
+            let cx = self.context(&slots, Action::Establish(e, c), None, None)?;
+            let found = self.rules.iter().enumerate().find_map(|(i, r)| {
+                let configurational = matches!(
+                    r.kind,
+                    RuleKind::PointSingleOccupancy
+                        | RuleKind::PrehensilePairing
+                        | RuleKind::ForbidPairing { .. }
+                        | RuleKind::ContactCap { .. }
+                );
+                configurational
+                    .then(|| r.check(&cx).err())
+                    .flatten()
+                    .map(|reason| Violation {
+                        rule: RuleId(i as u16),
+                        reason,
+                    })
+            });
+            slots[e.index()] = state.slots()[e.index()];
+            if found.is_some() {
+                return Ok(found);
+            }
+        }
+        Ok(None)
     }
 
     /// Human text for a reason, with names from the catalog.
@@ -353,14 +386,12 @@ impl RuleSet {
                 format_action(previous),
                 crate::contact::notation::describe_action(&self.catalog, previous)
             ),
-            Reason::Forbidden { limb, affordance } => format!(
-                "the task forbids `{}` with `{}`",
-                ee(limb),
-                aff(affordance)
-            ),
-            Reason::CapExceeded { closed_after, max } => format!(
-                "{closed_after} object contacts in scope would be closed; the cap is {max}"
-            ),
+            Reason::Forbidden { limb, affordance } => {
+                format!("the task forbids `{}` with `{}`", ee(limb), aff(affordance))
+            }
+            Reason::CapExceeded { closed_after, max } => {
+                format!("{closed_after} object contacts in scope would be closed; the cap is {max}")
+            }
             Reason::OutOfReach {
                 limb,
                 affordance,

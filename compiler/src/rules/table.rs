@@ -286,7 +286,9 @@ impl RuleTable {
         let mut stack = vec![start];
         while let Some(s) = stack.pop() {
             for i in SetBits::new(self.row(s)?) {
-                let Some(a) = space.action_at(i) else { continue };
+                let Some(a) = space.action_at(i) else {
+                    continue;
+                };
                 let next = space.apply_index(s, a)?;
                 if !seen[next.0 as usize] {
                     seen[next.0 as usize] = true;
@@ -330,5 +332,141 @@ impl Iterator for SetBits<'_> {
         let bit = self.current.trailing_zeros() as usize;
         self.current &= self.current - 1;
         Some(self.word * 64 + bit)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Each table rule's fused mask form against its definition, one rule at a time and
+    //! exhaustively over S × A (the table ANDs rules together, which could hide a wrong mask).
+
+    use super::*;
+    use crate::contact::{
+        Affordance, AffordanceKind, Catalog, ContactType, EndEffector, LimbCategory,
+    };
+    use crate::rules::config::{ContactCap, ForbidPairing, RuleConfig};
+
+    fn ee(name: &str, category: LimbCategory, contact: ContactType) -> EndEffector {
+        EndEffector {
+            name: name.into(),
+            category,
+            contact,
+            reach_radius: None,
+        }
+    }
+
+    fn catalogs() -> Vec<RuleSet> {
+        use AffordanceKind::*;
+        use ContactType::*;
+        use LimbCategory::*;
+        let affs = |kinds: &[(AffordanceKind, &str)]| -> Vec<Affordance> {
+            kinds
+                .iter()
+                .enumerate()
+                .map(|(i, (k, o))| Affordance {
+                    name: format!("c{i}"),
+                    object: (*o).into(),
+                    kind: *k,
+                })
+                .collect()
+        };
+        let config = RuleConfig {
+            min_locomoting_feet: 2,
+            disabled: vec!["b".into()],
+            no_immediate_undo: true,
+            forbid: vec![ForbidPairing {
+                end_effector: "a".into(),
+                affordance: "c1".into(),
+            }],
+            caps: vec![
+                ContactCap {
+                    object: Some("door".into()),
+                    max: 1,
+                },
+                ContactCap {
+                    object: None,
+                    max: 2,
+                },
+            ],
+        };
+        let robots = vec![
+            vec![
+                ee("a", Foot, Nonprehensile),
+                ee("b", Foot, Prehensile),
+                ee("c", Foot, Nonprehensile),
+                ee("d", Arm, Prehensile),
+            ],
+            vec![
+                ee("a", Arm, Prehensile),
+                ee("b", Arm, Nonprehensile),
+                ee("c", Foot, Nonprehensile),
+            ],
+        ];
+        let objects = affs(&[
+            (PrehensilePoint, "door"),
+            (NonprehensilePoint, "door"),
+            (NonprehensileSurface, "box"),
+            (NonprehensilePoint, "box"),
+        ]);
+        robots
+            .into_iter()
+            .map(|r| {
+                RuleSet::new(Catalog::new(r, objects.clone()).unwrap(), config.clone()).unwrap()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn each_mask_matches_its_definition() {
+        for set in catalogs() {
+            let space = set.space();
+            let n_c = space.n_affordances();
+            let mut checked = 0;
+            for rule in set.rules().iter().filter(|r| r.stage() == Stage::Table) {
+                for s in space.states() {
+                    let state = space.state(s).unwrap();
+                    let mut masks = vec![
+                        LimbMask {
+                            break_ok: true,
+                            establish: (1 << n_c) - 1,
+                        };
+                        space.n_end_effectors()
+                    ];
+                    rule.restrict(set.catalog(), state.slots(), &mut masks);
+                    for a in space.actions() {
+                        let by_mask = match a {
+                            Action::Keep => true,
+                            Action::Break(e) => masks[e.index()].break_ok,
+                            Action::Establish(e, c) => masks[e.index()].establish >> c.0 & 1 == 1,
+                        };
+                        let cx = set.context(state.slots(), a, None, None).unwrap();
+                        assert_eq!(
+                            by_mask,
+                            rule.check(&cx).is_ok(),
+                            "rule {} state {:?} action {a:?}",
+                            rule.name,
+                            state
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+            assert!(checked > 0);
+        }
+    }
+
+    #[test]
+    fn or_bits_crosses_words() {
+        let mut row = [0u64; 3];
+        or_bits(&mut row, 60, (1u128 << 65) - 1);
+        assert_eq!(row[0], 0xF << 60);
+        assert_eq!(row[1], (1 << 61) - 1);
+        assert_eq!(row[2], 0);
+        let mut row = [0u64; 2];
+        or_bits(&mut row, 63, 0b11);
+        assert_eq!(row, [1 << 63, 1]);
+        let mut row = [0u64; 2];
+        or_bits(&mut row, 64, 0b101);
+        assert_eq!(row, [0, 0b101]);
     }
 }

@@ -83,7 +83,10 @@ impl Plain {
         let ee_pos = |n: &str| ees.iter().position(|e| e.name == n).unwrap() + 1;
         let aff_pos = |n: &str| affs.iter().position(|a| a.name == n).unwrap() + 1;
         Plain {
-            foot: ees.iter().map(|e| e.category == LimbCategory::Foot).collect(),
+            foot: ees
+                .iter()
+                .map(|e| e.category == LimbCategory::Foot)
+                .collect(),
             prehensile_ee: ees
                 .iter()
                 .map(|e| e.contact == ContactType::Prehensile)
@@ -132,13 +135,16 @@ pub fn gamma(s: &[usize], (e, c): (usize, usize)) -> Vec<usize> {
     n
 }
 
+/// Limb roots and object-contact positions, for the reach gate.
+pub type Positions<'a> = (&'a [[f64; 3]], &'a [[f64; 3]]);
+
 pub struct BruteInput<'a> {
     pub state: &'a [usize],
     pub action: (usize, usize),
     /// (s_{k−1}, a_{k−1}); `state` is Γ of it.
     pub prev: Option<(&'a [usize], (usize, usize))>,
     /// (limb roots, affordance positions)
-    pub gate: Option<(&'a [[f64; 3]], &'a [[f64; 3]])>,
+    pub gate: Option<Positions<'a>>,
 }
 
 /// Each rule's name and whether it is met (`None`: not applicable or not evaluated), in the
@@ -149,18 +155,22 @@ pub fn brute(p: &Plain, x: &BruteInput) -> Vec<(String, Option<bool>)> {
     let next = gamma(s, x.action);
     let establish = e > 0 && c > 0;
     let brk = e > 0 && c == 0;
-    let mut out: Vec<(String, Option<bool>)> = Vec::new();
-    out.push(("one-limb-per-action".into(), Some(true)));
-    out.push(("break-needs-contact".into(), brk.then(|| s[e - 1] != 0)));
-    out.push(("establish-from-open".into(), establish.then(|| s[e - 1] == 0)));
-    out.push((
-        "point-single-occupancy".into(),
-        (establish && p.point[c - 1]).then(|| next.iter().filter(|&&k| k == c).count() <= 1),
-    ));
-    out.push((
-        "prehensile-pairing".into(),
-        establish.then(|| p.prehensile_ee[e - 1] || !p.prehensile_aff[c - 1]),
-    ));
+    let mut out: Vec<(String, Option<bool>)> = vec![
+        ("one-limb-per-action".into(), Some(true)),
+        ("break-needs-contact".into(), brk.then(|| s[e - 1] != 0)),
+        (
+            "establish-from-open".into(),
+            establish.then(|| s[e - 1] == 0),
+        ),
+        (
+            "point-single-occupancy".into(),
+            (establish && p.point[c - 1]).then(|| next.iter().filter(|&&k| k == c).count() <= 1),
+        ),
+        (
+            "prehensile-pairing".into(),
+            establish.then(|| p.prehensile_ee[e - 1] || !p.prehensile_aff[c - 1]),
+        ),
+    ];
     if p.min_feet > 0 {
         let open_after = (0..p.n_e()).filter(|&i| p.foot[i] && next[i] == 0).count();
         out.push((
@@ -184,7 +194,8 @@ pub fn brute(p: &Plain, x: &BruteInput) -> Vec<(String, Option<bool>)> {
         let in_scope = |k: usize| k > 0 && object.as_ref().is_none_or(|o| p.object[k - 1] == *o);
         out.push((
             format!("cap-{object:?}-{max}"),
-            (establish && in_scope(c)).then(|| next.iter().filter(|&&k| in_scope(k)).count() <= *max),
+            (establish && in_scope(c))
+                .then(|| next.iter().filter(|&&k| in_scope(k)).count() <= *max),
         ));
     }
     if p.no_undo {

@@ -9,7 +9,7 @@ mod robot;
 mod rules;
 mod task;
 
-use crate::ast::{Environment, Param, Problem, Rules, Vec3};
+use crate::ast::{Environment, Param, Problem, Vec3};
 use crate::diagnostic::{Code, Diagnostic, dedup};
 use crate::document::{Document, Lowered};
 use crate::eval::{self, Scope};
@@ -62,6 +62,7 @@ pub fn lower(doc: &Document, variant: Option<&str>, loader: &dyn SourceLoader) -
     constants(&mut cx, &entries);
     let root_span = Span::new(doc.root, 0, 0);
     let mut top = Reader::new(&mut cx, &entries, "the file", root_span);
+    top.accept_lets();
     let robots = top.named_blocks(&mut cx, "robot");
     if robots.len() > 1 {
         cx.error(Diagnostic::error(Code::Duplicate, robots[1].0.span, "only one `robot` per task").with_label(robots[0].0.span, "first robot"));
@@ -72,9 +73,9 @@ pub fn lower(doc: &Document, variant: Option<&str>, loader: &dyn SourceLoader) -
         Some(b) => environment::lower(&mut cx, &b),
         None => Environment { ground_height: param(0.0, root_span), ground_friction: param(environment::DEFAULT_GROUND_FRICTION, root_span), obstacles: Vec::new() },
     };
-    let task = top.block(&mut cx, "task").map(|b| task::lower(&mut cx, &b));
+    let task = top.block(&mut cx, "task").map(|b| task::lower(&mut cx, &b, robot.as_ref(), &objects));
     let rules = match top.block(&mut cx, "rules") {
-        Some(b) => rules::lower(&mut cx, &b),
+        Some(b) => rules::lower(&mut cx, &b, robot.as_ref(), &objects),
         None => rules::defaults(root_span),
     };
     let blocks = entries.iter().any(|e| matches!(e, Entry::Block(_)));
@@ -85,8 +86,7 @@ pub fn lower(doc: &Document, variant: Option<&str>, loader: &dyn SourceLoader) -
         cx.error(Diagnostic::error(Code::Missing, root_span, "no `task` block").with_help("add `task { start { ... } goal { ... } }`"));
     }
     top.finish(&mut cx);
-    let mut problem = Problem { variant: variant_name, robot, objects, environment, task, rules };
-    refs::check(&mut cx, &mut problem);
+    let problem = Problem { variant: variant_name, robot, objects, environment, task, rules };
     Lowered { problem, diagnostics: dedup(cx.diags) }
 }
 

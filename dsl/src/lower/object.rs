@@ -33,10 +33,8 @@ pub fn lower(cx: &mut Cx<'_>, name: Spanned<String>, b: &BlockRef<'_>) -> Object
             ObjectKind::Planar(PlanarBody { ground_friction: param(0.0, r.span()), contact_points: Vec::new(), span: r.span() })
         }
     };
-    let mass = r.req_quantity(cx, "mass", &[Dim::MASS]);
-    check_bounds(cx, &mass, "a mass", Some(0.0), None, true);
-    let inertia = r.req_quantity(cx, "inertia", &[Dim::INERTIA]);
-    check_bounds(cx, &inertia, "an inertia", Some(0.0), None, true);
+    let mass = r.req_bounded(cx, "mass", &[Dim::MASS], "a mass", Some(0.0), None, true);
+    let inertia = r.req_bounded(cx, "inertia", &[Dim::INERTIA], "an inertia", Some(0.0), None, true);
     let dynamics = dynamics(cx, &mut r, &kind);
     let shapes = shapes(cx, &mut r);
     let affordances = affordances(cx, &mut r);
@@ -64,8 +62,7 @@ fn joint(cx: &mut Cx<'_>, name: Spanned<String>, b: &BlockRef<'_>) -> ObjectJoin
 
 fn planar_body(cx: &mut Cx<'_>, b: &BlockRef<'_>) -> PlanarBody {
     let mut r = b.reader(cx, "`planar`");
-    let ground_friction = r.req_quantity(cx, "ground_friction", PLAIN);
-    check_bounds(cx, &ground_friction, "a friction coefficient", Some(0.0), None, false);
+    let ground_friction = r.req_bounded(cx, "ground_friction", PLAIN, "a friction coefficient", Some(0.0), None, false);
     let mut contact_points = Vec::new();
     match r.value(cx, "contact_points") {
         Some((v, _)) => match &v.v {
@@ -133,9 +130,7 @@ pub fn shapes(cx: &mut Cx<'_>, r: &mut Reader<'_>) -> Vec<Shape> {
 }
 
 fn positive(cx: &mut Cx<'_>, r: &mut Reader<'_>, key: &'static str, what: &str) -> Param {
-    let p = r.req_quantity(cx, key, LENGTH);
-    check_bounds(cx, &p, what, Some(0.0), None, true);
-    p
+    r.req_bounded(cx, key, LENGTH, what, Some(0.0), None, true)
 }
 
 fn shape(cx: &mut Cx<'_>, kind: &str, name: Spanned<String>, b: &BlockRef<'_>) -> Shape {
@@ -183,8 +178,7 @@ fn affordances(cx: &mut Cx<'_>, r: &mut Reader<'_>) -> Vec<Affordance> {
             Ns,
         }
         let k = a.choice(cx, "type", &[("prehensile_point", K::Pp), ("nonprehensile_point", K::Np), ("nonprehensile_surface", K::Ns)]);
-        let friction = a.req_quantity(cx, "friction", PLAIN);
-        check_bounds(cx, &friction, "a friction coefficient", Some(0.0), None, false);
+        let friction = a.req_bounded(cx, "friction", PLAIN, "a friction coefficient", Some(0.0), None, false);
         let kind = match k.map(|k| k.value) {
             Some(K::Pp) | None => {
                 let position = a.req_vec3(cx, "position", Dim::LENGTH);

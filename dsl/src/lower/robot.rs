@@ -24,7 +24,7 @@ pub fn lower(cx: &mut Cx<'_>, name: Spanned<String>, b: &BlockRef<'_>) -> Robot 
     if !postures.iter().any(|p| p.name.value == "nominal") {
         cx.error(Diagnostic::error(Code::Missing, r.span(), "the robot has no `posture nominal` block").with_span_label("the nominal posture is required"));
     }
-    let gaits = r.named_blocks(cx, "gait").into_iter().map(|(n, gb)| gait(cx, n, &gb)).collect();
+    let gaits: Vec<Gait> = r.named_blocks(cx, "gait").into_iter().map(|(n, gb)| gait(cx, n, &gb)).collect();
     let joint_limits = match r.block(cx, "joint_limits") {
         Some(jb) => joint_limits(cx, &jb),
         None => JointLimits { enabled: Spanned::new(true, r.span()), scale: param(1.0, r.span()), overrides: Vec::new() },
@@ -33,6 +33,7 @@ pub fn lower(cx: &mut Cx<'_>, name: Spanned<String>, b: &BlockRef<'_>) -> Robot 
         Some(sb) => self_collision(cx, &sb),
         None => SelfCollision { enabled: Spanned::new(true, r.span()), min_distance: param(DEFAULT_MIN_DISTANCE, r.span()), pairs: Vec::new() },
     };
+    check_gait_phases(cx, &end_effectors, &gaits);
     r.finish(cx);
     Robot { name, urdf, base_link, end_effectors, postures, gaits, joint_limits, self_collision, span: b.span() }
 }
@@ -52,8 +53,7 @@ fn end_effector(cx: &mut Cx<'_>, name: Spanned<String>, b: &BlockRef<'_>) -> End
         .unwrap_or(Spanned::new(ContactType::Nonprehensile, r.span()));
     let radius = r.quantity_or(cx, "radius", Dim::LENGTH, 0.0);
     check_bounds(cx, &radius, "a contact radius", Some(0.0), None, false);
-    let max_force = r.req_quantity(cx, "max_force", &[Dim::FORCE]);
-    check_bounds(cx, &max_force, "a force limit", Some(0.0), None, true);
+    let max_force = r.req_bounded(cx, "max_force", &[Dim::FORCE], "a force limit", Some(0.0), None, true);
     let max_torque = r.quantity(cx, "max_torque", &[Dim::TORQUE]);
     if let Some(t) = &max_torque {
         check_bounds(cx, t, "a torque limit", Some(0.0), None, true);
@@ -67,8 +67,7 @@ fn end_effector(cx: &mut Cx<'_>, name: Spanned<String>, b: &BlockRef<'_>) -> End
 
 fn posture(cx: &mut Cx<'_>, name: Spanned<String>, b: &BlockRef<'_>) -> Posture {
     let mut r = b.reader(cx, &format!("posture `{}`", name.value));
-    let base_height = r.req_quantity(cx, "base_height", LENGTH);
-    check_bounds(cx, &base_height, "the base height", Some(0.0), None, true);
+    let base_height = r.req_bounded(cx, "base_height", LENGTH, "the base height", Some(0.0), None, true);
     let mut joints = Vec::new();
     if let Some(jb) = r.block(cx, "joints") {
         let mut jr = jb.reader(cx, "`joints`");
@@ -89,10 +88,8 @@ fn gait(cx: &mut Cx<'_>, name: Spanned<String>, b: &BlockRef<'_>) -> Gait {
     let kind = if standing.as_ref().is_some_and(|s| s.value) {
         GaitKind::Standing
     } else {
-        let period = r.req_quantity(cx, "period", &[Dim::TIME]);
-        check_bounds(cx, &period, "a gait period", Some(0.0), None, true);
-        let duty_factor = r.req_quantity(cx, "duty_factor", PLAIN);
-        check_bounds(cx, &duty_factor, "a duty factor", Some(0.0), Some(1.0), true);
+        let period = r.req_bounded(cx, "period", &[Dim::TIME], "a gait period", Some(0.0), None, true);
+        let duty_factor = r.req_bounded(cx, "duty_factor", PLAIN, "a duty factor", Some(0.0), Some(1.0), true);
         let mut phases = Vec::new();
         match r.block(cx, "phases") {
             Some(pb) => {
@@ -166,4 +163,21 @@ fn self_collision(cx: &mut Cx<'_>, b: &BlockRef<'_>) -> SelfCollision {
     }
     r.finish(cx);
     SelfCollision { enabled, min_distance, pairs }
+}
+
+/// Every periodic gait gives a phase to each foot, and only to feet.
+fn check_gait_phases(cx: &mut Cx<'_>, ees: &[EndEffector], gaits: &[Gait]) {
+    let feet: Vec<&str> = ees.iter().filter(|e| e.category.value == Category::Foot).map(|e| e.name.value.as_str()).collect();
+    for g in gaits {
+        let GaitKind::Periodic { phases, .. } = &g.kind else { continue };
+        for (k, _) in phases {
+            if !feet.contains(&k.value.as_str()) {
+                super::refs::unknown_name(cx, "foot", k, &feet);
+            }
+        }
+        let missing: Vec<&str> = feet.iter().copied().filter(|f| !phases.iter().any(|(k, _)| k.value == *f)).collect();
+        if !missing.is_empty() && !phases.is_empty() {
+            cx.error(Diagnostic::error(Code::Missing, g.name.span, format!("gait `{}` gives no phase to {}", g.name.value, missing.join(", "))));
+        }
+    }
 }

@@ -1,7 +1,7 @@
 //! The `task` block: start state, goal region over the reference space, manipulators, gait and
 //! planner settings.
 
-use super::{ANGLE, LENGTH, PLAIN, param, refs};
+use super::{ANGLE, LENGTH, param, refs};
 use crate::ast::*;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::eval::Value;
@@ -60,8 +60,14 @@ pub fn lower(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: 
     }
     let gait = gait.or_else(|| robot.and_then(|r| r.gait("stand").or(r.gaits.first())).map(|g| g.name.clone()));
     let planner = match r.block(cx, "planner") {
-        Some(pb) => planner(cx, &mut pb.reader(cx, "`planner`")),
-        None => planner(cx, &mut Reader::new(cx, &[], "`planner`", at)),
+        Some(pb) => {
+            let pr = pb.reader(cx, "`planner`");
+            planner(cx, pr)
+        }
+        None => {
+            let pr = Reader::new(cx, &[], "`planner`", at);
+            planner(cx, pr)
+        }
     };
     r.finish(cx);
     Task { start, goal, manipulators, gait, planner, span: b.span() }
@@ -190,7 +196,7 @@ fn goal(cx: &mut Cx<'_>, b: &BlockRef<'_>, objects: &[Object]) -> Goal {
     Goal { base_x, base_y, base_yaw, objects: goals, span: b.span() }
 }
 
-fn planner(cx: &mut Cx<'_>, r: &mut Reader<'_>) -> PlannerSettings {
+fn planner(cx: &mut Cx<'_>, mut r: Reader<'_>) -> PlannerSettings {
     let horizon = r.quantity_or(cx, "horizon", Dim::TIME, DEFAULT_HORIZON);
     check_bounds(cx, &horizon, "the horizon", Some(0.0), None, true);
     let time_step = r.quantity_or(cx, "time_step", Dim::TIME, DEFAULT_TIME_STEP);
@@ -205,7 +211,6 @@ fn planner(cx: &mut Cx<'_>, r: &mut Reader<'_>) -> PlannerSettings {
     let switch_cost = r.quantity_or(cx, "switch_cost", Dim::NONE, DEFAULT_SWITCH_COST);
     check_bounds(cx, &switch_cost, "the switch cost", Some(0.0), None, false);
     let max_extensions = r.count(cx, "max_extensions").unwrap_or(Spanned::new(DEFAULT_MAX_EXTENSIONS, r.span()));
-    let _ = PLAIN;
     r.finish(cx);
     PlannerSettings { horizon, time_step, seed, time_budget, goal_bias, heuristic_weight, switch_cost, max_extensions }
 }

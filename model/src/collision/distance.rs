@@ -27,6 +27,7 @@
 
 use nalgebra::{Isometry3, Point3, Unit, Vector3, Vector6};
 use parry3d_f64::query;
+use parry3d_f64::shape::Shape;
 
 use super::CollisionShape;
 
@@ -82,23 +83,35 @@ pub fn signed_distance(
     max_distance: f64,
 ) -> Option<SignedDistance> {
     let (ca, cb) = (a.centre(pose_a), b.centre(pose_b));
-    if max_distance.is_finite() && (cb - ca).norm() - a.bounding_radius() - b.bounding_radius() > max_distance {
+    if max_distance.is_finite()
+        && (cb - ca).norm() - a.bounding_radius() - b.bounding_radius() > max_distance
+    {
         return None;
     }
     let pa = a.parry_pose(pose_a);
     let pb = b.parry_pose(pose_b);
-    let prediction = if max_distance.is_finite() { max_distance.max(0.0) } else { f64::MAX };
+    if a.core().is_some() || b.core().is_some() {
+        match core_distance(a, &pa, b, &pb, max_distance) {
+            CoreResult::Found(d) => return Some(d),
+            CoreResult::Far => return None,
+            CoreResult::CoresOverlap => {}
+        }
+    }
+    let prediction = prediction_for(max_distance, 0.0);
     match query::contact(&pa, a.parry().as_ref(), &pb, b.parry().as_ref(), prediction) {
-        Ok(Some(c)) => {
-            let normal_ok = c.normal1.iter().all(|v| v.is_finite()) && (c.normal1.norm() - 1.0).abs() < 1e-6;
-            let finite = c.dist.is_finite() && c.point1.iter().chain(c.point2.iter()).all(|v| v.is_finite());
-            if normal_ok && finite {
-                return Some(SignedDistance { distance: c.dist, point_a: c.point1, point_b: c.point2, normal: c.normal1, fallback: false });
+        Ok(Some(mut c)) => {
+            if a.is_curved() || b.is_curved() {
+                polish(&pa, a.parry().as_ref(), &pb, b.parry().as_ref(), &mut c);
+            }
+            if let Some(d) = accept(&c, 0.0, 0.0) {
+                return Some(d);
             }
         }
         Ok(None) => {
             // Either farther than the prediction, or EPA gave up on an overlap.
-            let overlapping = query::intersection_test(&pa, a.parry().as_ref(), &pb, b.parry().as_ref()).unwrap_or(true);
+            let overlapping =
+                query::intersection_test(&pa, a.parry().as_ref(), &pb, b.parry().as_ref())
+                    .unwrap_or(true);
             if !overlapping && max_distance.is_finite() {
                 return None;
             }
@@ -109,8 +122,139 @@ pub fn signed_distance(
     (fallback.distance <= max_distance).then_some(fallback)
 }
 
+/// Below this core distance (metres) the normal between two rounded shapes' cores
+/// is ill-conditioned, so the query runs on the full shapes (then overlapping by
+/// about the sum of the radii, where EPA is well-posed).
+const CORE_GAP: f64 = 1e-6;
+
+enum CoreResult {
+    Found(SignedDistance),
+    Far,
+    CoresOverlap,
+}
+
+/// The distance between the cores of rounded shapes, minus their radii.
+fn core_distance(
+    a: &CollisionShape,
+    pa: &Isometry3<f64>,
+    b: &CollisionShape,
+    pb: &Isometry3<f64>,
+    max_distance: f64,
+) -> CoreResult {
+    let (core_a, ra) = a.core().unwrap_or((a.parry(), 0.0));
+    let (core_b, rb) = b.core().unwrap_or((b.parry(), 0.0));
+    let prediction = prediction_for(max_distance, ra + rb);
+    match query::contact(pa, core_a.as_ref(), pb, core_b.as_ref(), prediction) {
+        Ok(Some(mut c)) if c.dist > CORE_GAP => {
+            if a.is_curved() || b.is_curved() {
+                polish(pa, core_a.as_ref(), pb, core_b.as_ref(), &mut c);
+            }
+            accept(&c, ra, rb).map_or(CoreResult::CoresOverlap, CoreResult::Found)
+        }
+        Ok(None) if max_distance.is_finite() => {
+            let overlapping =
+                query::intersection_test(pa, core_a.as_ref(), pb, core_b.as_ref()).unwrap_or(true);
+            if overlapping {
+                CoreResult::CoresOverlap
+            } else {
+                CoreResult::Far
+            }
+        }
+        _ => CoreResult::CoresOverlap,
+    }
+}
+
+/// Separated results closer than this (metres) are not polished: the direction
+/// between nearly coincident points is ill-conditioned.
+const POLISH_MIN_DISTANCE: f64 = 1e-6;
+
+/// Iteration cap of the polishing; each iteration is two exact projections.
+const POLISH_ITERATIONS: usize = 32;
+
+/// Refines a separated GJK result on a curved shape by alternating exact point
+/// projections (von Neumann): the distance between the iterates never increases
+/// and converges to the true distance, with both points on the surfaces. GJK on
+/// a cylinder stops with witness points up to ~1e-5 m inside the true surface;
+/// the projections bring the distance to ~1e-10 m. They converge linearly with a
+/// rate of about d / (d + curvature radius), so the normal of a far pair is less
+/// polished (~1e-6 at d = 0.3 m against a 0.2 m rim) than its distance.
+fn polish(
+    pa: &Isometry3<f64>,
+    a: &dyn Shape,
+    pb: &Isometry3<f64>,
+    b: &dyn Shape,
+    c: &mut query::Contact,
+) {
+    if !(c.dist > POLISH_MIN_DISTANCE) {
+        return;
+    }
+    let mut p1 = c.point1;
+    let mut p2 = b.project_point(pb, &p1, true).point;
+    let mut best = (p2 - p1).norm();
+    for _ in 0..POLISH_ITERATIONS {
+        let q1 = a.project_point(pa, &p2, true).point;
+        let q2 = b.project_point(pb, &q1, true).point;
+        let d = (q2 - q1).norm();
+        if !(d < best) {
+            break;
+        }
+        let converged = best - d <= 1e-14 * best;
+        (p1, p2, best) = (q1, q2, d);
+        if converged {
+            break;
+        }
+    }
+    if best <= POLISH_MIN_DISTANCE || !best.is_finite() {
+        return;
+    }
+    if let Some(n) = Unit::try_new(p2 - p1, 0.0) {
+        c.point1 = p1;
+        c.point2 = p2;
+        c.normal1 = n;
+        c.normal2 = -n;
+        c.dist = best;
+    }
+}
+
+fn prediction_for(max_distance: f64, dilation: f64) -> f64 {
+    if max_distance.is_finite() {
+        max_distance.max(0.0) + dilation
+    } else {
+        f64::MAX
+    }
+}
+
+/// A parry contact between (cores of) shapes as a signed distance, with the cores
+/// dilated by `ra` and `rb`; `None` if parry's output is not finite.
+fn accept(c: &query::Contact, ra: f64, rb: f64) -> Option<SignedDistance> {
+    let normal_ok =
+        c.normal1.iter().all(|v| v.is_finite()) && (c.normal1.norm() - 1.0).abs() < 1e-6;
+    let finite = c.dist.is_finite()
+        && c.point1
+            .iter()
+            .chain(c.point2.iter())
+            .all(|v| v.is_finite());
+    if !(normal_ok && finite) {
+        return None;
+    }
+    let n = c.normal1.into_inner();
+    Some(SignedDistance {
+        distance: c.dist - ra - rb,
+        point_a: c.point1 + ra * n,
+        point_b: c.point2 - rb * n,
+        normal: c.normal1,
+        fallback: false,
+    })
+}
+
 /// Separation of the two shapes along the centre axis, from their support points.
-fn axis_separation(a: &CollisionShape, pa: &Isometry3<f64>, b: &CollisionShape, pb: &Isometry3<f64>, axis: &Vector3<f64>) -> SignedDistance {
+fn axis_separation(
+    a: &CollisionShape,
+    pa: &Isometry3<f64>,
+    b: &CollisionShape,
+    pb: &Isometry3<f64>,
+    axis: &Vector3<f64>,
+) -> SignedDistance {
     let normal = Unit::try_new(*axis, 1e-12).unwrap_or_else(Vector3::z_axis);
     let support = |s: &CollisionShape, pose: &Isometry3<f64>, dir: &Vector3<f64>| {
         s.parry()
@@ -120,5 +264,73 @@ fn axis_separation(a: &CollisionShape, pa: &Isometry3<f64>, b: &CollisionShape, 
     };
     let point_a = support(a, pa, &normal.into_inner());
     let point_b = support(b, pb, &(-normal.into_inner()));
-    SignedDistance { distance: normal.dot(&(point_b - point_a)), point_a, point_b, normal, fallback: true }
+    SignedDistance {
+        distance: normal.dot(&(point_b - point_a)),
+        point_a,
+        point_b,
+        normal,
+        fallback: true,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collision::Geometry;
+
+    fn shape(g: Geometry) -> CollisionShape {
+        CollisionShape::new(g, Isometry3::identity()).unwrap()
+    }
+
+    #[test]
+    fn axis_fallback_is_finite_for_coincident_centres() {
+        let (a, b) = (
+            shape(Geometry::Sphere { radius: 0.3 }),
+            shape(Geometry::cuboid([0.2, 0.4, 0.6])),
+        );
+        let pose = Isometry3::identity();
+        let d = axis_separation(
+            &a,
+            &a.parry_pose(&pose),
+            &b,
+            &b.parry_pose(&pose),
+            &Vector3::zeros(),
+        );
+        // Centres coincide: world z; overlap along z is 0.3 + 0.3.
+        assert!(d.fallback && (d.normal.into_inner() - Vector3::z()).norm() == 0.0);
+        assert!((d.distance + 0.6).abs() < 1e-12, "{d:?}");
+        let g = d.gradient(&pose, &pose);
+        assert!(
+            g.body_a
+                .iter()
+                .chain(g.body_b.iter())
+                .all(|v| v.is_finite())
+        );
+    }
+
+    #[test]
+    fn axis_fallback_bounds_the_true_distance_from_above() {
+        // Along any axis the support-point separation is at least the signed distance.
+        let (a, b) = (
+            shape(Geometry::capsule(0.1, 0.5)),
+            shape(Geometry::cuboid([0.3, 0.3, 0.3])),
+        );
+        let pa = Isometry3::translation(0.1, 0.2, 0.0);
+        let pb = Isometry3::rotation(Vector3::new(0.3, 0.2, 0.1))
+            * Isometry3::translation(0.35, 0.1, 0.05);
+        let exact = signed_distance(&a, &pa, &b, &pb, f64::INFINITY).unwrap();
+        for axis in [
+            Vector3::x(),
+            Vector3::new(1.0, 1.0, 0.0),
+            pb.translation.vector - pa.translation.vector,
+        ] {
+            let f = axis_separation(&a, &a.parry_pose(&pa), &b, &b.parry_pose(&pb), &axis);
+            assert!(
+                f.distance >= exact.distance - 1e-12,
+                "{} < {}",
+                f.distance,
+                exact.distance
+            );
+        }
+    }
 }

@@ -11,7 +11,8 @@
 //!
 //! Layout: [`shape`] (geometries posed in a body frame), [`distance`] (signed
 //! distance, witness points, normal, gradient), [`pairs`] (bodies, pair
-//! filtering, batch evaluation from a slice of body poses).
+//! filtering, batch evaluation from a slice of body poses), [`robot`] (the bodies
+//! of a loaded URDF robot).
 //!
 //! Conventions: poses are `nalgebra::Isometry3<f64>` (body → world); gradients are
 //! with respect to body twists `(v, ω)`, linear first, world-aligned at the body
@@ -20,10 +21,15 @@
 
 pub mod distance;
 pub mod pairs;
+pub mod robot;
 pub mod shape;
 
 pub use distance::{DistanceGradient, SignedDistance, signed_distance};
-pub use pairs::{BodyKind, CollisionModel, CollisionPair, LinkGeometry, Margins, PairDistance, PairFilter, PairKind};
+pub use pairs::{
+    BodyKind, CollisionModel, CollisionPair, LinkGeometry, Margins, PairDistance, PairFilter,
+    PairKind,
+};
+pub use robot::{RobotCollision, robot_collision};
 pub use shape::{CollisionShape, Geometry};
 
 /// Errors building or evaluating a collision model. Each names what is wrong so the
@@ -37,6 +43,15 @@ pub enum CollisionError {
         shape: &'static str,
         /// What is wrong.
         reason: String,
+    },
+    /// A shape of a robot link is invalid.
+    #[error("link `{link}`: {source}")]
+    InLink {
+        /// The URDF link.
+        link: String,
+        /// What is wrong with its shape.
+        #[source]
+        source: Box<CollisionError>,
     },
     /// Two bodies share a name.
     #[error("two collision bodies are named `{name}`")]

@@ -82,7 +82,12 @@ pub struct Margins {
 
 impl Default for Margins {
     fn default() -> Self {
-        Self { robot_self: 0.02, robot_object: 0.02, robot_environment: 0.05, object_environment: 0.01 }
+        Self {
+            robot_self: 0.02,
+            robot_object: 0.02,
+            robot_environment: 0.05,
+            object_environment: 0.01,
+        }
     }
 }
 
@@ -183,11 +188,17 @@ impl CollisionModel {
         let mut pairs = Vec::new();
         for i in 0..bodies.len() {
             for j in (i + 1)..bodies.len() {
-                let Some((kind, a, b)) = pair_kind(&bodies, i, j) else { continue };
-                if !kind_enabled(filter, kind) || names_listed(&filter.disabled, &bodies[a].name, &bodies[b].name) {
+                let Some((kind, a, b)) = pair_kind(&bodies, i, j) else {
+                    continue;
+                };
+                if !kind_enabled(filter, kind)
+                    || names_listed(&filter.disabled, &bodies[a].name, &bodies[b].name)
+                {
                     continue;
                 }
-                if kind == PairKind::RobotSelf && tree_distance(&bodies, &depth, a, b) <= filter.adjacency_depth {
+                if kind == PairKind::RobotSelf
+                    && tree_distance(&bodies, &depth, a, b) <= filter.adjacency_depth
+                {
                     continue;
                 }
                 let margin = filter
@@ -197,12 +208,23 @@ impl CollisionModel {
                     .map_or_else(|| kind_margin(&filter.margins, kind), |(_, _, m)| *m);
                 for sa in 0..bodies[a].shapes.len() {
                     for sb in 0..bodies[b].shapes.len() {
-                        pairs.push(CollisionPair { kind, body_a: a, shape_a: sa, body_b: b, shape_b: sb, margin });
+                        pairs.push(CollisionPair {
+                            kind,
+                            body_a: a,
+                            shape_a: sa,
+                            body_b: b,
+                            shape_b: sb,
+                            margin,
+                        });
                     }
                 }
             }
         }
-        Ok(Self { bodies, pairs, activation_distance: filter.activation_distance })
+        Ok(Self {
+            bodies,
+            pairs,
+            activation_distance: filter.activation_distance,
+        })
     }
 
     /// The bodies, in the order poses are expected.
@@ -223,18 +245,34 @@ impl CollisionModel {
     /// Distance and gradient of one pair.
     ///
     /// Returns `Ok(None)` when the pair is beyond the activation distance.
-    pub fn evaluate_pair(&self, index: usize, poses: &[Isometry3<f64>]) -> Result<Option<PairDistance>, CollisionError> {
+    pub fn evaluate_pair(
+        &self,
+        index: usize,
+        poses: &[Isometry3<f64>],
+    ) -> Result<Option<PairDistance>, CollisionError> {
         self.check_poses(poses)?;
-        let pair = self.pairs.get(index).ok_or(CollisionError::PairIndex { index, count: self.pairs.len() })?;
+        let pair = self.pairs.get(index).ok_or(CollisionError::PairIndex {
+            index,
+            count: self.pairs.len(),
+        })?;
         Ok(self.eval(index, pair, poses))
     }
 
     /// Distances and gradients of every active pair, appended to `out` in pair order
     /// (`out` is cleared first, so its allocation is reused across calls).
-    pub fn evaluate_into(&self, poses: &[Isometry3<f64>], out: &mut Vec<PairDistance>) -> Result<(), CollisionError> {
+    pub fn evaluate_into(
+        &self,
+        poses: &[Isometry3<f64>],
+        out: &mut Vec<PairDistance>,
+    ) -> Result<(), CollisionError> {
         self.check_poses(poses)?;
         out.clear();
-        out.extend(self.pairs.iter().enumerate().filter_map(|(i, p)| self.eval(i, p, poses)));
+        out.extend(
+            self.pairs
+                .iter()
+                .enumerate()
+                .filter_map(|(i, p)| self.eval(i, p, poses)),
+        );
         Ok(())
     }
 
@@ -245,18 +283,32 @@ impl CollisionModel {
         Ok(out)
     }
 
-    fn eval(&self, index: usize, pair: &CollisionPair, poses: &[Isometry3<f64>]) -> Option<PairDistance> {
+    fn eval(
+        &self,
+        index: usize,
+        pair: &CollisionPair,
+        poses: &[Isometry3<f64>],
+    ) -> Option<PairDistance> {
         let (pa, pb) = (&poses[pair.body_a], &poses[pair.body_b]);
         let sa = &self.bodies[pair.body_a].shapes[pair.shape_a];
         let sb = &self.bodies[pair.body_b].shapes[pair.shape_b];
         let distance = signed_distance(sa, pa, sb, pb, self.activation_distance)?;
         let g = distance.gradient(pa, pb);
-        Some(PairDistance { pair: index, distance, gradient_a: g.body_a, gradient_b: g.body_b, margin: pair.margin })
+        Some(PairDistance {
+            pair: index,
+            distance,
+            gradient_a: g.body_a,
+            gradient_b: g.body_b,
+            margin: pair.margin,
+        })
     }
 
     fn check_poses(&self, poses: &[Isometry3<f64>]) -> Result<(), CollisionError> {
         if poses.len() != self.bodies.len() {
-            return Err(CollisionError::PoseCount { expected: self.bodies.len(), got: poses.len() });
+            return Err(CollisionError::PoseCount {
+                expected: self.bodies.len(),
+                got: poses.len(),
+            });
         }
         Ok(())
     }
@@ -265,12 +317,23 @@ impl CollisionModel {
 fn validate_bodies(bodies: &[LinkGeometry]) -> Result<(), CollisionError> {
     for (i, b) in bodies.iter().enumerate() {
         if bodies[..i].iter().any(|o| o.name == b.name) {
-            return Err(CollisionError::DuplicateBody { name: b.name.clone() });
+            return Err(CollisionError::DuplicateBody {
+                name: b.name.clone(),
+            });
         }
         if let BodyKind::RobotLink { parent: Some(p) } = b.kind {
-            let parent_is_link = matches!(bodies.get(p), Some(LinkGeometry { kind: BodyKind::RobotLink { .. }, .. }));
+            let parent_is_link = matches!(
+                bodies.get(p),
+                Some(LinkGeometry {
+                    kind: BodyKind::RobotLink { .. },
+                    ..
+                })
+            );
             if p == i || !parent_is_link {
-                return Err(CollisionError::InvalidParent { body: b.name.clone(), parent: p });
+                return Err(CollisionError::InvalidParent {
+                    body: b.name.clone(),
+                    parent: p,
+                });
             }
         }
     }
@@ -284,7 +347,9 @@ fn validate_bodies(bodies: &[LinkGeometry]) -> Result<(), CollisionError> {
             }
         }
         if matches!(bodies[cur].kind, BodyKind::RobotLink { parent: Some(_) }) {
-            return Err(CollisionError::KinematicLoop { body: b.name.clone() });
+            return Err(CollisionError::KinematicLoop {
+                body: b.name.clone(),
+            });
         }
     }
     Ok(())
@@ -295,7 +360,10 @@ fn validate_filter(bodies: &[LinkGeometry], filter: &PairFilter) -> Result<(), C
         if bodies.iter().any(|b| b.name == name) {
             Ok(())
         } else {
-            Err(CollisionError::UnknownBody { name: name.to_owned(), context })
+            Err(CollisionError::UnknownBody {
+                name: name.to_owned(),
+                context,
+            })
         }
     };
     for (x, y) in &filter.disabled {
@@ -306,7 +374,10 @@ fn validate_filter(bodies: &[LinkGeometry], filter: &PairFilter) -> Result<(), C
         known(x, "margin override")?;
         known(y, "margin override")?;
         if !m.is_finite() {
-            return Err(CollisionError::InvalidMargin { pair: format!("{x}–{y}"), value: *m });
+            return Err(CollisionError::InvalidMargin {
+                pair: format!("{x}–{y}"),
+                value: *m,
+            });
         }
     }
     let ms = &filter.margins;
@@ -317,11 +388,17 @@ fn validate_filter(bodies: &[LinkGeometry], filter: &PairFilter) -> Result<(), C
         ("object_environment", ms.object_environment),
     ] {
         if !m.is_finite() {
-            return Err(CollisionError::InvalidMargin { pair: name.to_owned(), value: m });
+            return Err(CollisionError::InvalidMargin {
+                pair: name.to_owned(),
+                value: m,
+            });
         }
     }
     if filter.activation_distance.is_nan() {
-        return Err(CollisionError::InvalidMargin { pair: "activation_distance".to_owned(), value: f64::NAN });
+        return Err(CollisionError::InvalidMargin {
+            pair: "activation_distance".to_owned(),
+            value: f64::NAN,
+        });
     }
     Ok(())
 }

@@ -48,11 +48,19 @@ impl Affordance {
     pub fn prehensile_point(name: &str, local: Isometry3<f64>) -> Result<Self, ObjectError> {
         check_name(name)?;
         check_isometry(name, &local)?;
-        Ok(Self { name: name.to_owned(), kind: AffordanceKind::PrehensilePoint, local })
+        Ok(Self {
+            name: name.to_owned(),
+            kind: AffordanceKind::PrehensilePoint,
+            local,
+        })
     }
 
     /// A nonprehensile point at `point` with outward normal `normal` (body frame).
-    pub fn nonprehensile_point(name: &str, point: Point3<f64>, normal: Vector3<f64>) -> Result<Self, ObjectError> {
+    pub fn nonprehensile_point(
+        name: &str,
+        point: Point3<f64>,
+        normal: Vector3<f64>,
+    ) -> Result<Self, ObjectError> {
         check_name(name)?;
         let rotation = frame_with_z(name, &normal, None)?;
         check_point(name, &point)?;
@@ -77,7 +85,11 @@ impl Affordance {
         check_point(name, &centre)?;
         let rotation = frame_with_z(name, &normal, Some(&first_side))?;
         if !half_extents.iter().all(|h| h.is_finite() && *h > 0.0) {
-            return Err(ObjectError::invalid(name, "half_extents", "must be finite and > 0"));
+            return Err(ObjectError::invalid(
+                name,
+                "half_extents",
+                "must be finite and > 0",
+            ));
         }
         Ok(Self {
             name: name.to_owned(),
@@ -95,7 +107,9 @@ impl Affordance {
     /// about the normal; `None` for point affordances.
     pub fn surface_corners(&self) -> Option<[Point3<f64>; 4]> {
         match self.kind {
-            AffordanceKind::NonprehensileSurface { half_extents: [a, b] } => {
+            AffordanceKind::NonprehensileSurface {
+                half_extents: [a, b],
+            } => {
                 let c = |x: f64, y: f64| self.local * Point3::new(x, y, 0.0);
                 Some([c(a, b), c(-a, b), c(-a, -b), c(a, -b)])
             }
@@ -106,7 +120,11 @@ impl Affordance {
 
 fn check_name(name: &str) -> Result<(), ObjectError> {
     if name.trim().is_empty() {
-        return Err(ObjectError::invalid("<unnamed affordance>", "name", "must not be empty"));
+        return Err(ObjectError::invalid(
+            "<unnamed affordance>",
+            "name",
+            "must not be empty",
+        ));
     }
     Ok(())
 }
@@ -120,18 +138,32 @@ fn check_point(name: &str, p: &Point3<f64>) -> Result<(), ObjectError> {
 }
 
 fn check_isometry(name: &str, iso: &Isometry3<f64>) -> Result<(), ObjectError> {
-    let finite = iso.translation.vector.iter().chain(iso.rotation.coords.iter()).all(|v| v.is_finite());
-    if finite { Ok(()) } else { Err(ObjectError::invalid(name, "frame", "must be finite")) }
+    let finite = iso
+        .translation
+        .vector
+        .iter()
+        .chain(iso.rotation.coords.iter())
+        .all(|v| v.is_finite());
+    if finite {
+        Ok(())
+    } else {
+        Err(ObjectError::invalid(name, "frame", "must be finite"))
+    }
 }
 
 /// A rotation whose z axis is `normal`; x follows `first_side` projected onto the
 /// plane if given, otherwise the world axis least aligned with the normal (a
 /// deterministic completion, so the same input gives the same frame).
-fn frame_with_z(name: &str, normal: &Vector3<f64>, first_side: Option<&Vector3<f64>>) -> Result<UnitQuaternion<f64>, ObjectError> {
+fn frame_with_z(
+    name: &str,
+    normal: &Vector3<f64>,
+    first_side: Option<&Vector3<f64>>,
+) -> Result<UnitQuaternion<f64>, ObjectError> {
     if !normal.iter().all(|v| v.is_finite()) {
         return Err(ObjectError::invalid(name, "normal", "must be finite"));
     }
-    let z = Unit::try_new(*normal, 1e-12).ok_or_else(|| ObjectError::invalid(name, "normal", "must be non-zero"))?;
+    let z = Unit::try_new(*normal, 1e-12)
+        .ok_or_else(|| ObjectError::invalid(name, "normal", "must be non-zero"))?;
     let seed = match first_side {
         Some(side) => {
             if !side.iter().all(|v| v.is_finite()) {
@@ -150,8 +182,9 @@ fn frame_with_z(name: &str, normal: &Vector3<f64>, first_side: Option<&Vector3<f
             }
         }
     };
-    let x = Unit::try_new(seed - z.dot(&seed) * z.into_inner(), 1e-9)
-        .ok_or_else(|| ObjectError::invalid(name, "first_side", "must not be parallel to the normal"))?;
+    let x = Unit::try_new(seed - z.dot(&seed) * z.into_inner(), 1e-9).ok_or_else(|| {
+        ObjectError::invalid(name, "first_side", "must not be parallel to the normal")
+    })?;
     let y = z.cross(&x);
     let rot = Rotation3::from_basis_unchecked(&[x.into_inner(), y, z.into_inner()]);
     Ok(UnitQuaternion::from_rotation_matrix(&rot))
@@ -186,13 +219,29 @@ mod tests {
 
     #[test]
     fn bad_affordances_are_errors_naming_the_field() {
-        let e = Affordance::nonprehensile_point("p", Point3::origin(), Vector3::zeros()).unwrap_err();
+        let e =
+            Affordance::nonprehensile_point("p", Point3::origin(), Vector3::zeros()).unwrap_err();
         assert!(e.to_string().contains("normal"), "{e}");
-        let e = Affordance::nonprehensile_surface("s", Point3::origin(), Vector3::z(), Vector3::z(), [1.0, 1.0]).unwrap_err();
+        let e = Affordance::nonprehensile_surface(
+            "s",
+            Point3::origin(),
+            Vector3::z(),
+            Vector3::z(),
+            [1.0, 1.0],
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("first_side"), "{e}");
-        let e = Affordance::nonprehensile_surface("s", Point3::origin(), Vector3::z(), Vector3::x(), [1.0, 0.0]).unwrap_err();
+        let e = Affordance::nonprehensile_surface(
+            "s",
+            Point3::origin(),
+            Vector3::z(),
+            Vector3::x(),
+            [1.0, 0.0],
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("half_extents"), "{e}");
-        let e = Affordance::nonprehensile_point("p", Point3::new(f64::NAN, 0.0, 0.0), Vector3::z()).unwrap_err();
+        let e = Affordance::nonprehensile_point("p", Point3::new(f64::NAN, 0.0, 0.0), Vector3::z())
+            .unwrap_err();
         assert!(e.to_string().contains("position"), "{e}");
     }
 }

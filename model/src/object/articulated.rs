@@ -93,7 +93,12 @@ impl ArticulatedJoint {
         Self::new(JointType::Prismatic, joint_frame, axis, mass)
     }
 
-    fn new(joint_type: JointType, joint_frame: Isometry3<f64>, axis: Unit<Vector3<f64>>, inertia: f64) -> Self {
+    fn new(
+        joint_type: JointType,
+        joint_frame: Isometry3<f64>,
+        axis: Unit<Vector3<f64>>,
+        inertia: f64,
+    ) -> Self {
         Self {
             joint_type,
             joint_frame,
@@ -101,7 +106,11 @@ impl ArticulatedJoint {
             range: None,
             inertia,
             damping: 0.0,
-            friction: SmoothFriction { kinetic: 0.0, stiction: 0.0, epsilon: 0.05 },
+            friction: SmoothFriction {
+                kinetic: 0.0,
+                stiction: 0.0,
+                epsilon: 0.05,
+            },
             spring: None,
             gravity_load: None,
             gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
@@ -111,7 +120,12 @@ impl ArticulatedJoint {
     /// Moment of inertia about an axis through the joint origin, from a rigid body's
     /// mass, centre of mass and rotational inertia about its CoM (all in the body
     /// frame): `aᵀ I_c a + m ‖c − (c·a) a‖²` (parallel-axis theorem).
-    pub fn inertia_about_axis(mass: f64, com: &Point3<f64>, inertia_at_com: &Matrix3<f64>, axis: &Unit<Vector3<f64>>) -> f64 {
+    pub fn inertia_about_axis(
+        mass: f64,
+        com: &Point3<f64>,
+        inertia_at_com: &Matrix3<f64>,
+        axis: &Unit<Vector3<f64>>,
+    ) -> f64 {
         let a = axis.into_inner();
         let perp = com.coords - com.coords.dot(&a) * a;
         a.dot(&(inertia_at_com * a)) + mass * perp.norm_squared()
@@ -128,7 +142,13 @@ impl ArticulatedJoint {
 
     pub(super) fn validate(&self, object: &str) -> Result<(), ObjectError> {
         let bad = |field: &str, reason: &str| Err(ObjectError::invalid(object, field, reason));
-        let frame_finite = self.joint_frame.translation.vector.iter().chain(self.joint_frame.rotation.coords.iter()).all(|v| v.is_finite());
+        let frame_finite = self
+            .joint_frame
+            .translation
+            .vector
+            .iter()
+            .chain(self.joint_frame.rotation.coords.iter())
+            .all(|v| v.is_finite());
         if !frame_finite {
             return bad("joint_frame", "must be finite");
         }

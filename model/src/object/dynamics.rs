@@ -55,7 +55,11 @@ impl ObjectModel {
         self.check_dim("q", q);
         self.check_dim("v", v);
         let n = self.nq();
-        let mut out = PassiveForce { force: DVector::zeros(n), d_q: DMatrix::zeros(n, n), d_v: DMatrix::zeros(n, n) };
+        let mut out = PassiveForce {
+            force: DVector::zeros(n),
+            d_q: DMatrix::zeros(n, n),
+            d_v: DMatrix::zeros(n, n),
+        };
         let body = kinematics::body_pose(&self.kind, q);
         match &self.kind {
             ObjectKind::Articulated(joint) => {
@@ -66,10 +70,15 @@ impl ObjectModel {
                 if let Some(load) = joint.gravity_load {
                     let r = body.rotation * load.com.coords;
                     let mut w = Vector6::zeros();
-                    w.fixed_rows_mut::<3>(0).copy_from(&(load.mass * joint.gravity));
+                    w.fixed_rows_mut::<3>(0)
+                        .copy_from(&(load.mass * joint.gravity));
                     let jac = kinematics::shifted_jacobian(&self.origin_jacobian, &r);
                     out.force += jac.transpose() * w;
-                    out.d_q += kinematics::jacobian_transpose_times_wrench_derivative(&self.origin_jacobian, &r, &w);
+                    out.d_q += kinematics::jacobian_transpose_times_wrench_derivative(
+                        &self.origin_jacobian,
+                        &r,
+                        &w,
+                    );
                 }
             }
             ObjectKind::Planar(planar) => {
@@ -80,12 +89,21 @@ impl ObjectModel {
                     let (force, d_force) = law.planar(&(jac_xy * v.fixed_rows::<3>(0)));
                     let w = Vector6::new(force.x, force.y, 0.0, 0.0, 0.0, 0.0);
                     out.force += jac.transpose() * w;
-                    out.d_v += DMatrix::from_iterator(3, 3, (jac_xy.transpose() * d_force * jac_xy).iter().copied());
-                    let djv = kinematics::jacobian_times_vector_derivative(&self.origin_jacobian, &r, v);
+                    out.d_v += DMatrix::from_iterator(
+                        3,
+                        3,
+                        (jac_xy.transpose() * d_force * jac_xy).iter().copied(),
+                    );
+                    let djv =
+                        kinematics::jacobian_times_vector_derivative(&self.origin_jacobian, &r, v);
                     let djv_xy: Matrix2x3<f64> = djv.fixed_view::<2, 3>(0, 0).into();
                     let chain = jac_xy.transpose() * d_force * djv_xy;
                     out.d_q += DMatrix::from_iterator(3, 3, chain.iter().copied());
-                    out.d_q += kinematics::jacobian_transpose_times_wrench_derivative(&self.origin_jacobian, &r, &w);
+                    out.d_q += kinematics::jacobian_transpose_times_wrench_derivative(
+                        &self.origin_jacobian,
+                        &r,
+                        &w,
+                    );
                 }
             }
         }
@@ -105,14 +123,24 @@ impl ObjectModel {
     }
 
     /// The acceleration `v̇ = M⁻¹ (τ_passive + Σ J_cᵀ w_c)`.
-    pub fn forward_dynamics(&self, q: &DVector<f64>, v: &DVector<f64>, wrenches: &[AppliedWrench]) -> DVector<f64> {
+    pub fn forward_dynamics(
+        &self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        wrenches: &[AppliedWrench],
+    ) -> DVector<f64> {
         let tau = self.passive_force(q, v).force + self.applied_force(q, wrenches);
         self.solve_mass(tau)
     }
 
     /// The acceleration and its derivatives with respect to `q`, `v` and each
     /// applied wrench.
-    pub fn forward_dynamics_derivatives(&self, q: &DVector<f64>, v: &DVector<f64>, wrenches: &[AppliedWrench]) -> ForwardDynamicsDerivatives {
+    pub fn forward_dynamics_derivatives(
+        &self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        wrenches: &[AppliedWrench],
+    ) -> ForwardDynamicsDerivatives {
         let passive = self.passive_force(q, v);
         let mut tau = passive.force;
         let mut d_q = passive.d_q;
@@ -122,7 +150,11 @@ impl ObjectModel {
             let jac = self.frame_jacobian(q, local);
             tau += jac.transpose() * w.wrench;
             d_q += self.frame_jacobian_transpose_times_wrench_derivative(q, local, &w.wrench);
-            d_wrench.push(self.solve_mass(DMatrix::from_iterator(self.nq(), 6, jac.transpose().iter().copied())));
+            d_wrench.push(self.solve_mass(DMatrix::from_iterator(
+                self.nq(),
+                6,
+                jac.transpose().iter().copied(),
+            )));
         }
         ForwardDynamicsDerivatives {
             acceleration: self.solve_mass(tau),

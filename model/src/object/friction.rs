@@ -61,7 +61,8 @@ impl SmoothFriction {
         // F = −(1/ε) G(x) u with x = ‖u‖/ε;
         // ∂F/∂u = −(1/ε) [G I + G'(x) (1/ε) u ûᵀ] = −(1/ε) [G I + (G'(x)/x) u uᵀ / ε²].
         let force = -(g / eps) * u;
-        let jac = -(g / eps) * Matrix2::identity() - (dg_over_x / (eps * eps * eps)) * u * u.transpose();
+        let jac =
+            -(g / eps) * Matrix2::identity() - (dg_over_x / (eps * eps * eps)) * u * u.transpose();
         (force, jac)
     }
 
@@ -73,7 +74,8 @@ impl SmoothFriction {
         let (t, dt_over_x) = tanh_over_x(x);
         let g = t * (a + 2.0 * b) - 2.0 * b * x * x * t * t * t;
         // G'/x = (a + 2b) T'/x − 2b (2 T³ + 3 x² T² (T'/x)).
-        let dg_over_x = (a + 2.0 * b) * dt_over_x - 2.0 * b * (2.0 * t * t * t + 3.0 * x * x * t * t * dt_over_x);
+        let dg_over_x = (a + 2.0 * b) * dt_over_x
+            - 2.0 * b * (2.0 * t * t * t + 3.0 * x * x * t * t * dt_over_x);
         (g, dg_over_x)
     }
 }
@@ -97,7 +99,11 @@ mod tests {
     use super::*;
 
     fn law() -> SmoothFriction {
-        SmoothFriction { kinetic: 3.0, stiction: 2.0, epsilon: 0.05 }
+        SmoothFriction {
+            kinetic: 3.0,
+            stiction: 2.0,
+            epsilon: 0.05,
+        }
     }
 
     #[test]
@@ -107,7 +113,10 @@ mod tests {
             let h = 1e-7;
             let fd = (f.scalar(v + h).0 - f.scalar(v - h).0) / (2.0 * h);
             let (_, d) = f.scalar(v);
-            assert!((fd - d).abs() < 1e-6 * (1.0 + d.abs()), "v={v}: {fd} vs {d}");
+            assert!(
+                (fd - d).abs() < 1e-6 * (1.0 + d.abs()),
+                "v={v}: {fd} vs {d}"
+            );
         }
         // Large speed: kinetic value; zero speed: slope (f_d + 2 f_s)/ε.
         assert!((f.scalar(10.0).0 - 3.0).abs() < 1e-12);
@@ -121,7 +130,10 @@ mod tests {
             let dir = Vector2::new(0.6, -0.8);
             let (force, _) = f.planar(&(r * dir));
             let expected = -f.scalar(r).0 * dir;
-            assert!((force - expected).norm() < 1e-11, "r={r}: {force:?} vs {expected:?}");
+            assert!(
+                (force - expected).norm() < 1e-11,
+                "r={r}: {force:?} vs {expected:?}"
+            );
         }
     }
 
@@ -142,7 +154,10 @@ mod tests {
                 e[k] = h;
                 let fd = (f.planar(&(u + e)).0 - f.planar(&(u - e)).0) / (2.0 * h);
                 let col = jac.column(k);
-                assert!((fd - col).norm() < 1e-5 * (1.0 + col.norm()), "u={u:?} k={k}: {fd:?} vs {col:?}");
+                assert!(
+                    (fd - col).norm() < 1e-5 * (1.0 + col.norm()),
+                    "u={u:?} k={k}: {fd:?} vs {col:?}"
+                );
             }
         }
     }

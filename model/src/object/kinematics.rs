@@ -13,7 +13,9 @@
 //! `∂(J v)/∂q_k = [(J_ω v) × (ω_k × r); 0]` and
 //! `∂(Jᵀ w)/∂q_k |_i = f · (ω_i × (ω_k × r))` for `w = (f, τ)`.
 
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{
+    DMatrix, DVector, Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3, Vector6,
+};
 
 use super::{JointType, ObjectKind};
 
@@ -22,8 +24,14 @@ pub(super) fn body_pose(kind: &ObjectKind, q: &DVector<f64>) -> Isometry3<f64> {
     match kind {
         ObjectKind::Articulated(j) => {
             let motion = match j.joint_type {
-                JointType::Revolute => Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&j.axis, q[0])),
-                JointType::Prismatic => Isometry3::from_parts(Translation3::from(j.axis.into_inner() * q[0]), UnitQuaternion::identity()),
+                JointType::Revolute => Isometry3::from_parts(
+                    Translation3::identity(),
+                    UnitQuaternion::from_axis_angle(&j.axis, q[0]),
+                ),
+                JointType::Prismatic => Isometry3::from_parts(
+                    Translation3::from(j.axis.into_inner() * q[0]),
+                    UnitQuaternion::identity(),
+                ),
             };
             j.joint_frame * motion
         }
@@ -75,19 +83,28 @@ pub(super) fn shifted_jacobian(origin: &Matrix6xX<f64>, r: &Vector3<f64>) -> Mat
 }
 
 /// `∂(J v)/∂q` (6 × n) at lever `r`.
-pub(super) fn jacobian_times_vector_derivative(origin: &Matrix6xX<f64>, r: &Vector3<f64>, v: &DVector<f64>) -> Matrix6xX<f64> {
+pub(super) fn jacobian_times_vector_derivative(
+    origin: &Matrix6xX<f64>,
+    r: &Vector3<f64>,
+    v: &DVector<f64>,
+) -> Matrix6xX<f64> {
     let n = origin.ncols();
     let omega: Vector3<f64> = (0..n).map(|i| angular_col(origin, i) * v[i]).sum();
     let mut out = Matrix6xX::zeros(n);
     for k in 0..n {
         let dr = angular_col(origin, k).cross(r);
-        out.fixed_view_mut::<3, 1>(0, k).copy_from(&omega.cross(&dr));
+        out.fixed_view_mut::<3, 1>(0, k)
+            .copy_from(&omega.cross(&dr));
     }
     out
 }
 
 /// `∂(Jᵀ w)/∂q` (n × n) at lever `r` for a fixed world wrench `w = (f, τ)`.
-pub(super) fn jacobian_transpose_times_wrench_derivative(origin: &Matrix6xX<f64>, r: &Vector3<f64>, wrench: &Vector6<f64>) -> DMatrix<f64> {
+pub(super) fn jacobian_transpose_times_wrench_derivative(
+    origin: &Matrix6xX<f64>,
+    r: &Vector3<f64>,
+    wrench: &Vector6<f64>,
+) -> DMatrix<f64> {
     let n = origin.ncols();
     let f: Vector3<f64> = wrench.fixed_rows::<3>(0).into();
     let mut out = DMatrix::zeros(n, n);

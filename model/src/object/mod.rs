@@ -61,7 +61,11 @@ pub enum ObjectError {
 
 impl ObjectError {
     pub(crate) fn invalid(item: &str, field: &str, reason: &str) -> Self {
-        Self::Invalid { item: item.to_owned(), field: field.to_owned(), reason: reason.to_owned() }
+        Self::Invalid {
+            item: item.to_owned(),
+            field: field.to_owned(),
+            reason: reason.to_owned(),
+        }
     }
 }
 
@@ -89,9 +93,17 @@ pub struct ObjectModel {
 
 impl ObjectModel {
     /// Validates the parameters and builds the object.
-    pub fn new(name: &str, kind: ObjectKind, affordances: Vec<Affordance>) -> Result<Self, ObjectError> {
+    pub fn new(
+        name: &str,
+        kind: ObjectKind,
+        affordances: Vec<Affordance>,
+    ) -> Result<Self, ObjectError> {
         if name.trim().is_empty() {
-            return Err(ObjectError::invalid("<unnamed object>", "name", "must not be empty"));
+            return Err(ObjectError::invalid(
+                "<unnamed object>",
+                "name",
+                "must not be empty",
+            ));
         }
         let ground_laws = match &kind {
             ObjectKind::Articulated(joint) => {
@@ -105,11 +117,21 @@ impl ObjectModel {
         };
         for (i, a) in affordances.iter().enumerate() {
             if affordances[..i].iter().any(|b| b.name == a.name) {
-                return Err(ObjectError::invalid(name, "affordances", &format!("name `{}` is used twice", a.name)));
+                return Err(ObjectError::invalid(
+                    name,
+                    "affordances",
+                    &format!("name `{}` is used twice", a.name),
+                ));
             }
         }
         let origin_jacobian = kinematics::origin_jacobian(&kind);
-        Ok(Self { name: name.to_owned(), kind, affordances, origin_jacobian, ground_laws })
+        Ok(Self {
+            name: name.to_owned(),
+            kind,
+            affordances,
+            origin_jacobian,
+            ground_laws,
+        })
     }
 
     /// The object's name.
@@ -145,7 +167,9 @@ impl ObjectModel {
     pub fn mass_matrix(&self) -> DMatrix<f64> {
         match &self.kind {
             ObjectKind::Articulated(j) => DMatrix::from_element(1, 1, j.inertia),
-            ObjectKind::Planar(b) => DMatrix::from_diagonal(&DVector::from_vec(vec![b.mass, b.mass, b.yaw_inertia])),
+            ObjectKind::Planar(b) => {
+                DMatrix::from_diagonal(&DVector::from_vec(vec![b.mass, b.mass, b.yaw_inertia]))
+            }
         }
     }
 
@@ -214,7 +238,11 @@ impl ObjectModel {
 
     /// `∂n/∂q` (3 × n) of the world normal of affordance `index`: column k is
     /// `ω_k × n`, with `ω_k` the angular-velocity column k.
-    pub fn affordance_normal_jacobian(&self, q: &DVector<f64>, index: usize) -> nalgebra::Matrix3xX<f64> {
+    pub fn affordance_normal_jacobian(
+        &self,
+        q: &DVector<f64>,
+        index: usize,
+    ) -> nalgebra::Matrix3xX<f64> {
         let n = self.affordance_normal(q, index);
         let mut out = nalgebra::Matrix3xX::zeros(self.nq());
         for k in 0..self.nq() {
@@ -231,6 +259,13 @@ impl ObjectModel {
     }
 
     fn check_dim(&self, what: &str, x: &DVector<f64>) {
-        assert_eq!(x.len(), self.nq(), "object `{}`: {what} has length {}, expected {}", self.name, x.len(), self.nq());
+        assert_eq!(
+            x.len(),
+            self.nq(),
+            "object `{}`: {what} has length {}, expected {}",
+            self.name,
+            x.len(),
+            self.nq()
+        );
     }
 }

@@ -51,8 +51,17 @@ impl PlanarBody {
             mass,
             yaw_inertia: mass * (lx * lx + ly * ly) / 12.0,
             height: 0.5 * lz,
-            support_points: vec![Vector2::new(hx, hy), Vector2::new(-hx, hy), Vector2::new(-hx, -hy), Vector2::new(hx, -hy)],
-            friction: SmoothFriction { kinetic: mu, stiction: 0.0, epsilon },
+            support_points: vec![
+                Vector2::new(hx, hy),
+                Vector2::new(-hx, hy),
+                Vector2::new(-hx, -hy),
+                Vector2::new(hx, -hy),
+            ],
+            friction: SmoothFriction {
+                kinetic: mu,
+                stiction: 0.0,
+                epsilon,
+            },
             gravity: STANDARD_GRAVITY,
         }
     }
@@ -73,10 +82,9 @@ impl PlanarBody {
             a[(2, k)] = c.y;
         }
         let b = DVector::from_vec(vec![self.mass * self.gravity, 0.0, 0.0]);
-        let pinv = a
-            .clone()
-            .pseudo_inverse(1e-12)
-            .map_err(|_| ObjectError::invalid(object, "support_points", "cannot split the weight"))?;
+        let pinv = a.clone().pseudo_inverse(1e-12).map_err(|_| {
+            ObjectError::invalid(object, "support_points", "cannot split the weight")
+        })?;
         let forces = &pinv * &b;
         let residual = (&a * &forces - &b).norm();
         let weight = self.mass * self.gravity;
@@ -95,7 +103,11 @@ impl PlanarBody {
         let forces = self.normal_forces(object)?;
         Ok(forces
             .into_iter()
-            .map(|n| SmoothFriction { kinetic: self.friction.kinetic * n, stiction: self.friction.stiction * n, epsilon: self.friction.epsilon })
+            .map(|n| SmoothFriction {
+                kinetic: self.friction.kinetic * n,
+                stiction: self.friction.stiction * n,
+                epsilon: self.friction.epsilon,
+            })
             .collect())
     }
 
@@ -116,7 +128,11 @@ impl PlanarBody {
         if self.support_points.is_empty() {
             return bad("support_points", "must not be empty");
         }
-        if !self.support_points.iter().all(|c| c.iter().all(|v| v.is_finite())) {
+        if !self
+            .support_points
+            .iter()
+            .all(|c| c.iter().all(|v| v.is_finite()))
+        {
             return bad("support_points", "must be finite");
         }
         validate_friction(object, &self.friction)

@@ -13,6 +13,8 @@ use std::collections::{HashMap, HashSet};
 #[derive(Debug, Default)]
 pub(crate) struct Scan {
     pub link_lines: HashMap<String, usize>,
+    /// Line of the second `<link>` of a name, for duplicate-name errors.
+    pub duplicate_link_lines: HashMap<String, usize>,
     pub joint_lines: HashMap<String, usize>,
     /// Links that have an explicit `<inertial>` element.
     pub explicit_inertial: HashSet<String>,
@@ -75,7 +77,11 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
             saw_root = true;
         } else if stack.len() == 1 && name == "link" {
             let link = attr(&e, "name").unwrap_or_default();
-            out.link_lines.entry(link.clone()).or_insert(line);
+            if out.link_lines.contains_key(&link) {
+                out.duplicate_link_lines.entry(link.clone()).or_insert(line);
+            } else {
+                out.link_lines.insert(link.clone(), line);
+            }
             current_link = Some(link);
         } else if stack.len() == 1 && name == "joint" {
             let joint = attr(&e, "name").unwrap_or_default();

@@ -221,7 +221,7 @@ pub(super) fn build(
     for (i, l) in robot.links.iter().enumerate() {
         if link_idx.insert(l.name.as_str(), i).is_some() {
             return Err(ModelError::new(K::DuplicateName, format!("link \"{}\"", l.name), "a link with this name already exists")
-                .at_line(link_line(&l.name)));
+                .at_line(scan.duplicate_link_lines.get(&l.name).copied()));
         }
         check_inertial(l, scan.explicit_inertial.contains(&l.name), link_line(&l.name), &mut warnings)?;
     }

@@ -21,6 +21,7 @@ pub fn robots() -> Vec<(&'static str, PathBuf)> {
         ("anymal_c", erd.join("anymal_c_simple_description/urdf/anymal.urdf")),
         ("b1_z1", erd.join("b1_description/urdf/b1-z1.urdf")),
         ("locobot", workspace().join("examples/robots/locobot/locobot.urdf")),
+        ("mixed_joints", PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/urdf/mixed_joints.urdf")),
     ]
 }
 

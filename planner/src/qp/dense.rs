@@ -83,18 +83,15 @@ pub struct CholeskyReport {
 /// Factor the symmetric matrix `a = L Lᵀ` in place (lower triangle; the strict upper triangle
 /// is left untouched and never read).
 ///
-/// Dynamic regularisation: a pivot `≤ eps · scale` (with `scale = max(1, max |a_ii|)`) is
-/// replaced by `delta · scale`. That keeps the recursion going on PSD-only or slightly
-/// indefinite (rounding) blocks; iterative refinement against the unregularised system then
-/// removes the perturbation's effect.
+/// Dynamic regularisation: a pivot `≤ eps` is replaced by `delta` (absolute values: the
+/// stage Hessians mix O(1) cost entries with huge barrier and penalty weights, so a threshold
+/// relative to the largest diagonal would wipe out legitimate small pivots). That keeps the
+/// recursion going on PSD-only or slightly indefinite (rounding) blocks; iterative refinement
+/// against the unregularised system then removes the perturbation's effect.
 pub fn cholesky_in_place(a: &mut DMatrix<f64>, eps: f64, delta: f64) -> CholeskyReport {
     let n = a.nrows();
     debug_assert_eq!(a.ncols(), n);
     let mut report = CholeskyReport::default();
-    let mut scale = 1.0_f64;
-    for i in 0..n {
-        scale = scale.max(a[(i, i)].abs());
-    }
     let data = a.as_mut_slice();
     for j in 0..n {
         let mut pivot = data[j + j * n];
@@ -102,8 +99,8 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, eps: f64, delta: f64) -> Cholesky
             report.non_finite = true;
             return report;
         }
-        if pivot <= eps * scale {
-            pivot = delta * scale;
+        if pivot <= eps {
+            pivot = delta;
             report.regularized_pivots += 1;
         }
         let ljj = pivot.sqrt();

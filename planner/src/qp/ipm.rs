@@ -45,6 +45,8 @@ struct Ws {
     lo: DVector<f64>,
     sc: DVector<f64>,
     lc: DVector<f64>,
+    // Best iterate so far (restored when the method stops short of the tolerances).
+    best: [DVector<f64>; 7],
     // Residuals.
     grad: DVector<f64>,
     rd: DVector<f64>,
@@ -63,7 +65,6 @@ struct Ws {
     dlc: DVector<f64>,
     rco: DVector<f64>,
     dc: DVector<f64>,
-    corr_o: DVector<f64>,
     corr_c: DVector<f64>,
     // Temporaries.
     gz: DVector<f64>,
@@ -137,6 +138,7 @@ pub struct IpmSolver {
     solution: QpSolution,
     refine_steps: usize,
     reg_pivots: usize,
+    best_merit: f64,
 }
 
 impl IpmSolver {
@@ -164,6 +166,7 @@ impl IpmSolver {
             solution: QpSolution::default(),
             refine_steps: 0,
             reg_pivots: 0,
+            best_merit: f64::INFINITY,
         };
         s.allocate(qp, layout);
         Ok(s)
@@ -203,6 +206,7 @@ impl IpmSolver {
                 lo: v(no),
                 sc: v(nc),
                 lc: v(nc),
+                best: [v(nz), v(nx), v(ne), v(no), v(no), v(nc), v(nc)],
                 grad: v(nz),
                 rd: v(nz),
                 rdyn: v(nx1),
@@ -218,7 +222,6 @@ impl IpmSolver {
                 dlc: v(nc),
                 rco: v(no),
                 dc: v(nc),
-                corr_o: v(no),
                 corr_c: v(nc),
                 gz: v(ni),
                 coef: v(ni),
@@ -264,6 +267,7 @@ impl IpmSolver {
         }
         self.refine_steps = 0;
         self.reg_pivots = 0;
+        self.best_merit = f64::INFINITY;
         let status = match Layout::build(qp, self.settings.constant_row_tol) {
             Err(_) => {
                 self.solution.info = Default::default();
@@ -321,48 +325,15 @@ impl IpmSolver {
         self.ws.len()
     }
 
-    /// `out_o = T_o z` (orthant rows, without offsets) and `out_c = T_c z` for stage `k`,
-    /// for a vector `zv` of the stage's z-shape.
-    fn apply_t(w: &mut Ws, lay: &super::layout::StageLayout, zv: &DVector<f64>, out_o: &mut DVector<f64>, out_c: &mut DVector<f64>) {
-        let nb = lay.box_rows.len();
-        for (i, b) in lay.box_rows.iter().enumerate() {
-            out_o[i] = b.sign * zv[b.col];
-        }
-        if !lay.lin_rows.is_empty() {
-            w.gz.gemv(1.0, &w.gmat, zv, 0.0);
-            for (i, l) in lay.lin_rows.iter().enumerate() {
-                out_o[nb + i] = l.sign * w.gz[l.row];
-            }
-        }
-        if out_c.len() > 0 {
-            out_c.gemv(1.0, &w.tc, zv, 0.0);
-        }
-    }
-
-    /// `out += alpha · Tᵀ [vo; vc]`.
-    fn add_t_transpose(w: &mut Ws, lay: &super::layout::StageLayout, alpha: f64, vo: &DVector<f64>, vc: &DVector<f64>, out: &mut DVector<f64>) {
-        let nb = lay.box_rows.len();
-        for (i, b) in lay.box_rows.iter().enumerate() {
-            out[b.col] += alpha * b.sign * vo[i];
-        }
-        if !lay.lin_rows.is_empty() {
-            w.coef.fill(0.0);
-            for (i, l) in lay.lin_rows.iter().enumerate() {
-                w.coef[l.row] += l.sign * vo[nb + i];
-            }
-            out.gemv_tr(alpha, &w.gmat, &w.coef, 1.0);
-        }
-        if vc.len() > 0 {
-            out.gemv_tr(alpha, &w.tc, vc, 1.0);
-        }
-    }
-
+    /// Compute the residuals of the current iterate (and the pieces of the infeasibility test).
     fn residuals(&mut self, qp: &OcpQp) -> Residuals {
         let n = self.n_stages();
         let mut r = Residuals::default();
         let mut znorm = 0.0_f64;
         let mut snorm = 0.0_f64;
-        let mut cert_inner = 0.0;
+        let mut dual_norm = 0.0_f64;
+        let mut farkas_value = 0.0;
+        let mut farkas_res = 0.0_f64;
         for k in 0..n {
             let (head, tail) = self.ws.split_at_mut(k + 1);
             let w = &mut head[k];
@@ -372,17 +343,685 @@ impl IpmSolver {
             w.grad.copy_from(&w.g);
             w.grad.gemv(1.0, &w.h, &w.z, 1.0);
             r.objective += 0.5 * (w.grad.dot(&w.z) + w.g.dot(&w.z));
-            let hz_norm = (&w.grad - &w.g).amax();
+            let mut hz_norm = 0.0_f64;
+            for i in 0..nx + nu {
+                hz_norm = hz_norm.max((w.grad[i] - w.g[i]).abs());
+            }
             r.scale_d = r.scale_d.max(hz_norm).max(w.g.amax());
             // T z + t − s.
-            let (mut ro, mut rc) = (std::mem::take(&mut w.rio), std::mem::take(&mut w.ric));
-            let z = w.z.clone_owned_if_needed_placeholder();
-            let _ = z;
-            Self::apply_t(w, lay, &w.z.clone(), &mut ro, &mut rc);
-            w.rio = ro;
-            w.ric = rc;
+            apply_t(&w.gmat, &w.tc, &mut w.gz, lay, &w.z, &mut w.rio, &mut w.ric);
+            for (i, b) in lay.box_rows.iter().enumerate() {
+                w.rio[i] += b.t;
+            }
+            let nb = lay.box_rows.len();
+            for (i, l) in lay.lin_rows.iter().enumerate() {
+                w.rio[nb + i] += l.t;
+            }
+            w.ric += &w.tct;
+            // Farkas: −λᵀ(Tz + t) with Tz + t still in rio/ric.
+            farkas_value -= w.lo.dot(&w.rio) + w.lc.dot(&w.ric);
+            w.rio -= &w.so;
+            w.ric -= &w.sc;
+            // Lagrangian gradient: grad + Jᵀ(π, y) − Tᵀλ.
+            w.rd.fill(0.0);
+            add_t_transpose(&w.gmat, &w.tc, &mut w.coef, lay, -1.0, &w.lo, &w.lc, &mut w.rd);
+            let zs = if k == 0 { nx } else { 0 };
+            r.scale_d = r.scale_d.max(w.rd.rows(zs, nx + nu - zs).amax());
+            if w.y.len() > 0 {
+                w.rd.gemv_tr(1.0, &w.ceq, &w.y, 1.0);
+            }
+            if k > 0 {
+                let mut rx = w.rd.rows_mut(0, nx);
+                rx -= &w.pi;
+            }
+            if let Some(next) = tail.first() {
+                let d = qp.stages[k].dynamics.as_ref().expect("validated");
+                w.rd.rows_mut(0, nx).gemv_tr(1.0, &d.a, &next.pi, 1.0);
+                w.rd.rows_mut(nx, nu).gemv_tr(1.0, &d.b, &next.pi, 1.0);
+                let nx1 = next.nx;
+                w.rdyn.copy_from(&d.c);
+                w.rdyn.gemv(1.0, &d.a, &w.z.rows(0, nx), 1.0);
+                w.rdyn.gemv(1.0, &d.b, &w.z.rows(nx, nu), 1.0);
+                w.rdyn -= &next.z.rows(0, nx1);
+                farkas_value += next.pi.dot(&w.rdyn);
+                dual_norm = dual_norm.max(next.pi.amax());
+            }
+            if k == 0 {
+                w.rd.rows_mut(0, nx).fill(0.0);
+            }
+            // rd now holds Jᵀ(π,y) − Tᵀλ (the Farkas residual); −zᵀ(that) enters the value.
+            let zstart = if k == 0 { nx } else { 0 };
+            for i in zstart..nx + nu {
+                farkas_value -= w.z[i] * w.rd[i];
+                farkas_res = farkas_res.max(w.rd[i].abs());
+            }
+            for i in zstart..nx + nu {
+                w.rd[i] += w.grad[i];
+            }
+            // Equalities.
+            if w.y.len() > 0 {
+                w.req.copy_from(&w.erhs);
+                w.req.gemv(1.0, &w.ceq, &w.z, -1.0);
+                farkas_value += w.y.dot(&w.req);
+            }
+            dual_norm = dual_norm.max(w.y.amax()).max(w.lo.amax()).max(w.lc.amax());
+            r.primal = r.primal.max(w.rdyn.amax()).max(w.req.amax()).max(w.rio.amax()).max(w.ric.amax());
+            r.dual = r.dual.max(w.rd.amax());
+            r.gap += w.so.dot(&w.lo) + w.sc.dot(&w.lc);
+            for i in zstart..nx + nu {
+                znorm = znorm.max(w.z[i].abs());
+            }
+            snorm = snorm.max(w.so.amax()).max(w.sc.amax());
         }
-        let _ = (&mut znorm, &mut snorm, &mut cert_inner, qp);
+        r.scale_p = 1.0_f64.max(znorm).max(snorm);
+        r.scale_d = r.scale_d.max(1.0);
+        r.dual_norm = dual_norm;
+        if dual_norm > 0.0 {
+            r.farkas_residual = farkas_res / dual_norm;
+            r.farkas_value = farkas_value / dual_norm;
+        }
         r
+    }
+
+    /// `hw = h + Tᵀ (WᵀW)⁻¹ T`; with `identity`, W = I.
+    fn assemble(&mut self, identity: bool) {
+        for (k, w) in self.ws.iter_mut().enumerate() {
+            let lay = &self.layout.stages[k];
+            let hw = &mut self.hw[k];
+            hw.copy_from(&w.h);
+            let nb = lay.box_rows.len();
+            for (i, b) in lay.box_rows.iter().enumerate() {
+                let wt = if identity { 1.0 } else { w.lo[i] / w.so[i] };
+                hw[(b.col, b.col)] += wt;
+            }
+            if !lay.lin_rows.is_empty() {
+                w.coef.fill(0.0);
+                for (i, l) in lay.lin_rows.iter().enumerate() {
+                    let j = nb + i;
+                    w.coef[l.row] += if identity { 1.0 } else { w.lo[j] / w.so[j] };
+                }
+                for r in 0..w.gmat.nrows() {
+                    let sq = w.coef[r].sqrt();
+                    for c in 0..w.gmat.ncols() {
+                        w.gsc[(r, c)] = sq * w.gmat[(r, c)];
+                    }
+                }
+                super::dense::gemm(1.0, &w.gsc, super::dense::Op::T, &w.gsc, super::dense::Op::N, 1.0, hw);
+            }
+            if w.tc.nrows() > 0 {
+                if identity {
+                    w.tsc.copy_from(&w.tc);
+                } else {
+                    for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
+                        let m = lay.cone_offsets[j + 1] - o;
+                        let beta = w.beta[j];
+                        let vj = &w.v.as_slice()[o..o + m];
+                        let nr = w.tc.nrows();
+                        let (tcs, tss) = (w.tc.as_slice(), w.tsc.as_mut_slice());
+                        for c in 0..w.tc.ncols() {
+                            let r = c * nr + o..c * nr + o + m;
+                            cones::apply_winv(beta, vj, &tcs[r.clone()], &mut tss[r]);
+                        }
+                    }
+                }
+                super::dense::gemm(1.0, &w.tsc, super::dense::Op::T, &w.tsc, super::dense::Op::N, 1.0, hw);
+            }
+        }
+    }
+
+    /// NT scaling of the current iterate; false if a cone point left the interior.
+    fn scaling(&mut self) -> bool {
+        for (k, w) in self.ws.iter_mut().enumerate() {
+            let lay = &self.layout.stages[k];
+            if w.so.iter().chain(w.lo.iter()).any(|v| !(*v > 0.0)) {
+                return false;
+            }
+            for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
+                let m = lay.cone_offsets[j + 1] - o;
+                let (s, l) = (&w.sc.as_slice()[o..o + m], &w.lc.as_slice()[o..o + m]);
+                let v = &mut w.v.as_mut_slice()[o..o + m];
+                match cones::nt_scaling(s, l, v) {
+                    Some(beta) => w.beta[j] = beta,
+                    None => return false,
+                }
+                let v = &w.v.as_slice()[o..o + m];
+                cones::apply_w(w.beta[j], v, l, &mut w.nuc.as_mut_slice()[o..o + m]);
+            }
+        }
+        true
+    }
+
+    /// Newton right-hand side from the complementarity terms `rco` (orthant) and `dc`
+    /// (cones, `ν⁻¹ ∘ r_c`): `b1 = −r_d + Tᵀψ`, `b2 = −r_dyn`, `b3 = −r_eq`.
+    fn newton_rhs(&mut self) {
+        for (k, w) in self.ws.iter_mut().enumerate() {
+            let lay = &self.layout.stages[k];
+            let b1 = &mut self.rhs.z[k];
+            b1.copy_from(&w.rd);
+            b1.neg_mut();
+            // ψ_o = (r_c − λ r_i)/s, kept in corr-free scratch dso (overwritten later).
+            for i in 0..w.so.len() {
+                w.dso[i] = (w.rco[i] - w.lo[i] * w.rio[i]) / w.so[i];
+            }
+            // ψ_c = W⁻¹ (d − W⁻¹ r_i).
+            for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
+                let m = lay.cone_offsets[j + 1] - o;
+                let vj = &w.v.as_slice()[o..o + m];
+                let t1 = &mut w.tmp1.as_mut_slice()[o..o + m];
+                cones::apply_winv(w.beta[j], vj, &w.ric.as_slice()[o..o + m], t1);
+                for (a, d) in t1.iter_mut().zip(&w.dc.as_slice()[o..o + m]) {
+                    *a = d - *a;
+                }
+                cones::apply_winv(w.beta[j], vj, t1, &mut w.psi_c.as_mut_slice()[o..o + m]);
+            }
+            add_t_transpose(&w.gmat, &w.tc, &mut w.coef, lay, 1.0, &w.dso, &w.psi_c, b1);
+            if k == 0 {
+                b1.rows_mut(0, w.nx).fill(0.0);
+            }
+            self.rhs.p[k].copy_from(&w.rdyn);
+            self.rhs.p[k].neg_mut();
+            self.rhs.y[k].copy_from(&w.req);
+            self.rhs.y[k].neg_mut();
+        }
+    }
+
+    /// One solve with the regularised factorisation: `out = K_reg⁻¹ b`.
+    fn solve_reg(&mut self, qp: &OcpQp, use_err: bool) {
+        let delta = self.settings.eq_reg;
+        let n = self.n_stages();
+        let b = if use_err { &self.err } else { &self.rhs };
+        for k in 0..n {
+            let w = &self.ws[k];
+            let rho = &mut self.rho[k];
+            rho.copy_from(&b.z[k]);
+            if b.y[k].len() > 0 {
+                rho.gemv_tr(1.0 / delta, &w.ceq, &b.y[k], 1.0);
+            }
+            rho.neg_mut();
+            self.dvec[k].copy_from(&b.p[k]);
+            self.dvec[k].neg_mut();
+        }
+        let out = if use_err { &mut self.cor } else { &mut self.dir };
+        self.riccati.solve(qp, &mut self.rho, &self.dvec, &mut out.z, &mut out.p);
+        for k in 0..n {
+            if out.y[k].len() > 0 {
+                out.y[k].copy_from(&b.y[k]);
+                out.y[k].gemv(1.0 / delta, &self.ws[k].ceq, &out.z[k], -1.0 / delta);
+            }
+        }
+    }
+
+    /// `err = rhs − K dir` for the exact reduced system; returns `‖err‖∞`.
+    fn kkt_residual(&mut self, qp: &OcpQp) -> f64 {
+        let n = self.n_stages();
+        let (d, b, e) = (&self.dir, &self.rhs, &mut self.err);
+        for k in 0..n {
+            let w = &self.ws[k];
+            let (nx, nu) = (w.nx, w.nu);
+            let e1 = &mut e.z[k];
+            e1.copy_from(&b.z[k]);
+            e1.gemv(-1.0, &self.hw[k], &d.z[k], 1.0);
+            if d.y[k].len() > 0 {
+                e1.gemv_tr(-1.0, &w.ceq, &d.y[k], 1.0);
+            }
+            if k > 0 {
+                let mut ex = e1.rows_mut(0, nx);
+                ex += &d.p[k];
+            }
+            if k + 1 < n {
+                let dy = qp.stages[k].dynamics.as_ref().expect("validated");
+                e1.rows_mut(0, nx).gemv_tr(-1.0, &dy.a, &d.p[k + 1], 1.0);
+                e1.rows_mut(nx, nu).gemv_tr(-1.0, &dy.b, &d.p[k + 1], 1.0);
+                let e2 = &mut e.p[k];
+                e2.copy_from(&b.p[k]);
+                e2.gemv(-1.0, &dy.a, &d.z[k].rows(0, nx), 1.0);
+                e2.gemv(-1.0, &dy.b, &d.z[k].rows(nx, nu), 1.0);
+                let nx1 = self.ws[k + 1].nx;
+                *e2 += &d.z[k + 1].rows(0, nx1);
+            }
+            if k == 0 {
+                e1.rows_mut(0, nx).fill(0.0);
+            }
+            if d.y[k].len() > 0 {
+                e.y[k].copy_from(&b.y[k]);
+                e.y[k].gemv(-1.0, &w.ceq, &d.z[k], 1.0);
+            }
+        }
+        e.amax()
+    }
+
+    /// Solve the reduced KKT system for `rhs` into `dir`, with iterative refinement.
+    fn solve_kkt(&mut self, qp: &OcpQp) {
+        self.solve_reg(qp, false);
+        let bnorm = self.rhs.amax();
+        let tol = self.settings.refine_abstol + self.settings.refine_reltol * bnorm;
+        let mut enorm = self.kkt_residual(qp);
+        let e0 = enorm;
+        for _ in 0..self.settings.refine_max_iter {
+            if !(enorm > tol) {
+                break;
+            }
+            self.solve_reg(qp, true);
+            // Tentatively apply the correction; keep it only if it reduces the residual.
+            self.dir.add(&self.cor);
+            let new = self.kkt_residual(qp);
+            self.refine_steps += 1;
+            if !(new < enorm) {
+                // Undo.
+                for (a, c) in self.dir.z.iter_mut().zip(&self.cor.z) {
+                    *a -= c;
+                }
+                for (a, c) in self.dir.p.iter_mut().zip(&self.cor.p) {
+                    *a -= c;
+                }
+                for (a, c) in self.dir.y.iter_mut().zip(&self.cor.y) {
+                    *a -= c;
+                }
+                break;
+            }
+            let ratio = enorm / new;
+            enorm = new;
+            if ratio < self.settings.refine_stop_ratio {
+                break;
+            }
+        }
+        if self.settings.verbose {
+            eprintln!("    kkt |b| {bnorm:.2e} residual {e0:.2e} -> {enorm:.2e}");
+        }
+    }
+
+    /// From `dir.z`, the slack and multiplier steps: `Δs = TΔz + r_i`,
+    /// `Δλ_o = (r_c − λΔs)/s`, `Δλ_c = W⁻¹(d − W⁻¹Δs)`.
+    fn recover(&mut self) {
+        for (k, w) in self.ws.iter_mut().enumerate() {
+            let lay = &self.layout.stages[k];
+            apply_t(&w.gmat, &w.tc, &mut w.gz, lay, &self.dir.z[k], &mut w.dso, &mut w.dsc);
+            w.dso += &w.rio;
+            w.dsc += &w.ric;
+            for i in 0..w.so.len() {
+                w.dlo[i] = (w.rco[i] - w.lo[i] * w.dso[i]) / w.so[i];
+            }
+            for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
+                let m = lay.cone_offsets[j + 1] - o;
+                let vj = &w.v.as_slice()[o..o + m];
+                let t1 = &mut w.tmp1.as_mut_slice()[o..o + m];
+                cones::apply_winv(w.beta[j], vj, &w.dsc.as_slice()[o..o + m], t1);
+                for (a, d) in t1.iter_mut().zip(&w.dc.as_slice()[o..o + m]) {
+                    *a = d - *a;
+                }
+                cones::apply_winv(w.beta[j], vj, t1, &mut w.dlc.as_mut_slice()[o..o + m]);
+            }
+        }
+    }
+
+    /// Largest step in `[0, cap]` keeping `s + αΔs` and `λ + αΔλ` in their cones.
+    fn max_step(&self, cap: f64) -> f64 {
+        let mut alpha = cap;
+        for (k, w) in self.ws.iter().enumerate() {
+            let lay = &self.layout.stages[k];
+            for i in 0..w.so.len() {
+                if w.dso[i] < 0.0 {
+                    alpha = alpha.min(-w.so[i] / w.dso[i]);
+                }
+                if w.dlo[i] < 0.0 {
+                    alpha = alpha.min(-w.lo[i] / w.dlo[i]);
+                }
+            }
+            for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
+                let m = lay.cone_offsets[j + 1] - o;
+                let r = o..o + m;
+                alpha = cones::max_step(&w.sc.as_slice()[r.clone()], &w.dsc.as_slice()[r.clone()], alpha);
+                alpha = cones::max_step(&w.lc.as_slice()[r.clone()], &w.dlc.as_slice()[r], alpha);
+            }
+        }
+        alpha
+    }
+
+    fn degree(&self) -> usize {
+        self.layout.stages.iter().map(|l| l.n_orth() + l.cones.len()).sum()
+    }
+
+    /// CVXOPT's starting point.
+    fn initialize(&mut self, qp: &OcpQp) -> bool {
+        for (k, w) in self.ws.iter_mut().enumerate() {
+            w.z.fill(0.0);
+            if k == 0 {
+                w.z.rows_mut(0, w.nx).copy_from(&qp.x0);
+            }
+            w.pi.fill(0.0);
+            w.y.fill(0.0);
+            w.so.fill(0.0);
+            w.sc.fill(0.0);
+            w.lo.fill(0.0);
+            w.lc.fill(0.0);
+        }
+        // With s = 0, rio/ric = Tz + t; then λ = −(Tz + t) makes r_d the gradient of
+        // ½zᵀHz + gᵀz + ½‖Tz + t‖², whose minimiser over the equalities is the starting point.
+        self.residuals(qp);
+        for w in self.ws.iter_mut() {
+            w.lo.copy_from(&w.rio);
+            w.lo.neg_mut();
+            w.lc.copy_from(&w.ric);
+            w.lc.neg_mut();
+        }
+        self.residuals(qp);
+        self.assemble(true);
+        if !self.factor(qp) {
+            return false;
+        }
+        // b1 = −r_d exactly (no ψ terms): build it directly.
+        for (k, w) in self.ws.iter().enumerate() {
+            self.rhs.z[k].copy_from(&w.rd);
+            self.rhs.z[k].neg_mut();
+            if k == 0 {
+                self.rhs.z[k].rows_mut(0, w.nx).fill(0.0);
+            }
+            self.rhs.p[k].copy_from(&w.rdyn);
+            self.rhs.p[k].neg_mut();
+            self.rhs.y[k].copy_from(&w.req);
+            self.rhs.y[k].neg_mut();
+        }
+        self.solve_kkt(qp);
+        for (k, w) in self.ws.iter_mut().enumerate() {
+            w.z += &self.dir.z[k];
+            w.pi.copy_from(&self.dir.p[k]);
+            w.y.copy_from(&self.dir.y[k]);
+            w.so.fill(0.0);
+            w.sc.fill(0.0);
+            w.lo.fill(0.0);
+            w.lc.fill(0.0);
+        }
+        // ŝ = Tz + t (residuals with s = 0 put it in rio/ric).
+        self.residuals(qp);
+        let mut min_s = f64::INFINITY;
+        let mut min_l = f64::INFINITY;
+        for (k, w) in self.ws.iter().enumerate() {
+            let lay = &self.layout.stages[k];
+            for v in w.rio.iter() {
+                min_s = min_s.min(*v);
+                min_l = min_l.min(-*v);
+            }
+            for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
+                let m = lay.cone_offsets[j + 1] - o;
+                let sl = &w.ric.as_slice()[o..o + m];
+                min_s = min_s.min(cones::min_eig(sl));
+                let tail = sl[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+                min_l = min_l.min(-sl[0] - tail);
+            }
+        }
+        let shift_s = (1.0 - min_s).max(0.0);
+        let shift_l = (1.0 - min_l).max(0.0);
+        for (k, w) in self.ws.iter_mut().enumerate() {
+            let lay = &self.layout.stages[k];
+            for i in 0..w.so.len() {
+                w.so[i] = w.rio[i] + shift_s;
+                w.lo[i] = -w.rio[i] + shift_l;
+            }
+            w.sc.copy_from(&w.ric);
+            w.lc.copy_from(&w.ric);
+            w.lc.neg_mut();
+            for &o in &lay.cone_offsets[..lay.cones.len()] {
+                w.sc[o] += shift_s;
+                w.lc[o] += shift_l;
+            }
+        }
+        true
+    }
+
+    fn factor(&mut self, qp: &OcpQp) -> bool {
+        let reg = Regularization {
+            static_reg: self.settings.static_reg,
+            dyn_eps: self.settings.dyn_reg_eps,
+            dyn_delta: self.settings.dyn_reg_delta,
+        };
+        let rep = self.riccati.factor(qp, &self.hw, &self.peq, reg);
+        self.reg_pivots += rep.regularized_pivots;
+        !rep.non_finite
+    }
+
+    fn finite(&self) -> bool {
+        self.ws.iter().all(|w| {
+            [&w.z, &w.pi, &w.y, &w.so, &w.lo, &w.sc, &w.lc].iter().all(|v| v.iter().all(|x| x.is_finite()))
+        })
+    }
+
+    fn save_best(&mut self) {
+        for w in self.ws.iter_mut() {
+            let [bz, bpi, by, bso, blo, bsc, blc] = &mut w.best;
+            bz.copy_from(&w.z);
+            bpi.copy_from(&w.pi);
+            by.copy_from(&w.y);
+            bso.copy_from(&w.so);
+            blo.copy_from(&w.lo);
+            bsc.copy_from(&w.sc);
+            blc.copy_from(&w.lc);
+        }
+    }
+
+    fn restore_best(&mut self) {
+        for w in self.ws.iter_mut() {
+            let [bz, bpi, by, bso, blo, bsc, blc] = &w.best;
+            w.z.copy_from(bz);
+            w.pi.copy_from(bpi);
+            w.y.copy_from(by);
+            w.so.copy_from(bso);
+            w.lo.copy_from(blo);
+            w.sc.copy_from(bsc);
+            w.lc.copy_from(blc);
+        }
+    }
+
+    fn run(&mut self, qp: &OcpQp) -> QpStatus {
+        let status = self.iterate(qp);
+        if matches!(status, QpStatus::MaxIterations | QpStatus::NumericalError) && self.best_merit.is_finite() {
+            // Return the best iterate seen, flagged as reduced accuracy if it is close.
+            self.restore_best();
+            let r = self.residuals(qp);
+            self.record(&r);
+            if self.best_merit <= 100.0 {
+                return QpStatus::AlmostSolved;
+            }
+        }
+        status
+    }
+
+    fn record(&mut self, r: &Residuals) {
+        self.solution.info.primal_residual = r.primal;
+        self.solution.info.dual_residual = r.dual;
+        self.solution.info.gap = r.gap;
+        self.solution.objective = r.objective;
+    }
+
+    fn iterate(&mut self, qp: &OcpQp) -> QpStatus {
+        let set = self.settings.clone();
+        if !self.initialize(qp) || !self.finite() {
+            return QpStatus::NumericalError;
+        }
+        let degree = self.degree() as f64;
+        let mut status = QpStatus::MaxIterations;
+        let mut iter = 0;
+        loop {
+            let r = self.residuals(qp);
+            self.record(&r);
+            self.solution.info.iterations = iter;
+            if set.verbose {
+                eprintln!(
+                    "ipm {iter:3} obj {:+.10e} pres {:.2e} dres {:.2e} gap {:.2e} farkas {:.2e}/{:.2e} |dual| {:.1e} piv {} ref {}",
+                    r.objective, r.primal, r.dual, r.gap, r.farkas_value, r.farkas_residual, r.dual_norm, self.reg_pivots, self.refine_steps
+                );
+            }
+            if !(r.primal.is_finite() && r.dual.is_finite() && r.gap.is_finite()) {
+                status = QpStatus::NumericalError;
+                break;
+            }
+            let gap_tol = set.tol_gap_abs.max(set.tol_gap_rel * r.objective.abs());
+            let merit = (r.primal / (set.tol_feas * r.scale_p))
+                .max(r.dual / (set.tol_feas * r.scale_d))
+                .max(r.gap / gap_tol);
+            if merit <= 1.0 {
+                status = QpStatus::Solved;
+                break;
+            }
+            if merit < self.best_merit {
+                self.best_merit = merit;
+                self.save_best();
+            }
+            if r.farkas_value > 0.0 && r.farkas_residual <= set.tol_infeas * r.farkas_value && r.dual_norm > 1.0 / set.tol_infeas.sqrt() {
+                status = QpStatus::PrimalInfeasible;
+                break;
+            }
+            if iter >= set.max_iter {
+                break;
+            }
+            iter += 1;
+            if !self.scaling() {
+                if set.verbose {
+                    eprintln!("ipm: iterate left the cone interior");
+                }
+                status = QpStatus::NumericalError;
+                break;
+            }
+            self.assemble(false);
+            if !self.factor(qp) {
+                status = QpStatus::NumericalError;
+                break;
+            }
+            // Predictor.
+            for w in self.ws.iter_mut() {
+                for i in 0..w.so.len() {
+                    w.rco[i] = -w.so[i] * w.lo[i];
+                }
+                w.dc.copy_from(&w.nuc);
+                w.dc.neg_mut();
+            }
+            self.newton_rhs();
+            self.solve_kkt(qp);
+            self.recover();
+            let alpha_aff = self.max_step(1.0);
+            let mu = if degree > 0.0 { r.gap / degree } else { 0.0 };
+            let sigma = (1.0 - alpha_aff).clamp(0.0, 1.0).powi(3);
+            // Corrector: r_c = −ν∘ν + σμe − (W⁻¹Δs_a)∘(WΔλ_a).
+            for (k, w) in self.ws.iter_mut().enumerate() {
+                let lay = &self.layout.stages[k];
+                for i in 0..w.so.len() {
+                    w.rco[i] = -w.so[i] * w.lo[i] + sigma * mu - w.dso[i] * w.dlo[i];
+                }
+                for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
+                    let m = lay.cone_offsets[j + 1] - o;
+                    let rg = o..o + m;
+                    let vj = &w.v.as_slice()[rg.clone()];
+                    cones::apply_winv(w.beta[j], vj, &w.dsc.as_slice()[rg.clone()], &mut w.tmp1.as_mut_slice()[rg.clone()]);
+                    cones::apply_w(w.beta[j], vj, &w.dlc.as_slice()[rg.clone()], &mut w.tmp2.as_mut_slice()[rg.clone()]);
+                    let nuj = &w.nuc.as_slice()[rg.clone()];
+                    let corr = &mut w.corr_c.as_mut_slice()[rg.clone()];
+                    cones::jordan_prod(&w.tmp1.as_slice()[rg.clone()], &w.tmp2.as_slice()[rg.clone()], corr);
+                    let nn = &mut w.tmp1.as_mut_slice()[rg.clone()];
+                    cones::jordan_prod(nuj, nuj, nn);
+                    for (a, c) in nn.iter_mut().zip(corr.iter()) {
+                        *a = -*a - c;
+                    }
+                    nn[0] += sigma * mu;
+                    cones::jordan_div(nuj, &w.tmp1.as_slice()[rg.clone()], &mut w.dc.as_mut_slice()[rg]);
+                }
+            }
+            self.newton_rhs();
+            self.solve_kkt(qp);
+            self.recover();
+            let alpha = (set.step_fraction * self.max_step(1e6)).min(1.0);
+            for (k, w) in self.ws.iter_mut().enumerate() {
+                w.z.axpy(alpha, &self.dir.z[k], 1.0);
+                w.pi.axpy(alpha, &self.dir.p[k], 1.0);
+                w.y.axpy(alpha, &self.dir.y[k], 1.0);
+                w.so.axpy(alpha, &w.dso, 1.0);
+                w.lo.axpy(alpha, &w.dlo, 1.0);
+                w.sc.axpy(alpha, &w.dsc, 1.0);
+                w.lc.axpy(alpha, &w.dlc, 1.0);
+            }
+            if !self.finite() {
+                status = QpStatus::NumericalError;
+                break;
+            }
+        }
+        status
+    }
+
+    fn extract(&mut self, qp: &OcpQp, status: QpStatus) {
+        let sol = &mut self.solution;
+        sol.status = status;
+        let n = qp.stages.len();
+        if status == QpStatus::PrimalInfeasible && self.ws.is_empty() {
+            return;
+        }
+        for k in 0..n {
+            let w = &self.ws[k];
+            sol.x[k].copy_from(&w.z.rows(0, w.nx));
+            sol.u[k].copy_from(&w.z.rows(w.nx, w.nu));
+            if k + 1 < n {
+                sol.costates[k].copy_from(&self.ws[k + 1].pi);
+            }
+            sol.eq_multipliers[k].fill(0.0);
+            if self.layout.stages[k].eq_rows.len() == w.y.len() {
+                for (j, &i) in self.layout.stages[k].eq_rows.iter().enumerate() {
+                    sol.eq_multipliers[k][i] = w.y[j];
+                }
+            }
+        }
+        if status == QpStatus::PrimalInfeasible && sol.info.iterations == 0 {
+            // A violated constant row: report x0 and zero inputs rather than stale values.
+            sol.x[0].copy_from(&qp.x0);
+        }
+    }
+}
+
+/// `out_o = T_o z` (orthant rows, without offsets), `out_c = T_c z`.
+fn apply_t(
+    gmat: &DMatrix<f64>,
+    tc: &DMatrix<f64>,
+    gz: &mut DVector<f64>,
+    lay: &super::layout::StageLayout,
+    zv: &DVector<f64>,
+    out_o: &mut DVector<f64>,
+    out_c: &mut DVector<f64>,
+) {
+    let nb = lay.box_rows.len();
+    for (i, b) in lay.box_rows.iter().enumerate() {
+        out_o[i] = b.sign * zv[b.col];
+    }
+    if !lay.lin_rows.is_empty() {
+        gz.gemv(1.0, gmat, zv, 0.0);
+        for (i, l) in lay.lin_rows.iter().enumerate() {
+            out_o[nb + i] = l.sign * gz[l.row];
+        }
+    }
+    if !out_c.is_empty() {
+        out_c.gemv(1.0, tc, zv, 0.0);
+    }
+}
+
+/// `out += alpha · Tᵀ [vo; vc]`.
+#[allow(clippy::too_many_arguments)]
+fn add_t_transpose(
+    gmat: &DMatrix<f64>,
+    tc: &DMatrix<f64>,
+    coef: &mut DVector<f64>,
+    lay: &super::layout::StageLayout,
+    alpha: f64,
+    vo: &DVector<f64>,
+    vc: &DVector<f64>,
+    out: &mut DVector<f64>,
+) {
+    let nb = lay.box_rows.len();
+    for (i, b) in lay.box_rows.iter().enumerate() {
+        out[b.col] += alpha * b.sign * vo[i];
+    }
+    if !lay.lin_rows.is_empty() {
+        coef.fill(0.0);
+        for (i, l) in lay.lin_rows.iter().enumerate() {
+            coef[l.row] += l.sign * vo[nb + i];
+        }
+        out.gemv_tr(alpha, gmat, coef, 1.0);
+    }
+    if !vc.is_empty() {
+        out.gemv_tr(alpha, tc, vc, 1.0);
     }
 }

@@ -43,9 +43,6 @@ pub(crate) struct StageLayout {
 }
 
 impl StageLayout {
-    pub fn nz(&self) -> usize {
-        self.nx + self.nu
-    }
     pub fn n_orth(&self) -> usize {
         self.box_rows.len() + self.lin_rows.len()
     }

@@ -25,9 +25,9 @@ pub struct IpmSettings {
     /// Dual regularisation `δ` of the stage equalities: they enter the factorisation as the
     /// penalty `CᵀC/δ`, refinement then solves them exactly. Default 1e-8.
     pub eq_reg: f64,
-    /// Dynamic regularisation: a Cholesky pivot below `dyn_reg_eps · scale` … Default 1e-13.
+    /// Dynamic regularisation: a Cholesky pivot below `dyn_reg_eps` (absolute) … Default 1e-13.
     pub dyn_reg_eps: f64,
-    /// … is replaced by `dyn_reg_delta · scale`. Default 2e-7.
+    /// … is replaced by `dyn_reg_delta`. Default 2e-7.
     pub dyn_reg_delta: f64,
     /// Maximum iterative-refinement steps per linear solve. Default 10.
     pub refine_max_iter: usize,
@@ -36,9 +36,14 @@ pub struct IpmSettings {
     pub refine_abstol: f64,
     /// See `refine_abstol`. Default 1e-13.
     pub refine_reltol: f64,
+    /// Refinement also stops when a step shrinks the residual by less than this factor.
+    /// Default 1.2 (a step costs a tenth of a factorisation, so slow progress is still worth it).
+    pub refine_stop_ratio: f64,
     /// Relative tolerance for rows whose value does not depend on the decision variables
     /// (e.g. bounds on the fixed `x_0`): a violation beyond it means infeasible. Default 1e-9.
     pub constant_row_tol: f64,
+    /// Print one line per iteration to stderr. Default false.
+    pub verbose: bool,
 }
 
 impl Default for IpmSettings {
@@ -57,7 +62,9 @@ impl Default for IpmSettings {
             refine_max_iter: 10,
             refine_abstol: 1e-12,
             refine_reltol: 1e-13,
+            refine_stop_ratio: 1.2,
             constant_row_tol: 1e-9,
+            verbose: false,
         }
     }
 }
@@ -81,6 +88,12 @@ impl IpmSettings {
             if !(v.is_finite() && v > 0.0) {
                 return Err(QpError::Settings { field, reason: format!("must be finite and > 0, got {v}") });
             }
+        }
+        if !(self.refine_stop_ratio.is_finite() && self.refine_stop_ratio >= 1.0) {
+            return Err(QpError::Settings {
+                field: "refine_stop_ratio",
+                reason: format!("must be finite and ≥ 1, got {}", self.refine_stop_ratio),
+            });
         }
         if !(self.static_reg.is_finite() && self.static_reg >= 0.0) {
             return Err(QpError::Settings {

@@ -13,7 +13,10 @@ pub enum QpStatus {
     Unsolved,
     /// Converged to the requested tolerances.
     Solved,
-    /// Iteration limit reached; the iterate is the last one (not optimal).
+    /// Converged only to a reduced accuracy (within 100× the tolerances) before the iteration
+    /// limit or a numerical breakdown; the best iterate is returned.
+    AlmostSolved,
+    /// Iteration limit reached; the best iterate is returned (not optimal).
     MaxIterations,
     /// A certificate of primal infeasibility was found (or a constant row is violated).
     PrimalInfeasible,

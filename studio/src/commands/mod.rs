@@ -1,6 +1,10 @@
 //! One module per subcommand. Exit codes: 0 success, 1 diagnostics / failed check,
 //! 2 usage or I/O errors.
 
+pub mod check;
+pub mod fmt;
+pub mod model;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -15,8 +19,19 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     // Subcommands are added here, one module each (check, fmt, model, ...).
+    /// Inspect robot models (URDF).
+    #[command(subcommand)]
+    Model(model::ModelCommand),
+    /// Check task files: syntax, units, names, structure (exit 0 clean, 1 errors, 2 I/O).
+    Check(check::CheckArgs),
+    /// Format task files in the canonical style (`--check`: exit 1 if any would change).
+    Fmt(fmt::FmtArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
-    match cli.command {}
+    match cli.command {
+        Command::Model(cmd) => model::run(cmd),
+        Command::Check(args) => check::run(args),
+        Command::Fmt(args) => fmt::run(args),
+    }
 }

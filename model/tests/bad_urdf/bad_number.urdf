@@ -1,0 +1,8 @@
+<!--
+kind: MalformedXml
+line: 0
+contains: not a valid URDF
+-->
+<robot name="r">
+  <link name="base"><inertial><mass value="heavy"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+</robot>

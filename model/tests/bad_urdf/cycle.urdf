@@ -1,0 +1,15 @@
+<!--
+kind: KinematicLoop
+line: 0
+contains: the joints form a loop
+-->
+<robot name="r">
+  <link name="base"><inertial><mass value="10"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <link name="a"/>
+  <joint name="j1" type="fixed">
+    <parent link="base"/><child link="a"/>
+  </joint>
+  <joint name="j2" type="fixed">
+    <parent link="a"/><child link="base"/>
+  </joint>
+</robot>

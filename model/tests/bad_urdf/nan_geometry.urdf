@@ -1,0 +1,10 @@
+<!--
+kind: NonFinite
+line: 8
+contains: link "a" <collision> #1: <geometry> contains NaN
+-->
+<robot name="r">
+  <link name="base"><inertial><mass value="10"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <link name="a"><collision><geometry><sphere radius="NaN"/></geometry></collision></link>
+  <joint name="j" type="fixed"><parent link="base"/><child link="a"/></joint>
+</robot>

@@ -1,0 +1,9 @@
+<!--
+kind: MultipleRoots
+line: 8
+contains: several root links ("base", "lost")
+-->
+<robot name="r">
+  <link name="base"><inertial><mass value="10"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <link name="lost"/>
+</robot>

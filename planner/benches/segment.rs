@@ -1,0 +1,2 @@
+//! Placeholder-free: filled in below once the solver exists.
+fn main() {}

@@ -1,0 +1,241 @@
+//! Tiny hand-built QPs with known optima, solved by the structured IPM and by Clarabel.
+
+use locoman_planner::qp::clarabel_ref::{self, ReferenceSettings};
+use locoman_planner::qp::{IpmSettings, IpmSolver, OcpQp, QpError, QpSolution, QpStatus, StageDims};
+use nalgebra::{DMatrix, DVector, dmatrix, dvector};
+
+fn solve_both(qp: &OcpQp) -> (QpSolution, QpSolution) {
+    let mut ipm = IpmSolver::new(qp, IpmSettings::default()).unwrap();
+    let a = ipm.solve(qp).unwrap().clone();
+    let b = clarabel_ref::solve(qp, &ReferenceSettings::default()).unwrap();
+    (a, b)
+}
+
+fn plain(nx: usize, nu: usize, n: usize) -> Vec<StageDims> {
+    (0..=n)
+        .map(|k| StageDims { nx, nu: if k == n { 0 } else { nu }, ..Default::default() })
+        .collect()
+}
+
+/// Unconstrained LQR against the discrete Riccati difference equation.
+#[test]
+fn unconstrained_lqr_matches_the_riccati_closed_form() {
+    let n = 20;
+    let a = dmatrix![1.0, 0.1; 0.0, 1.0];
+    let b = dmatrix![0.005; 0.1];
+    let q = dmatrix![1.0, 0.2; 0.2, 0.5];
+    let r = dmatrix![0.1];
+    let qf = dmatrix![10.0, 0.0; 0.0, 5.0];
+    let x0 = dvector![1.0, -0.5];
+    let mut qp = OcpQp::new(&plain(2, 1, n)).unwrap();
+    qp.x0 = x0.clone();
+    for k in 0..=n {
+        let st = &mut qp.stages[k];
+        if k < n {
+            st.q = q.clone();
+            st.r = r.clone();
+            let d = st.dynamics.as_mut().unwrap();
+            d.a = a.clone();
+            d.b = b.clone();
+        } else {
+            st.q = qf.clone();
+        }
+    }
+    // Closed form: P_N = Q_f, K_k = (R + BᵀPB)⁻¹BᵀPA, P_k = Q + AᵀP(A − BK).
+    let mut p = qf.clone();
+    let mut gains = vec![DMatrix::zeros(1, 2); n];
+    for k in (0..n).rev() {
+        let rb = &r + b.transpose() * &p * &b;
+        let kk = rb.try_inverse().unwrap() * b.transpose() * &p * &a;
+        p = &q + a.transpose() * &p * (&a - &b * &kk);
+        gains[k] = kk;
+    }
+    let cost = 0.5 * (x0.transpose() * &p * &x0)[0];
+    let mut x = x0.clone();
+    let mut us = Vec::new();
+    for kk in &gains {
+        let u = -(kk * &x);
+        x = &a * &x + &b * &u;
+        us.push(u);
+    }
+    let (ipm, cl) = solve_both(&qp);
+    for s in [&ipm, &cl] {
+        assert_eq!(s.status, QpStatus::Solved);
+        assert!((s.objective - cost).abs() < 1e-8 * cost.max(1.0), "{} vs {cost}", s.objective);
+        for (k, u) in us.iter().enumerate() {
+            assert!((&s.u[k] - u).amax() < 1e-6, "stage {k}: {} vs {}", s.u[k], u);
+        }
+        assert!((&s.x[n] - &x).amax() < 1e-6);
+    }
+    // The structured solver is exact here: one Newton step, no inequality.
+    assert!((ipm.objective - cost).abs() < 1e-10 * cost);
+    assert!(ipm.info.iterations <= 2, "{}", ipm.info.iterations);
+}
+
+/// x1 = x0 + u0, minimise ½x1² + ½·0.01·u0² with |u0| ≤ 0.5: the bound is active.
+#[test]
+fn box_constrained_step_stops_at_the_bound() {
+    let mut dims = plain(1, 1, 1);
+    dims[0].u_bounded = vec![0];
+    let mut qp = OcpQp::new(&dims).unwrap();
+    qp.x0 = dvector![2.0];
+    qp.stages[0].r = dmatrix![0.01];
+    qp.stages[0].u_bounds.lb = vec![-0.5];
+    qp.stages[0].u_bounds.ub = vec![0.5];
+    let d = qp.stages[0].dynamics.as_mut().unwrap();
+    d.a = dmatrix![1.0];
+    d.b = dmatrix![1.0];
+    qp.stages[1].q = dmatrix![1.0];
+    let (ipm, cl) = solve_both(&qp);
+    for s in [&ipm, &cl] {
+        assert_eq!(s.status, QpStatus::Solved);
+        assert!((s.u[0][0] + 0.5).abs() < 1e-7, "{}", s.u[0][0]);
+        assert!((s.x[1][0] - 1.5).abs() < 1e-7);
+        assert!((s.objective - 1.12625).abs() < 1e-7, "{}", s.objective);
+    }
+}
+
+/// min ½‖u − p‖² over the cone ‖(u1, u2)‖ ≤ u0: the projection of p = (1, 3, 0) is (2, 2, 0).
+#[test]
+fn soc_projection_has_the_closed_form_optimum() {
+    let mut dims = plain(1, 3, 1);
+    dims[0].cones = vec![3];
+    let mut qp = OcpQp::new(&dims).unwrap();
+    let st = &mut qp.stages[0];
+    st.r = DMatrix::identity(3, 3);
+    st.rv = dvector![-1.0, -3.0, 0.0];
+    st.cones[0].tu = DMatrix::identity(3, 3);
+    qp.stages[1].q = dmatrix![1.0];
+    let (ipm, cl) = solve_both(&qp);
+    // ½‖u − p‖² = ½‖u‖² − pᵀu + ½‖p‖²; the constant ½‖p‖² = 5 is not in the QP.
+    for s in [&ipm, &cl] {
+        assert_eq!(s.status, QpStatus::Solved);
+        assert!((&s.u[0] - dvector![2.0, 2.0, 0.0]).amax() < 1e-6, "{}", s.u[0]);
+        assert!((s.objective - (1.0 - 5.0)).abs() < 1e-7, "{}", s.objective);
+    }
+}
+
+/// The same friction cone with a scaled head: ‖(f_x, f_y)‖ ≤ μ f_z with μ = 0.5 and the force
+/// pushed sideways; the optimum lies on the cone's surface.
+#[test]
+fn friction_cone_is_active_on_a_sideways_push() {
+    let mut dims = plain(1, 3, 1);
+    dims[0].cones = vec![3];
+    let mut qp = OcpQp::new(&dims).unwrap();
+    let st = &mut qp.stages[0];
+    st.r = DMatrix::identity(3, 3);
+    st.rv = dvector![-4.0, 0.0, -2.0]; // target f = (4, 0, 2)
+    st.cones[0].tu = dmatrix![0.0, 0.0, 0.5; 1.0, 0.0, 0.0; 0.0, 1.0, 0.0];
+    qp.stages[1].q = dmatrix![1.0];
+    let (ipm, cl) = solve_both(&qp);
+    // Projection onto {|f_x| ≤ 0.5 f_z} in the (f_x, f_z) plane: minimise (f_x−4)² + (f_z−2)²
+    // on f_x = 0.5 f_z → f_z = (2·4·0.5 + 2·2)/(2(1 + 0.25)) … solved: f_z = 3.2, f_x = 1.6.
+    for s in [&ipm, &cl] {
+        assert_eq!(s.status, QpStatus::Solved);
+        assert!((&s.u[0] - dvector![1.6, 0.0, 3.2]).amax() < 1e-6, "{}", s.u[0]);
+    }
+}
+
+/// A state-only terminal equality: reach x_N = 0 in N steps of a double integrator, no cost
+/// on the state; the Riccati recursion must carry the constraint back through the stages.
+#[test]
+fn terminal_state_equality_is_met_exactly() {
+    let n = 5;
+    let mut dims = plain(2, 1, n);
+    dims[n].n_eq = 2;
+    let mut qp = OcpQp::new(&dims).unwrap();
+    qp.x0 = dvector![1.0, 0.0];
+    for k in 0..n {
+        qp.stages[k].r = dmatrix![1.0];
+        let d = qp.stages[k].dynamics.as_mut().unwrap();
+        d.a = dmatrix![1.0, 1.0; 0.0, 1.0];
+        d.b = dmatrix![0.5; 1.0];
+    }
+    qp.stages[n].eq.cx = DMatrix::identity(2, 2);
+    let (ipm, cl) = solve_both(&qp);
+    assert_eq!(ipm.status, QpStatus::Solved);
+    assert_eq!(cl.status, QpStatus::Solved);
+    assert!(ipm.x[n].amax() < 1e-9, "{}", ipm.x[n]);
+    assert!((ipm.objective - cl.objective).abs() < 1e-7);
+    assert!(ipm.primal_distance(&cl) < 1e-6);
+    assert!((&ipm.eq_multipliers[n] - &cl.eq_multipliers[n]).amax() < 1e-5);
+    for k in 0..n {
+        assert!((&ipm.costates[k] - &cl.costates[k]).amax() < 1e-5, "stage {k}");
+    }
+}
+
+/// An equality forcing u0 = 2 against the box |u0| ≤ 1.
+#[test]
+fn conflicting_equality_and_bound_are_primal_infeasible() {
+    let mut dims = plain(1, 1, 3);
+    dims[1].n_eq = 1;
+    dims[1].u_bounded = vec![0];
+    let mut qp = OcpQp::new(&dims).unwrap();
+    for k in 0..3 {
+        qp.stages[k].r = dmatrix![1.0];
+        let d = qp.stages[k].dynamics.as_mut().unwrap();
+        d.a = dmatrix![1.0];
+        d.b = dmatrix![1.0];
+    }
+    qp.stages[1].eq.cu = dmatrix![1.0];
+    qp.stages[1].eq.rhs = dvector![2.0];
+    qp.stages[1].u_bounds.lb = vec![-1.0];
+    qp.stages[1].u_bounds.ub = vec![1.0];
+    let (ipm, cl) = solve_both(&qp);
+    assert_eq!(cl.status, QpStatus::PrimalInfeasible);
+    assert_eq!(ipm.status, QpStatus::PrimalInfeasible, "after {} iterations", ipm.info.iterations);
+}
+
+/// A bound on the fixed x0 that x0 violates: infeasible before any iteration.
+#[test]
+fn violated_bound_on_the_initial_state_is_primal_infeasible() {
+    let mut dims = plain(1, 1, 2);
+    dims[0].x_bounded = vec![0];
+    let mut qp = OcpQp::new(&dims).unwrap();
+    qp.x0 = dvector![3.0];
+    qp.stages[0].x_bounds.ub = vec![1.0];
+    qp.stages[0].r = dmatrix![1.0];
+    qp.stages[1].r = dmatrix![1.0];
+    let (ipm, cl) = solve_both(&qp);
+    assert_eq!(ipm.status, QpStatus::PrimalInfeasible);
+    assert_eq!(cl.status, QpStatus::PrimalInfeasible);
+    assert_eq!(ipm.info.iterations, 0);
+}
+
+#[test]
+fn bad_input_is_an_error_naming_the_stage() {
+    let mut qp = OcpQp::new(&plain(2, 1, 3)).unwrap();
+    let mut solver = IpmSolver::new(&qp, IpmSettings::default()).unwrap();
+    qp.stages[2].r[(0, 0)] = f64::NAN;
+    match solver.solve(&qp) {
+        Err(QpError::NonFinite { stage: 2, field: "r", .. }) => {}
+        other => panic!("{other:?}"),
+    }
+    qp.stages[2].r[(0, 0)] = 1.0;
+    qp.stages[1].dynamics.as_mut().unwrap().b = DMatrix::zeros(3, 1);
+    assert!(matches!(solver.solve(&qp), Err(QpError::Dimension { stage: 1, field: "dynamics.b", .. })));
+    let other = OcpQp::new(&plain(2, 2, 3)).unwrap();
+    assert!(matches!(solver.solve(&other), Err(QpError::Structure(_))));
+    let mut dims = plain(2, 1, 1);
+    dims[0].u_bounded = vec![4];
+    assert!(matches!(OcpQp::new(&dims), Err(QpError::IndexOutOfRange { stage: 0, .. })));
+    let mut qp = OcpQp::new(&plain(1, 1, 1)).unwrap();
+    qp.stages[0].ineq = locoman_planner::qp::Inequalities {
+        gx: DMatrix::zeros(1, 1),
+        gu: DMatrix::zeros(1, 1),
+        lb: DVector::from_element(1, 2.0),
+        ub: DVector::from_element(1, 1.0),
+    };
+    assert!(matches!(qp.validate(), Err(QpError::BoundOrder { stage: 0, .. })));
+}
+
+#[test]
+fn settings_are_validated() {
+    assert!(IpmSettings::default().validate().is_ok());
+    let bad = IpmSettings { step_fraction: 1.0, ..Default::default() };
+    assert!(matches!(bad.validate(), Err(QpError::Settings { field: "step_fraction", .. })));
+    let bad = IpmSettings { tol_feas: f64::NAN, ..Default::default() };
+    assert!(matches!(bad.validate(), Err(QpError::Settings { field: "tol_feas", .. })));
+    let qp = OcpQp::new(&plain(1, 1, 1)).unwrap();
+    assert!(IpmSolver::new(&qp, IpmSettings { max_iter: 0, ..Default::default() }).is_err());
+}
