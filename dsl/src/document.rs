@@ -58,10 +58,12 @@ impl Document {
             }
         };
         let id = self.sources.add(path, text);
+        // The lossy copy shows the bad bytes as U+FFFD (3 bytes) at the same offset.
+        let bad_end = bad_at.map(|at| at + '\u{FFFD}'.len_utf8());
         let (file, diags) = match bad_at {
             Some(at) => (
                 SyntaxFile::default(),
-                vec![Diagnostic::error(Code::InvalidUtf8, Span::new(id, at, at + 1), format!("invalid UTF-8 at byte {at}"))
+                vec![Diagnostic::error(Code::InvalidUtf8, Span::new(id, at, bad_end.unwrap_or(at)), format!("invalid UTF-8 at byte {at}"))
                     .with_span_label("not UTF-8")
                     .with_help("save the file as UTF-8")],
             ),

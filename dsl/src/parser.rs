@@ -127,7 +127,7 @@ impl Builder {
             Rule::let_stmt => {
                 let mut it = p.into_inner().skip(1);
                 let name = self.spanned(&it.next().expect("let name"));
-                let value = self.expr(it.nth(1).expect("let value"));
+                let value = self.value(it.nth(1).expect("let value"));
                 Entry::Let(LetStmt { name, value, span })
             }
             Rule::remove_stmt => {
@@ -154,7 +154,7 @@ impl Builder {
             Rule::property => {
                 let mut it = p.into_inner();
                 let key = self.path(it.next().expect("key"));
-                let value = self.expr(it.nth(1).expect("value"));
+                let value = self.value(it.nth(1).expect("value"));
                 Entry::Property(Property { key, value, span })
             }
             Rule::block => {
@@ -223,7 +223,6 @@ impl Builder {
     fn bad(&mut self, p: &Pair<Rule>) -> Bad {
         let text = p.as_str();
         let start = p.as_span().start();
-        let span = self.span(p);
         let (offset, message) = match LocoParser::parse(Rule::strict_entry, text) {
             Ok(_) => (0, "this entry could not be read".to_string()),
             Err(e) => {
@@ -236,6 +235,9 @@ impl Builder {
                     pest::error::ErrorVariant::CustomError { message } => message.clone(),
                 };
                 let found = text[at..].chars().next();
+                if found == Some('"') && !text[at + 1..].contains('"') {
+                    return self.bad_at(text, start, at, "this quoted text is missing its closing `\"`".to_string());
+                }
                 let found = match found {
                     Some(c) if !c.is_whitespace() => format!("found `{}`", first_token(&text[at..])),
                     _ => "found the end of the line".to_string(),
@@ -243,9 +245,19 @@ impl Builder {
                 (at, format!("expected {expected}, {found}"))
             }
         };
+        self.bad_at(text, start, offset, message)
+    }
+
+    fn bad_at(&self, text: &str, start: usize, offset: usize, message: String) -> Bad {
+        let span = Span::new(self.file, start, start + trimmed_len(text).max(1));
         let tok = first_token(&text[offset..]).len().max(1);
         let end = (start + offset + tok).min(start + text.len()).max(start + offset);
         Bad { text: text.to_string(), message, error_at: Span::new(self.file, start + offset, end), span }
+    }
+
+    /// The `value` wrapper around an expression.
+    fn value(&mut self, p: Pair<Rule>) -> Expr {
+        self.expr(p.into_inner().next().expect("value expr"))
     }
 
     fn expr_from_reference(&mut self, p: Pair<Rule>) -> Expr {

@@ -451,8 +451,12 @@ fn expand<'e>(cx: &mut Cx<'_>, entries: &'e [Entry], binds: Binds, out: &mut Vec
         let (lo, hi) = match v.v {
             Value::Range(a, b, Dim::NONE) if a.fract() == 0.0 && b.fract() == 0.0 && a <= b => (a as i64, b as i64),
             ref other => {
+                let found = match other {
+                    Value::Range(a, b, d) => format!("`{}..{}`", eval::fmt_num(*a, *d), eval::fmt_num(*b, *d)),
+                    o => o.describe(),
+                };
                 cx.error(
-                    Diagnostic::error(Code::BadGenerator, v.span, format!("expected a whole-number range like `0..5`, found {}", other.describe()))
+                    Diagnostic::error(Code::BadGenerator, v.span, format!("expected a whole-number range like `0..5`, found {found}"))
                         .with_help("the range is half-open: `0..5` gives 0, 1, 2, 3, 4"),
                 );
                 continue;
@@ -488,7 +492,7 @@ pub fn type_error(span: Span, expected: &str, found: &Value) -> Diagnostic {
 fn dim_error(span: Span, dims: &[Dim], found: Dim, value: f64) -> Diagnostic {
     let expected: Vec<String> = dims.iter().map(|d| d.to_string()).collect();
     let mut d = Diagnostic::error(Code::UnitMismatch, span, format!("expected {}, found {found}", expected.join(" or ")))
-        .with_span_label(format!("this is {}", found.unit()));
+        .with_span_label(if found == Dim::NONE { "this has no unit".to_string() } else { format!("this is in {}", found.unit()) });
     if found == Dim::NONE {
         d = d.with_help(format!("add a unit, e.g. `{value} {}`", dims[0].unit()));
     }

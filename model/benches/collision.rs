@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use locoman_model::collision::{
-    BodyKind, CollisionModel, CollisionShape, Geometry, LinkGeometry, PairFilter, signed_distance,
+    BodyKind, CollisionBody, CollisionModel, CollisionShape, Geometry, PairFilter, signed_distance,
 };
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
@@ -39,22 +39,22 @@ fn scene() -> (CollisionModel, Vec<Isometry3<f64>>) {
         Geometry::capsule(0.03, 0.25),
         Geometry::Sphere { radius: 0.05 },
     ];
-    let mut bodies: Vec<LinkGeometry> = link_shapes
+    let mut bodies: Vec<CollisionBody> = link_shapes
         .iter()
         .enumerate()
-        .map(|(i, g)| LinkGeometry {
+        .map(|(i, g)| CollisionBody {
             name: format!("link{i}"),
             kind: BodyKind::RobotLink { parent: None },
             shapes: vec![shape(g.clone())],
         })
         .collect();
-    bodies.push(LinkGeometry {
+    bodies.push(CollisionBody {
         name: "box".into(),
         kind: BodyKind::Object,
         shapes: vec![shape(Geometry::cuboid([0.4, 0.4, 0.4]))],
     });
     for w in 0..2 {
-        bodies.push(LinkGeometry {
+        bodies.push(CollisionBody {
             name: format!("wall{w}"),
             kind: BodyKind::Environment,
             shapes: vec![shape(Geometry::Box {

@@ -2,7 +2,7 @@
 //! and the chain rule through an object's Jacobian against finite differences.
 
 use locoman_model::collision::{
-    BodyKind, CollisionError, CollisionModel, CollisionShape, Geometry, LinkGeometry, PairFilter,
+    BodyKind, CollisionBody, CollisionError, CollisionModel, CollisionShape, Geometry, PairFilter,
     PairKind,
 };
 use locoman_model::object::{Affordance, ArticulatedJoint, ObjectKind, ObjectModel};
@@ -16,8 +16,8 @@ fn capsule(z: f64) -> CollisionShape {
     .unwrap()
 }
 
-fn link(name: &str, parent: Option<usize>, shapes: Vec<CollisionShape>) -> LinkGeometry {
-    LinkGeometry {
+fn link(name: &str, parent: Option<usize>, shapes: Vec<CollisionShape>) -> CollisionBody {
+    CollisionBody {
         name: name.into(),
         kind: BodyKind::RobotLink { parent },
         shapes,
@@ -26,7 +26,7 @@ fn link(name: &str, parent: Option<usize>, shapes: Vec<CollisionShape>) -> LinkG
 
 /// base(0) ─ thigh(1) ─ shank(2) ─ foot(3); base ─ arm1(4) ─ arm2(5) ─ gripper(6, no
 /// shapes); a door (object) and a wall (environment).
-fn bodies() -> Vec<LinkGeometry> {
+fn bodies() -> Vec<CollisionBody> {
     let box_shape =
         CollisionShape::new(Geometry::cuboid([0.6, 0.3, 0.2]), Isometry3::identity()).unwrap();
     vec![
@@ -44,12 +44,12 @@ fn bodies() -> Vec<LinkGeometry> {
         link("arm1", Some(0), vec![capsule(0.15), capsule(0.3)]),
         link("arm2", Some(4), vec![capsule(0.15)]),
         link("gripper", Some(5), vec![]),
-        LinkGeometry {
+        CollisionBody {
             name: "door".into(),
             kind: BodyKind::Object,
             shapes: vec![box_shape.clone()],
         },
-        LinkGeometry {
+        CollisionBody {
             name: "wall".into(),
             kind: BodyKind::Environment,
             shapes: vec![box_shape],
@@ -315,12 +315,12 @@ fn robot_object_gradient_chains_through_the_object_jacobian() {
     let arm = CollisionShape::new(Geometry::capsule(0.05, 0.4), Isometry3::identity()).unwrap();
     let model = CollisionModel::new(
         vec![
-            LinkGeometry {
+            CollisionBody {
                 name: "arm".into(),
                 kind: BodyKind::RobotLink { parent: None },
                 shapes: vec![arm],
             },
-            LinkGeometry {
+            CollisionBody {
                 name: "door".into(),
                 kind: BodyKind::Object,
                 shapes: vec![panel],

@@ -2,5 +2,6 @@
 //!
 //! [`qp`]: the QP layer (stage-wise OCP QP, structured interior-point solver, Clarabel reference).
 
+pub mod plan;
 pub mod qp;
 pub mod ocp;

@@ -1,6 +1,8 @@
 // Pinocchio 4.0.0 C++ timings of the work in model/benches/kinematics.rs, against the
 // libpinocchio wheel in the peer venv. Built and run by tools/bench-kinematics.sh.
-// Usage: bench_pinocchio URDF FRAME1 ... FRAME5
+// Usage: bench_pinocchio MODEL.bin FRAME1 ... FRAME5, MODEL.bin written by Python
+// (`pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer()).saveToBinary(...)`, see
+// bench_pinocchio.py) because the wheel ships no urdfdom headers.
 // Prints one line per operation: "NAME MEDIAN_NS" (median over 9 repeats of timed loops).
 #include <pinocchio/algorithm/centroidal.hpp>
 #include <pinocchio/algorithm/frames.hpp>
@@ -8,7 +10,7 @@
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/multibody.hpp>
-#include <pinocchio/parsers/urdf.hpp>
+#include <pinocchio/serialization.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -35,11 +37,11 @@ static double median_ns(const std::function<void()> &f) {
 
 int main(int argc, char **argv) {
   if (argc != 7) {
-    std::fprintf(stderr, "usage: %s URDF F1 F2 F3 F4 F5\n", argv[0]);
+    std::fprintf(stderr, "usage: %s MODEL.bin F1 F2 F3 F4 F5\n", argv[0]);
     return 2;
   }
   pin::Model model;
-  pin::urdf::buildModel(argv[1], pin::JointModelFreeFlyer(), model);
+  model.loadFromBinary(argv[1]);
   pin::Data data(model);
   std::vector<pin::FrameIndex> ee;
   for (int k = 2; k < 7; ++k) ee.push_back(model.getFrameId(argv[k]));

@@ -190,7 +190,8 @@ fn goal(cx: &mut Cx<'_>, b: &BlockRef<'_>, objects: &[Object]) -> Goal {
         }
     }
     r.finish(cx);
-    if base_x.is_none() && base_y.is_none() && base_yaw.is_none() && goals.is_empty() {
+    let written = b.block.entries.iter().any(|e| matches!(e, crate::syntax::Entry::Block(_) | crate::syntax::Entry::Repeat(_)));
+    if !written {
         cx.error(Diagnostic::error(Code::Missing, b.block.kind.span, "the goal region is empty").with_help("give `base { x = ... }` and/or `object name { coordinate = lo..hi }`"));
     }
     Goal { base_x, base_y, base_yaw, objects: goals, span: b.span() }

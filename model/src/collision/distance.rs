@@ -17,13 +17,14 @@
 //!
 //! and `∂d/∂q = (∂d/∂ξ_a)ᵀ J_a(q) + (∂d/∂ξ_b)ᵀ J_b(q)` = `nᵀ (J_{p,b} − J_{p,a})`.
 //!
-//! Robustness (the known NaN of OCS2's collision gradient): the normal is never
-//! computed from `p_b − p_a`, so touching shapes with coincident witness points
-//! keep parry's normal. If parry reports a non-finite result, or EPA fails on a deep
-//! overlap, a fallback takes the axis between the shape centres (world z if they
-//! coincide) and measures the separation of the shapes' support points along it;
-//! that value is an upper bound of the true signed distance, with its own exact
-//! gradient by the same formula. Results are therefore always finite.
+//! Robustness (the known NaN of OCS2's collision gradient): the normal is computed
+//! from `p_b − p_a` only by the polishing of pairs more than 1 µm apart, so
+//! touching shapes with coincident witness points keep parry's normal. If parry
+//! reports a non-finite result, or EPA fails on a deep overlap, a fallback takes
+//! the axis between the shape centres (world z if they coincide) and measures the
+//! separation of the shapes' support points along it; that value is a lower bound
+//! of the true signed distance (it never reports more clearance than there is),
+//! with its own exact gradient by the same formula. Results are always finite.
 
 use nalgebra::{Isometry3, Point3, Unit, Vector3, Vector6};
 use parry3d_f64::query;
@@ -309,8 +310,8 @@ mod tests {
     }
 
     #[test]
-    fn axis_fallback_bounds_the_true_distance_from_above() {
-        // Along any axis the support-point separation is at least the signed distance.
+    fn axis_fallback_bounds_the_true_distance_from_below() {
+        // Along any axis the support-point separation is at most the signed distance.
         let (a, b) = (
             shape(Geometry::capsule(0.1, 0.5)),
             shape(Geometry::cuboid([0.3, 0.3, 0.3])),
@@ -326,8 +327,8 @@ mod tests {
         ] {
             let f = axis_separation(&a, &a.parry_pose(&pa), &b, &b.parry_pose(&pb), &axis);
             assert!(
-                f.distance >= exact.distance - 1e-12,
-                "{} < {}",
+                f.distance <= exact.distance + 1e-12,
+                "{} > {}",
                 f.distance,
                 exact.distance
             );

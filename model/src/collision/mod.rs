@@ -26,7 +26,7 @@ pub mod shape;
 
 pub use distance::{DistanceGradient, SignedDistance, signed_distance};
 pub use pairs::{
-    BodyKind, CollisionModel, CollisionPair, LinkGeometry, Margins, PairDistance, PairFilter,
+    BodyKind, CollisionBody, CollisionModel, CollisionPair, Margins, PairDistance, PairFilter,
     PairKind,
 };
 pub use robot::{RobotCollision, robot_collision};

@@ -42,10 +42,11 @@ pub enum BodyKind {
     Environment,
 }
 
-/// A body's collision geometry: the input type standing for a link's (or object's,
-/// or obstacle's) collision elements.
+/// A body's collision geometry: a robot link's, the object's or an obstacle's
+/// shapes in the body frame (built from URDF elements by [`super::robot_collision`],
+/// or directly from numbers for objects and the environment).
 #[derive(Debug, Clone)]
-pub struct LinkGeometry {
+pub struct CollisionBody {
     /// Unique body name (URDF link name, object or obstacle name).
     pub name: String,
     /// Robot link, object or environment.
@@ -174,14 +175,14 @@ impl PairDistance {
 /// Bodies and the filtered pair set.
 #[derive(Debug, Clone)]
 pub struct CollisionModel {
-    bodies: Vec<LinkGeometry>,
+    bodies: Vec<CollisionBody>,
     pairs: Vec<CollisionPair>,
     activation_distance: f64,
 }
 
 impl CollisionModel {
     /// Validates the bodies and the filter and builds the pair set.
-    pub fn new(bodies: Vec<LinkGeometry>, filter: &PairFilter) -> Result<Self, CollisionError> {
+    pub fn new(bodies: Vec<CollisionBody>, filter: &PairFilter) -> Result<Self, CollisionError> {
         validate_bodies(&bodies)?;
         validate_filter(&bodies, filter)?;
         let depth = link_depths(&bodies);
@@ -228,7 +229,7 @@ impl CollisionModel {
     }
 
     /// The bodies, in the order poses are expected.
-    pub fn bodies(&self) -> &[LinkGeometry] {
+    pub fn bodies(&self) -> &[CollisionBody] {
         &self.bodies
     }
 
@@ -314,7 +315,7 @@ impl CollisionModel {
     }
 }
 
-fn validate_bodies(bodies: &[LinkGeometry]) -> Result<(), CollisionError> {
+fn validate_bodies(bodies: &[CollisionBody]) -> Result<(), CollisionError> {
     for (i, b) in bodies.iter().enumerate() {
         if bodies[..i].iter().any(|o| o.name == b.name) {
             return Err(CollisionError::DuplicateBody {
@@ -324,7 +325,7 @@ fn validate_bodies(bodies: &[LinkGeometry]) -> Result<(), CollisionError> {
         if let BodyKind::RobotLink { parent: Some(p) } = b.kind {
             let parent_is_link = matches!(
                 bodies.get(p),
-                Some(LinkGeometry {
+                Some(CollisionBody {
                     kind: BodyKind::RobotLink { .. },
                     ..
                 })
@@ -355,7 +356,7 @@ fn validate_bodies(bodies: &[LinkGeometry]) -> Result<(), CollisionError> {
     Ok(())
 }
 
-fn validate_filter(bodies: &[LinkGeometry], filter: &PairFilter) -> Result<(), CollisionError> {
+fn validate_filter(bodies: &[CollisionBody], filter: &PairFilter) -> Result<(), CollisionError> {
     let known = |name: &str, context: &'static str| {
         if bodies.iter().any(|b| b.name == name) {
             Ok(())
@@ -404,7 +405,7 @@ fn validate_filter(bodies: &[LinkGeometry], filter: &PairFilter) -> Result<(), C
 }
 
 /// The pair kind of bodies i < j, ordered so that the robot (then the object) is a.
-fn pair_kind(bodies: &[LinkGeometry], i: usize, j: usize) -> Option<(PairKind, usize, usize)> {
+fn pair_kind(bodies: &[CollisionBody], i: usize, j: usize) -> Option<(PairKind, usize, usize)> {
     use BodyKind::*;
     match (bodies[i].kind, bodies[j].kind) {
         (RobotLink { .. }, RobotLink { .. }) => Some((PairKind::RobotSelf, i, j)),
@@ -445,7 +446,7 @@ fn names_listed(list: &[(String, String)], a: &str, b: &str) -> bool {
 }
 
 /// Depth of each robot link in its tree (0 for roots and non-links).
-fn link_depths(bodies: &[LinkGeometry]) -> Vec<usize> {
+fn link_depths(bodies: &[CollisionBody]) -> Vec<usize> {
     (0..bodies.len())
         .map(|i| {
             let mut d = 0;
@@ -460,7 +461,7 @@ fn link_depths(bodies: &[LinkGeometry]) -> Vec<usize> {
 }
 
 /// Number of joints between two robot links (`usize::MAX` if in different trees).
-fn tree_distance(bodies: &[LinkGeometry], depth: &[usize], mut a: usize, mut b: usize) -> usize {
+fn tree_distance(bodies: &[CollisionBody], depth: &[usize], mut a: usize, mut b: usize) -> usize {
     let parent = |i: usize| match bodies[i].kind {
         BodyKind::RobotLink { parent } => parent,
         _ => None,

@@ -22,7 +22,7 @@ use std::path::Path;
 
 use nalgebra::{Isometry3, Point3};
 
-use super::{BodyKind, CollisionError, CollisionShape, Geometry, LinkGeometry};
+use super::{BodyKind, CollisionBody, CollisionError, CollisionShape, Geometry};
 use crate::RobotModel;
 use crate::geometry::Shape;
 
@@ -30,7 +30,7 @@ use crate::geometry::Shape;
 #[derive(Debug, Clone)]
 pub struct RobotCollision {
     /// One body per robot body, in the robot's body order.
-    pub bodies: Vec<LinkGeometry>,
+    pub bodies: Vec<CollisionBody>,
     /// For each body, the index of its defining link's frame in `RobotModel::frames`.
     pub frames: Vec<usize>,
     /// The SRDF's disabled pairs mapped onto body names (for `PairFilter::disabled`).
@@ -45,10 +45,10 @@ pub fn robot_collision(
     mesh_vertices: &dyn Fn(&Path) -> Option<Vec<Point3<f64>>>,
 ) -> Result<RobotCollision, CollisionError> {
     let nb = model.bodies.len();
-    let mut bodies: Vec<LinkGeometry> = model
+    let mut bodies: Vec<CollisionBody> = model
         .bodies
         .iter()
-        .map(|b| LinkGeometry {
+        .map(|b| CollisionBody {
             name: b.link.clone(),
             kind: BodyKind::RobotLink { parent: b.parent },
             shapes: Vec::new(),

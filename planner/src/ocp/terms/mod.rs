@@ -1,0 +1,61 @@
+//! Constraint terms of the OCP, one module per kind. Each term writes its value `g(x, u)` and,
+//! when asked, its Jacobians `∂g/∂x`, `∂g/∂u` into caller-provided rows; the SQP linearises
+//! `g + Gx δx + Gu δu = 0` (equalities) or passes the map into a cone.
+//!
+//! Invariant: terms read the model only through a [`NodeEval`](super::NodeEval) evaluated at
+//! the same `(x, u)`, so one model evaluation per node serves every term.
+
+pub mod friction_cone;
+pub mod joint_limits;
+pub mod stance;
+pub mod swing;
+
+use nalgebra::DMatrixViewMut;
+
+/// Jacobian output rows of a term: `(∂g/∂x, ∂g/∂u)`.
+pub type JacobianRows<'a> = (DMatrixViewMut<'a, f64>, DMatrixViewMut<'a, f64>);
+
+/// The constraint kinds, for reporting violations per kind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum TermKind {
+    /// Multiple-shooting defects `F(x_k, u_k) − x_{k+1}`.
+    Dynamics,
+    /// Stance foot world velocity.
+    StanceVelocity,
+    /// Friction cone of stance forces.
+    FrictionCone,
+    /// Zero wrench of swinging or free end effectors.
+    ZeroWrench,
+    /// Swing-height velocity tracking.
+    SwingHeight,
+    /// Joint position limits.
+    JointPosition,
+    /// Joint velocity limits.
+    JointVelocity,
+}
+
+impl TermKind {
+    /// Every kind, in reporting order.
+    pub const ALL: [TermKind; 7] = [
+        TermKind::Dynamics,
+        TermKind::StanceVelocity,
+        TermKind::FrictionCone,
+        TermKind::ZeroWrench,
+        TermKind::SwingHeight,
+        TermKind::JointPosition,
+        TermKind::JointVelocity,
+    ];
+
+    /// A short name for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            TermKind::Dynamics => "dynamics",
+            TermKind::StanceVelocity => "stance_velocity",
+            TermKind::FrictionCone => "friction_cone",
+            TermKind::ZeroWrench => "zero_wrench",
+            TermKind::SwingHeight => "swing_height",
+            TermKind::JointPosition => "joint_position",
+            TermKind::JointVelocity => "joint_velocity",
+        }
+    }
+}
