@@ -127,7 +127,7 @@ impl Builder {
             Rule::let_stmt => {
                 let mut it = p.into_inner().skip(1);
                 let name = self.spanned(&it.next().expect("let name"));
-                let value = self.value(it.nth(1).expect("let value"));
+                let value = self.assign(it.next().expect("let value"));
                 Entry::Let(LetStmt { name, value, span })
             }
             Rule::remove_stmt => {
@@ -154,7 +154,7 @@ impl Builder {
             Rule::property => {
                 let mut it = p.into_inner();
                 let key = self.path(it.next().expect("key"));
-                let value = self.value(it.nth(1).expect("value"));
+                let value = self.assign(it.next().expect("value"));
                 Entry::Property(Property { key, value, span })
             }
             Rule::block => {
@@ -255,9 +255,10 @@ impl Builder {
         Bad { text: text.to_string(), message, error_at: Span::new(self.file, start + offset, end), span }
     }
 
-    /// The `value` wrapper around an expression.
-    fn value(&mut self, p: Pair<Rule>) -> Expr {
-        self.expr(p.into_inner().next().expect("value expr"))
+    /// `= value`: the expression inside.
+    fn assign(&mut self, p: Pair<Rule>) -> Expr {
+        let value = p.into_inner().find(|q| q.as_rule() == Rule::value).expect("assign value");
+        self.expr(value.into_inner().next().expect("value expr"))
     }
 
     fn expr_from_reference(&mut self, p: Pair<Rule>) -> Expr {
@@ -426,7 +427,8 @@ fn describe_expected(rules: &[Rule]) -> String {
 fn rule_name(r: Rule) -> Option<&'static str> {
     Some(match r {
         Rule::ident | Rule::path | Rule::path_seg | Rule::label => "a name",
-        Rule::eq => "`=`",
+        Rule::eq | Rule::assign => "`=`",
+        Rule::value => "a value on the same line",
         Rule::lbrace => "`{`",
         Rule::rbrace => "`}`",
         Rule::rparen => "`)`",

@@ -222,6 +222,14 @@ fn bad_input_is_a_named_error() {
             got: 3
         }
     );
+    let mut bad_poses = poses();
+    bad_poses[4].translation.vector.y = f64::NAN;
+    assert_eq!(
+        model.evaluate(&bad_poses).unwrap_err(),
+        CollisionError::NonFinitePose {
+            body: "arm1".into()
+        }
+    );
     let nan = PairFilter {
         margin_overrides: vec![("base".into(), "wall".into(), f64::NAN)],
         ..PairFilter::default()

@@ -76,6 +76,10 @@ impl SignedDistance {
 /// Signed distance between shape `a` on a body at `pose_a` and shape `b` on a
 /// body at `pose_b`, or `None` when it certainly exceeds `max_distance` (pass
 /// `f64::INFINITY` to always get a value).
+///
+/// # Panics
+/// If a pose is not finite (parry's GJK cannot run on NaN);
+/// [`super::CollisionModel::evaluate`] checks poses and returns an error instead.
 pub fn signed_distance(
     a: &CollisionShape,
     pose_a: &Isometry3<f64>,
@@ -83,6 +87,10 @@ pub fn signed_distance(
     pose_b: &Isometry3<f64>,
     max_distance: f64,
 ) -> Option<SignedDistance> {
+    assert!(
+        pose_is_finite(pose_a) && pose_is_finite(pose_b),
+        "signed_distance: poses must be finite, got {pose_a:?} and {pose_b:?}"
+    );
     let (ca, cb) = (a.centre(pose_a), b.centre(pose_b));
     if max_distance.is_finite()
         && (cb - ca).norm() - a.bounding_radius() - b.bounding_radius() > max_distance
@@ -121,6 +129,15 @@ pub fn signed_distance(
     }
     let fallback = axis_separation(a, &pa, b, &pb, &(cb - ca));
     (fallback.distance <= max_distance).then_some(fallback)
+}
+
+/// Whether every component of a pose is finite.
+pub(super) fn pose_is_finite(pose: &Isometry3<f64>) -> bool {
+    pose.translation
+        .vector
+        .iter()
+        .chain(pose.rotation.coords.iter())
+        .all(|v| v.is_finite())
 }
 
 /// Below this core distance (metres) the normal between two rounded shapes' cores
@@ -186,7 +203,7 @@ fn polish(
     b: &dyn Shape,
     c: &mut query::Contact,
 ) {
-    if !(c.dist > POLISH_MIN_DISTANCE) {
+    if c.dist.is_nan() || c.dist <= POLISH_MIN_DISTANCE {
         return;
     }
     let mut p1 = c.point1;
@@ -196,7 +213,7 @@ fn polish(
         let q1 = a.project_point(pa, &p2, true).point;
         let q2 = b.project_point(pb, &q1, true).point;
         let d = (q2 - q1).norm();
-        if !(d < best) {
+        if d.is_nan() || d >= best {
             break;
         }
         let converged = best - d <= 1e-14 * best;

@@ -98,6 +98,12 @@ pub enum CollisionError {
         /// Number of poses given.
         got: usize,
     },
+    /// A body pose has a NaN or infinite component (e.g. a diverged solver iterate).
+    #[error("the pose of body `{body}` is not finite")]
+    NonFinitePose {
+        /// The body.
+        body: String,
+    },
     /// A pair index out of range.
     #[error("pair index {index} out of range ({count} pairs)")]
     PairIndex {

@@ -24,7 +24,7 @@
 
 use nalgebra::{Isometry3, Vector6};
 
-use super::distance::{SignedDistance, signed_distance};
+use super::distance::{SignedDistance, pose_is_finite, signed_distance};
 use super::{CollisionError, CollisionShape};
 
 /// What a body is, for pair generation.
@@ -309,6 +309,11 @@ impl CollisionModel {
             return Err(CollisionError::PoseCount {
                 expected: self.bodies.len(),
                 got: poses.len(),
+            });
+        }
+        if let Some(i) = poses.iter().position(|p| !pose_is_finite(p)) {
+            return Err(CollisionError::NonFinitePose {
+                body: self.bodies[i].name.clone(),
             });
         }
         Ok(())

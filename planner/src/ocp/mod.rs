@@ -5,13 +5,34 @@
 //! - [`layout`]: where each quantity sits in `x = (h̄, q_b, q_j)` and `u = (w_e, v_j)`;
 //! - [`euler`]: the ZYX Euler base parametrisation (`q̇_b = v_b` exactly);
 //! - [`centroidal`]: full centroidal dynamics with `A_G` from the multibody model, and Jacobians;
+//! - [`integrator`]: one shooting interval (RK2/RK4) with sensitivities;
+//! - [`structure`]: the OCP structure of a mode as plain data (phases, weights, reference, grid);
+//! - [`gait`]: periodic gait schedules and the swing-height profile;
+//! - [`terms`]: constraint terms, one module per kind; [`cost`]: cost terms, one per kind;
+//! - [`sqp`]: multiple-shooting transcription and the Gauss–Newton SQP with a filter line search;
+//! - [`settings`], [`result`]: what the solver takes and returns.
 
 pub mod centroidal;
+pub mod cost;
 pub mod euler;
+pub mod gait;
+pub mod integrator;
 pub mod layout;
+pub mod result;
+pub mod settings;
+pub mod sqp;
+pub mod structure;
+pub mod terms;
 
-pub use centroidal::{CentroidalModel, Derivatives, EndEffector, ModelWorkspace, NodeEval};
+pub use centroidal::{CentroidalModel, Derivatives, EndEffector, GRAVITY, ModelWorkspace, NodeEval};
+pub use gait::{PeriodicGait, SwingProfile};
+pub use integrator::{Scheme, Shooting};
 pub use layout::{ContactKind, Layout};
+pub use result::{SegmentResult, SqpStatus, TimeSplit, Trajectory};
+pub use settings::SqpSettings;
+pub use sqp::SegmentSolver;
+pub use structure::{OcpStructure, Phase, PhaseKind, Se2, Weights};
+pub use terms::TermKind;
 
 /// What can go wrong when building or solving an OCP.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -126,16 +126,32 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, eps: f64, delta: f64) -> Cholesky
     report
 }
 
-/// Solve `L X = B` in place (`b` becomes `X`), `L` lower triangular from [`cholesky_in_place`].
-pub fn solve_lower_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
+/// Solve `X Lᵀ = B` in place (`b` becomes `X = B L⁻ᵀ`), `L` lower triangular from
+/// [`cholesky_in_place`]. Column-oriented, so every inner loop is a contiguous axpy over a
+/// column of `B` (this is `(L⁻¹ Bᵀ)ᵀ` without the strided row access).
+pub fn solve_lower_t_right_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
     let n = l.nrows();
-    debug_assert_eq!(b.nrows(), n);
+    debug_assert_eq!(b.ncols(), n);
+    let m = b.nrows();
     let ls = l.as_slice();
-    let ncols = b.ncols();
     let bs = b.as_mut_slice();
-    for c in 0..ncols {
-        let col = &mut bs[c * n..(c + 1) * n];
-        forward_subst(ls, n, col);
+    for p in 0..n {
+        let inv = 1.0 / ls[p + p * n];
+        let (left, right) = bs.split_at_mut((p + 1) * m);
+        let colp = &mut left[p * m..];
+        for v in colp.iter_mut() {
+            *v *= inv;
+        }
+        for i in p + 1..n {
+            let lip = ls[i + p * n];
+            if lip == 0.0 {
+                continue;
+            }
+            let coli = &mut right[(i - p - 1) * m..(i - p) * m];
+            for (x, c) in coli.iter_mut().zip(colp.iter()) {
+                *x -= lip * c;
+            }
+        }
     }
 }
 
@@ -210,10 +226,10 @@ mod tests {
         solve_lower_vec(&l, &mut x);
         solve_lower_t_vec(&l, &mut x);
         assert!((&a * &x - &b).amax() < 1e-10);
-        let mut bm = DMatrix::from_fn(9, 4, |i, j| (i + j) as f64);
+        let mut bm = DMatrix::from_fn(4, 9, |i, j| (i + j) as f64);
         let orig = bm.clone();
-        solve_lower_in_place(&l, &mut bm);
-        assert!((&lower * &bm - orig).amax() < 1e-10);
+        solve_lower_t_right_in_place(&l, &mut bm);
+        assert!((&bm * lower.transpose() - orig).amax() < 1e-10);
     }
 
     #[test]

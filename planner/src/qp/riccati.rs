@@ -5,11 +5,11 @@
 //! with `Ĥ_k` the stage Hessian with the inequality/cone scaling and the equality penalty
 //! already folded in (built by the IPM). The factorisation computes, from `k = N` down,
 //! `P_k` (value-function Hessian), `L_k` (Cholesky factor of `R̂_k = R + BᵀPB`) and
-//! `Y_k = L_k⁻¹ Ŝ_k`; the solve runs the vector recursion and the forward rollout, and returns
+//! `Y_kᵀ = Ŝ_kᵀ L_k⁻ᵀ` (stored transposed, `nx × nu`, so that every kernel runs down columns); the solve runs the vector recursion and the forward rollout, and returns
 //! the costates `Δπ_{k+1} = P_{k+1} Δx_{k+1} + p_{k+1}`.
 //!
 //! Cost: `O(Σ_k (nx+nu)³)`; storage per stage is fixed at construction.
-//! Invariant: after `factor`, `hq` holds `P_k` (k ≥ 1), `hs` holds `Y_k` and `hr` holds `L_k`.
+//! Invariant: after `factor`, `hq` holds `P_k` (k ≥ 1), `hs` holds `Y_kᵀ` and `hr` holds `L_k`.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -64,7 +64,7 @@ impl Riccati {
                     nx,
                     nu,
                     hq: DMatrix::zeros(nx, nx),
-                    hs: DMatrix::zeros(nu, nx),
+                    hs: DMatrix::zeros(nx, nu),
                     hr: DMatrix::zeros(nu, nu),
                     ma: DMatrix::zeros(nx1, nx),
                     mb: DMatrix::zeros(nx1, nu),
@@ -86,18 +86,24 @@ impl Riccati {
             let st = &mut head[k];
             let (nx, nu) = (st.nx, st.nu);
             let (h, pe) = (&hw[k], &peq[k]);
+            let nz = nx + nu;
+            let (hs_, ps_) = (h.as_slice(), pe.as_slice());
             for j in 0..nx {
-                for i in 0..nx {
-                    st.hq[(i, j)] = h[(i, j)] + pe[(i, j)];
-                }
-                for i in 0..nu {
-                    st.hs[(i, j)] = h[(nx + i, j)] + pe[(nx + i, j)];
+                let (src, pc) = (&hs_[j * nz..j * nz + nx], &ps_[j * nz..j * nz + nx]);
+                for ((d, a), b) in st.hq.column_mut(j).iter_mut().zip(src).zip(pc) {
+                    *d = a + b;
                 }
                 st.hq[(j, j)] += reg.static_reg;
             }
             for j in 0..nu {
-                for i in 0..nu {
-                    st.hr[(i, j)] = h[(nx + i, nx + j)] + pe[(nx + i, nx + j)];
+                let c = (nx + j) * nz;
+                let (src, pc) = (&hs_[c..c + nx], &ps_[c..c + nx]);
+                for ((d, a), b) in st.hs.column_mut(j).iter_mut().zip(src).zip(pc) {
+                    *d = a + b;
+                }
+                let (src, pc) = (&hs_[c + nx..c + nz], &ps_[c + nx..c + nz]);
+                for ((d, a), b) in st.hr.column_mut(j).iter_mut().zip(src).zip(pc) {
+                    *d = a + b;
                 }
                 st.hr[(j, j)] += reg.static_reg;
             }
@@ -107,7 +113,7 @@ impl Riccati {
                 dense::gemm(1.0, pn, Op::N, &dynamics.a, Op::N, 0.0, &mut st.ma);
                 dense::gemm(1.0, pn, Op::N, &dynamics.b, Op::N, 0.0, &mut st.mb);
                 dense::gemm(1.0, &dynamics.a, Op::T, &st.ma, Op::N, 1.0, &mut st.hq);
-                dense::gemm(1.0, &dynamics.b, Op::T, &st.ma, Op::N, 1.0, &mut st.hs);
+                dense::gemm(1.0, &dynamics.a, Op::T, &st.mb, Op::N, 1.0, &mut st.hs);
                 dense::gemm(1.0, &dynamics.b, Op::T, &st.mb, Op::N, 1.0, &mut st.hr);
             }
             if nu > 0 {
@@ -117,9 +123,9 @@ impl Riccati {
                 if rep.non_finite {
                     return report;
                 }
-                dense::solve_lower_in_place(&st.hr, &mut st.hs);
+                dense::solve_lower_t_right_in_place(&st.hr, &mut st.hs);
                 if k > 0 {
-                    dense::gemm(-1.0, &st.hs, Op::T, &st.hs, Op::N, 1.0, &mut st.hq);
+                    dense::gemm(-1.0, &st.hs, Op::N, &st.hs, Op::T, 1.0, &mut st.hq);
                 }
             }
         }
@@ -157,7 +163,7 @@ impl Riccati {
             if k > 0 {
                 st.p.copy_from(&r.rows(0, nx));
                 if nu > 0 {
-                    st.p.gemv_tr(-1.0, &st.hs, &st.yr, 1.0);
+                    st.p.gemv(-1.0, &st.hs, &st.yr, 1.0);
                 }
             }
         }
@@ -169,7 +175,7 @@ impl Riccati {
             let (nx, nu) = (st.nx, st.nu);
             if nu > 0 {
                 // Δu = −L⁻ᵀ (Y Δx + y_r); reuse yr as the workspace (it is recomputed per solve).
-                st.yr.gemv(1.0, &st.hs, &dz[k].rows(0, nx), 1.0);
+                st.yr.gemv_tr(1.0, &st.hs, &dz[k].rows(0, nx), 1.0);
                 dense::solve_lower_t_vec(&st.hr, &mut st.yr);
                 dz[k].rows_mut(nx, nu).copy_from(&st.yr);
                 dz[k].rows_mut(nx, nu).neg_mut();

@@ -1,0 +1,84 @@
+//! Settings of the SQP segment solver, with documented defaults and `validate()`.
+
+use super::OcpError;
+use crate::qp::IpmSettings;
+
+/// Settings of [`SegmentSolver`](super::SegmentSolver).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SqpSettings {
+    /// SQP iteration limit. Default 30.
+    pub max_iter: usize,
+    /// Largest constraint violation (∞-norm over every kind) of a converged point. Default 1e-7.
+    pub tol_feasibility: f64,
+    /// Converged when the accepted step is below `tol_step · (1 + ‖z‖∞)`. Default 1e-5.
+    pub tol_step: f64,
+    /// … or when a full step changes the cost by less than `tol_cost · (1 + |J|)`. Default 1e-7.
+    pub tol_cost: f64,
+    /// Smallest line-search step. Default 1e-4.
+    pub alpha_min: f64,
+    /// Filter: above this violation `g` only a decrease of `g` is accepted. Default 1e-2.
+    pub g_max: f64,
+    /// Filter: below this violation the Armijo condition on the cost decides. Default 1e-6.
+    pub g_min: f64,
+    /// Filter margin `γ` (sufficient decrease of `g` or of the cost by `γ g`). Default 1e-6.
+    pub gamma: f64,
+    /// Armijo factor. Default 1e-4.
+    pub armijo: f64,
+    /// Regularisation added to every Hessian diagonal entry. Default 1e-8.
+    pub hessian_reg: f64,
+    /// Penalty `ρ` of the reported merit `J + ρ g` (reporting only; the filter decides steps).
+    /// Default 100.
+    pub merit_penalty: f64,
+    /// Settings of the structured QP solver.
+    pub qp: IpmSettings,
+}
+
+impl Default for SqpSettings {
+    fn default() -> Self {
+        SqpSettings {
+            max_iter: 30,
+            tol_feasibility: 1e-7,
+            tol_step: 1e-5,
+            tol_cost: 1e-7,
+            alpha_min: 1e-4,
+            g_max: 1e-2,
+            g_min: 1e-6,
+            gamma: 1e-6,
+            armijo: 1e-4,
+            hessian_reg: 1e-8,
+            merit_penalty: 100.0,
+            qp: IpmSettings::default(),
+        }
+    }
+}
+
+impl SqpSettings {
+    /// Check every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), OcpError> {
+        let positive = [
+            ("tol_feasibility", self.tol_feasibility),
+            ("tol_step", self.tol_step),
+            ("tol_cost", self.tol_cost),
+            ("alpha_min", self.alpha_min),
+            ("g_max", self.g_max),
+            ("g_min", self.g_min),
+            ("gamma", self.gamma),
+            ("armijo", self.armijo),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(OcpError::Structure(format!("setting {name} must be finite and > 0, got {v}")));
+            }
+        }
+        if !(self.alpha_min < 1.0 && self.g_min <= self.g_max) {
+            return Err(OcpError::Structure("settings need alpha_min < 1 and g_min ≤ g_max".into()));
+        }
+        if !(self.hessian_reg.is_finite() && self.hessian_reg >= 0.0 && self.merit_penalty >= 0.0) {
+            return Err(OcpError::Structure("hessian_reg and merit_penalty must be ≥ 0".into()));
+        }
+        if self.max_iter == 0 {
+            return Err(OcpError::Structure("setting max_iter must be ≥ 1".into()));
+        }
+        self.qp.validate().map_err(|e| OcpError::Structure(e.to_string()))
+    }
+}

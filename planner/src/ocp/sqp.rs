@@ -1,0 +1,598 @@
+//! Direct multiple shooting and the Gauss–Newton SQP with a filter line search.
+//!
+//! Transcription: nodes `t_k = k·dt`, `k = 0..=N`; decision variables `x_1..x_N`, `u_0..u_{N−1}`
+//! (`x_0` is the given initial state); defects `F(x_k, u_k) − x_{k+1}` with `F` one Runge–Kutta
+//! interval ([`Shooting`]). Path terms act at nodes `k < N` on `(x_k, u_k)`, the terminal cost
+//! and joint limits at `N`.
+//!
+//! Each iteration linearises everything into the stage-wise [`OcpQp`] in step variables
+//! `(δx, δu)` — Gauss–Newton Hessian (exact for the diagonal quadratic costs, no constraint
+//! curvature) plus a small diagonal regularisation — and solves it with the structured
+//! interior-point method ([`IpmSolver`]). Equalities are linearised, the friction cones and
+//! joint boxes are linear and enter exactly.
+//!
+//! Globalisation: the filter line search of OCS2 (formulation.md §4) on the pair
+//! (cost `J`, violation `g = sqrt(Σ_k dt ‖violation_k‖²)`), with step lengths 1, ½, … ≥ `alpha_min`.
+//!
+//! Invariant: the QP structure (stage dimensions, which rows and cones exist) is fixed by the
+//! [`OcpStructure`] when the solver is built; every solve only overwrites values, and the
+//! interior-point workspace is reused.
+
+use std::time::Instant;
+
+use nalgebra::DVector;
+
+use super::centroidal::{CentroidalModel, Derivatives, GRAVITY, ModelWorkspace};
+use super::cost::{Quadratic, base_tracking, force_reference, input_penalty, posture};
+use super::integrator::Shooting;
+use super::layout::{ContactKind, Layout};
+use super::result::{SegmentResult, SqpStatus, TimeSplit, Trajectory};
+use super::settings::SqpSettings;
+use super::structure::{OcpStructure, PhaseKind, Se2};
+use super::terms::swing::Swing;
+use super::terms::{TermKind, friction_cone, joint_limits, stance, swing};
+use super::{OcpError, euler};
+use crate::qp::{IpmSolver, OcpQp, QpStatus, StageDims};
+
+/// One block of equality rows at a node.
+#[derive(Clone, Debug)]
+struct EqItem {
+    kind: TermKind,
+    ee: usize,
+    row: usize,
+    rows: usize,
+    swing: Option<Swing>,
+}
+
+/// What is active at one node `k < N`.
+#[derive(Clone, Debug)]
+struct NodePlan {
+    t: f64,
+    eq: Vec<EqItem>,
+    n_eq: usize,
+    cones: Vec<(usize, f64)>,
+    stance: Vec<bool>,
+}
+
+/// Values of the merit pieces at one trajectory.
+#[derive(Clone, Debug)]
+struct PointEval {
+    cost: f64,
+    g: f64,
+    max_by_kind: [f64; TermKind::ALL.len()],
+}
+
+impl PointEval {
+    fn max_violation(&self) -> f64 {
+        self.max_by_kind.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+fn kind_index(k: TermKind) -> usize {
+    TermKind::ALL.iter().position(|x| *x == k).expect("every kind is listed")
+}
+
+/// The segment solver for one OCP structure (a mode): build once, solve many times.
+pub struct SegmentSolver<'m> {
+    model: &'m CentroidalModel,
+    structure: OcpStructure,
+    settings: SqpSettings,
+    n: usize,
+    plans: Vec<NodePlan>,
+    u_ref: Vec<DVector<f64>>,
+    pos_limits: Vec<(f64, f64)>,
+    vel_limits: Vec<(f64, f64)>,
+    x_bounded: Vec<usize>,
+    u_bounded: Vec<usize>,
+    qp: OcpQp,
+    ipm: IpmSolver,
+    ws: ModelWorkspace,
+    shoot: Shooting,
+    quad: Quadratic,
+    eq_val: DVector<f64>,
+    cone_w: DVector<f64>,
+    ground: f64,
+}
+
+impl<'m> SegmentSolver<'m> {
+    /// Build the solver: validate the structure, fix the QP structure, allocate everything.
+    pub fn new(model: &'m CentroidalModel, structure: OcpStructure, settings: SqpSettings) -> Result<Self, OcpError> {
+        settings.validate()?;
+        let lay = model.layout();
+        structure.validate(lay)?;
+        let n = structure.intervals();
+        let (nx, nu) = (lay.nx(), lay.nu());
+        let mut plans = Vec::with_capacity(n);
+        let mut ground = f64::INFINITY;
+        for k in 0..n {
+            let mut eq = Vec::new();
+            let mut row = 0;
+            let mut cones = Vec::new();
+            let mut stance = vec![false; lay.n_ee()];
+            for e in 0..lay.n_ee() {
+                let ph = structure.phase(e, k);
+                let mut push = |kind, rows, swing| {
+                    eq.push(EqItem { kind, ee: e, row, rows, swing });
+                    row += rows;
+                };
+                match ph.kind {
+                    PhaseKind::Stance { mu, ground_height } => {
+                        push(TermKind::StanceVelocity, stance::ROWS, None);
+                        cones.push((e, mu));
+                        stance[e] = true;
+                        ground = ground.min(ground_height);
+                    }
+                    PhaseKind::Swing { liftoff_height, touchdown_height, start, end } => {
+                        push(TermKind::ZeroWrench, 3, None);
+                        let sw = Swing { start, end, liftoff_height, touchdown_height };
+                        push(TermKind::SwingHeight, 1, Some(sw));
+                        ground = ground.min(liftoff_height.min(touchdown_height));
+                    }
+                    PhaseKind::Free => push(TermKind::ZeroWrench, lay.contacts[e].dim(), None),
+                }
+            }
+            plans.push(NodePlan { t: structure.time(k), eq, n_eq: row, cones, stance });
+        }
+        if !ground.is_finite() {
+            ground = 0.0;
+        }
+        let mut u_ref = Vec::with_capacity(n);
+        for p in &plans {
+            let mut r = DVector::zeros(nu);
+            force_reference::write(lay, model.mass(), GRAVITY, &p.stance, r.as_mut_slice());
+            u_ref.push(r);
+        }
+        let robot = model.robot();
+        let (pos_limits, vel_limits) = if structure.joint_limits {
+            (joint_limits::position_limits(robot), joint_limits::velocity_limits(robot))
+        } else {
+            let free = vec![(f64::NEG_INFINITY, f64::INFINITY); lay.nj];
+            (free.clone(), free)
+        };
+        let x_bounded: Vec<usize> =
+            (0..lay.nj).filter(|&j| pos_limits[j].0.is_finite() || pos_limits[j].1.is_finite()).collect();
+        let u_bounded: Vec<usize> =
+            (0..lay.nj).filter(|&j| vel_limits[j].0.is_finite() || vel_limits[j].1.is_finite()).collect();
+        let mut dims = Vec::with_capacity(n + 1);
+        for (k, p) in plans.iter().enumerate() {
+            dims.push(StageDims {
+                nx,
+                nu,
+                n_eq: p.n_eq,
+                n_ineq: 0,
+                x_bounded: if k == 0 { Vec::new() } else { x_bounded.iter().map(|j| Layout::JOINTS + j).collect() },
+                u_bounded: u_bounded.iter().map(|j| lay.joint_velocities() + j).collect(),
+                cones: vec![friction_cone::DIM; p.cones.len()],
+            });
+        }
+        dims.push(StageDims {
+            nx,
+            nu: 0,
+            n_eq: 0,
+            n_ineq: 0,
+            x_bounded: x_bounded.iter().map(|j| Layout::JOINTS + j).collect(),
+            u_bounded: Vec::new(),
+            cones: Vec::new(),
+        });
+        let qp = OcpQp::new(&dims).map_err(|e| OcpError::Structure(format!("QP structure: {e}")))?;
+        let ipm = IpmSolver::new(&qp, settings.qp.clone()).map_err(|e| OcpError::Structure(format!("QP solver: {e}")))?;
+        let max_eq = plans.iter().map(|p| p.n_eq).max().unwrap_or(0);
+        Ok(SegmentSolver {
+            model,
+            structure,
+            settings,
+            n,
+            plans,
+            u_ref,
+            pos_limits,
+            vel_limits,
+            x_bounded,
+            u_bounded,
+            qp,
+            ipm,
+            ws: model.workspace(),
+            shoot: Shooting::new(model),
+            quad: Quadratic::new(nx, nu),
+            eq_val: DVector::zeros(max_eq),
+            cone_w: DVector::zeros(friction_cone::DIM),
+            ground,
+        })
+    }
+
+    /// The structure this solver was built for.
+    pub fn structure(&self) -> &OcpStructure {
+        &self.structure
+    }
+
+    /// Change the target reference `r̃` (values only; the structure is unchanged).
+    pub fn set_target(&mut self, target: Se2) {
+        self.structure.target = target;
+    }
+
+    /// Number of intervals `N`.
+    pub fn intervals(&self) -> usize {
+        self.n
+    }
+
+    /// The default initial guess: every state at `x_init`, inputs at the weight-compensating
+    /// reference.
+    pub fn default_guess(&self, x_init: &DVector<f64>) -> Trajectory {
+        Trajectory {
+            t: (0..=self.n).map(|k| self.structure.time(k)).collect(),
+            x: vec![x_init.clone(); self.n + 1],
+            u: self.u_ref.clone(),
+        }
+    }
+
+    fn start_pose(x_init: &DVector<f64>) -> Se2 {
+        Se2 { x: x_init[Layout::BASE_POS], y: x_init[Layout::BASE_POS + 1], yaw: x_init[Layout::BASE_EULER] }
+    }
+
+    fn stage_reference(&self, start: &Se2, k: usize) -> Se2 {
+        base_tracking::interpolate(start, &self.structure.target, k as f64 / self.n as f64)
+    }
+
+    /// Stage cost (into `self.quad`) at node `k < N`, or the terminal cost at `k = N`.
+    fn cost(&mut self, start: &Se2, k: usize, x: &DVector<f64>, u: Option<&DVector<f64>>, derivatives: bool) {
+        let s = &self.structure;
+        let w = &s.weights;
+        let dt = s.dt;
+        let target_z = self.ground + s.nominal_height;
+        self.quad.clear(derivatives);
+        posture::add(x.as_slice(), w, &s.nominal_joints, target_z, dt, &mut self.quad);
+        if k < self.n {
+            let r = base_tracking::interpolate(start, &s.target, k as f64 / self.n as f64);
+            base_tracking::add(x.as_slice(), &r, dt * w.base_xy, dt * w.base_yaw, &mut self.quad);
+            if let Some(u) = u {
+                let lay = self.model.layout();
+                let wu = (w.force, w.torque, w.joint_velocity);
+                input_penalty::add(lay, u.as_slice(), self.u_ref[k].as_slice(), wu, dt, &mut self.quad);
+            }
+        } else {
+            base_tracking::add(x.as_slice(), &s.target, w.terminal_xy, w.terminal_yaw, &mut self.quad);
+            for i in 0..6 {
+                self.quad.add_x(Layout::H_LIN + i, w.terminal_momentum, x[Layout::H_LIN + i]);
+            }
+        }
+    }
+
+    /// Solve from `x_init`, warm-started from `guess` (the parent's trajectory) or from
+    /// [`Self::default_guess`].
+    pub fn solve(&mut self, x_init: &DVector<f64>, guess: Option<&Trajectory>) -> Result<SegmentResult, OcpError> {
+        let t_start = Instant::now();
+        let lay = self.model.layout().clone();
+        let (nx, nu, n) = (lay.nx(), lay.nu(), self.n);
+        if x_init.len() != nx {
+            return Err(OcpError::Dimension { what: "initial state", expected: nx, found: x_init.len() });
+        }
+        if x_init.iter().any(|v| !v.is_finite()) {
+            return Err(OcpError::Numerical("the initial state is not finite".into()));
+        }
+        let mut traj = match guess {
+            Some(g) => {
+                if g.x.len() != n + 1 || g.u.len() != n {
+                    return Err(OcpError::Dimension { what: "warm-start nodes", expected: n + 1, found: g.x.len() });
+                }
+                if g.x.iter().any(|x| x.len() != nx) || g.u.iter().any(|u| u.len() != nu) {
+                    return Err(OcpError::Structure("warm-start states or inputs have the wrong length".into()));
+                }
+                let mut t = g.clone();
+                t.t = (0..=n).map(|k| self.structure.time(k)).collect();
+                t
+            }
+            None => self.default_guess(x_init),
+        };
+        traj.x[0].copy_from(x_init);
+        let start = Self::start_pose(x_init);
+        let mut time = TimeSplit::default();
+        let mut iterations = 0;
+        let mut qp_iterations = 0;
+        let mut message = None;
+
+        let tl = Instant::now();
+        let mut current = match self.evaluate_point(&start, &traj) {
+            Ok(p) => p,
+            Err(e) => {
+                return Err(OcpError::Numerical(format!("the initial guess cannot be evaluated: {e}")));
+            }
+        };
+        time.line_search += tl.elapsed();
+        let mut status = SqpStatus::IterationLimit;
+        let mut trial = traj.clone();
+        while iterations < self.settings.max_iter {
+            iterations += 1;
+            let tm = Instant::now();
+            if let Err(e) = self.linearise(&start, &traj) {
+                time.model += tm.elapsed();
+                status = SqpStatus::NumericalFailure;
+                message = Some(e.to_string());
+                break;
+            }
+            time.model += tm.elapsed();
+            let tq = Instant::now();
+            let solved = self.ipm.solve(&self.qp);
+            time.qp += tq.elapsed();
+            let sol = match solved {
+                Ok(s) => s,
+                Err(e) => {
+                    status = SqpStatus::NumericalFailure;
+                    message = Some(format!("QP rejected: {e}"));
+                    break;
+                }
+            };
+            qp_iterations += sol.info.iterations;
+            match sol.status {
+                QpStatus::Solved | QpStatus::MaxIterations => {}
+                QpStatus::PrimalInfeasible => {
+                    status = SqpStatus::Infeasible;
+                    message = Some(format!("QP of iteration {iterations} is primal infeasible"));
+                    break;
+                }
+                other => {
+                    status = SqpStatus::NumericalFailure;
+                    message = Some(format!("QP of iteration {iterations} ended with {other:?}"));
+                    break;
+                }
+            }
+            let finite = sol.x.iter().chain(&sol.u).all(|v| v.iter().all(|a| a.is_finite()));
+            if !finite {
+                status = SqpStatus::NumericalFailure;
+                message = Some(format!("QP of iteration {iterations} returned non-finite values"));
+                break;
+            }
+            let dx: Vec<DVector<f64>> = sol.x.clone();
+            let du: Vec<DVector<f64>> = sol.u[..n].to_vec();
+            // Directional derivative of the cost and the step size.
+            let mut dcost = 0.0;
+            let mut step = 0.0_f64;
+            for k in 0..=n {
+                dcost += self.qp.stages[k].qv.dot(&dx[k]);
+                step = step.max(dx[k].amax());
+                if k < n {
+                    dcost += self.qp.stages[k].rv.dot(&du[k]);
+                    step = step.max(du[k].amax());
+                }
+            }
+            let tl = Instant::now();
+            let mut alpha = 1.0;
+            let mut accepted = None;
+            while alpha >= self.settings.alpha_min {
+                for k in 0..=n {
+                    trial.x[k].copy_from(&traj.x[k]);
+                    trial.x[k].axpy(alpha, &dx[k], 1.0);
+                    if k < n {
+                        trial.u[k].copy_from(&traj.u[k]);
+                        trial.u[k].axpy(alpha, &du[k], 1.0);
+                    }
+                }
+                trial.x[0].copy_from(x_init);
+                if let Ok(p) = self.evaluate_point(&start, &trial) {
+                    if self.filter_accepts(&current, &p, alpha, dcost) {
+                        accepted = Some(p);
+                        break;
+                    }
+                }
+                alpha *= 0.5;
+            }
+            time.line_search += tl.elapsed();
+            let Some(next) = accepted else {
+                let small = step <= self.settings.tol_step * (1.0 + z_norm(&traj));
+                if current.max_violation() <= self.settings.tol_feasibility && small {
+                    status = SqpStatus::Converged;
+                } else {
+                    status = SqpStatus::LineSearchFailed;
+                    message = Some(format!("no step ≥ {} accepted at iteration {iterations}", self.settings.alpha_min));
+                }
+                break;
+            };
+            std::mem::swap(&mut traj, &mut trial);
+            let dj = (next.cost - current.cost).abs();
+            let prev_cost = current.cost;
+            current = next;
+            let feasible = current.max_violation() <= self.settings.tol_feasibility;
+            let small_step = alpha * step <= self.settings.tol_step * (1.0 + z_norm(&traj));
+            let small_dj = alpha == 1.0 && dj <= self.settings.tol_cost * (1.0 + prev_cost.abs());
+            if feasible && (small_step || small_dj) {
+                status = SqpStatus::Converged;
+                break;
+            }
+        }
+        time.total = t_start.elapsed();
+        if status == SqpStatus::IterationLimit {
+            message = Some(format!("{} SQP iterations without convergence", self.settings.max_iter));
+        }
+        let violation = TermKind::ALL.iter().map(|k| (*k, current.max_by_kind[kind_index(*k)])).collect();
+        Ok(SegmentResult {
+            status,
+            trajectory: traj,
+            cost: current.cost,
+            merit: current.cost + self.settings.merit_penalty * current.g,
+            violation_norm: current.g,
+            violation,
+            iterations,
+            qp_iterations,
+            time,
+            message,
+        })
+    }
+
+    /// OCS2's filter acceptance test (formulation.md §4).
+    fn filter_accepts(&self, cur: &PointEval, new: &PointEval, alpha: f64, dcost: f64) -> bool {
+        let s = &self.settings;
+        if !(new.cost.is_finite() && new.g.is_finite()) {
+            return false;
+        }
+        if new.g > s.g_max {
+            return new.g < (1.0 - s.gamma) * cur.g;
+        }
+        if new.g < s.g_min && cur.g < s.g_min && dcost < 0.0 {
+            return new.cost < cur.cost + s.armijo * alpha * dcost;
+        }
+        new.cost < cur.cost - s.gamma * cur.g || new.g < (1.0 - s.gamma) * cur.g
+    }
+
+    /// Fill the QP with the linearisation at `traj`.
+    fn linearise(&mut self, start: &Se2, traj: &Trajectory) -> Result<(), OcpError> {
+        let model = self.model;
+        let lay = model.layout().clone();
+        let n = self.n;
+        let dt = self.structure.dt;
+        let reg = self.settings.hessian_reg;
+        self.qp.x0.fill(0.0);
+        for k in 0..n {
+            let (x, u) = (&traj.x[k], &traj.u[k]);
+            self.shoot.step(model, &mut self.ws, self.structure.scheme, x, u, dt, Derivatives::First)?;
+            self.cost(start, k, x, Some(u), true);
+            let st = &mut self.qp.stages[k];
+            st.q.copy_from(&self.quad.q);
+            st.r.copy_from(&self.quad.r);
+            st.qv.copy_from(&self.quad.qv);
+            st.rv.copy_from(&self.quad.rv);
+            for i in 0..st.q.nrows() {
+                st.q[(i, i)] += reg;
+            }
+            for i in 0..st.r.nrows() {
+                st.r[(i, i)] += reg;
+            }
+            let dynamics = st.dynamics.as_mut().expect("non-terminal stage has dynamics");
+            dynamics.a.copy_from(&self.shoot.a);
+            dynamics.b.copy_from(&self.shoot.b);
+            dynamics.c.copy_from(&self.shoot.x_next);
+            dynamics.c -= &traj.x[k + 1];
+            let ev = &self.shoot.stages[0];
+            let plan = &self.plans[k];
+            for item in &plan.eq {
+                let (r, m) = (item.row, item.rows);
+                let value = &mut self.eq_val.as_mut_slice()[r..r + m];
+                let jx = st.eq.cx.rows_mut(r, m);
+                let ju = st.eq.cu.rows_mut(r, m);
+                match item.kind {
+                    TermKind::StanceVelocity => stance::evaluate(ev, item.ee, value, Some((jx, ju))),
+                    TermKind::ZeroWrench => swing::zero_wrench(u.as_slice(), lay.wrench(item.ee), m, value, Some((jx, ju))),
+                    TermKind::SwingHeight => {
+                        let sw = item.swing.as_ref().expect("swing rows carry their swing");
+                        let (prof, gain) = (&self.structure.swing, self.structure.swing_gain);
+                        swing::swing_height(ev, item.ee, plan.t, sw, prof, gain, value, Some((jx, ju)));
+                    }
+                    _ => unreachable!("only equality kinds are planned as rows"),
+                }
+                for i in 0..m {
+                    st.eq.rhs[r + i] = -value[i];
+                }
+            }
+            for (c, (e, mu)) in plan.cones.iter().enumerate() {
+                let cone = &mut st.cones[c];
+                cone.tx.fill(0.0);
+                friction_cone::evaluate(u.as_slice(), lay.wrench(*e), *mu, &mut cone.tu, &mut cone.t);
+            }
+            self.bounds(k, x, Some(u));
+        }
+        self.cost(start, n, &traj.x[n], None, true);
+        let st = &mut self.qp.stages[n];
+        st.q.copy_from(&self.quad.q);
+        st.qv.copy_from(&self.quad.qv);
+        for i in 0..st.q.nrows() {
+            st.q[(i, i)] += reg;
+        }
+        self.bounds(n, &traj.x[n], None);
+        Ok(())
+    }
+
+    fn bounds(&mut self, k: usize, x: &DVector<f64>, u: Option<&DVector<f64>>) {
+        let lay = self.model.layout();
+        let st = &mut self.qp.stages[k];
+        if k > 0 {
+            for (i, &j) in self.x_bounded.iter().enumerate() {
+                let (lo, hi) = self.pos_limits[j];
+                let v = x[Layout::JOINTS + j];
+                st.x_bounds.lb[i] = lo - v;
+                st.x_bounds.ub[i] = hi - v;
+            }
+        }
+        if let Some(u) = u {
+            for (i, &j) in self.u_bounded.iter().enumerate() {
+                let (lo, hi) = self.vel_limits[j];
+                let v = u[lay.joint_velocities() + j];
+                st.u_bounds.lb[i] = lo - v;
+                st.u_bounds.ub[i] = hi - v;
+            }
+        }
+    }
+
+    /// Cost and violation of a trajectory (no derivatives): the line search's measure, and
+    /// the violation report.
+    fn evaluate_point(&mut self, start: &Se2, traj: &Trajectory) -> Result<PointEval, OcpError> {
+        let model = self.model;
+        let lay = model.layout().clone();
+        let n = self.n;
+        let dt = self.structure.dt;
+        let mut cost = 0.0;
+        let mut g2 = 0.0;
+        let mut max = [0.0_f64; TermKind::ALL.len()];
+        let mut note = |kind: TermKind, v: f64, max: &mut [f64; TermKind::ALL.len()]| {
+            let i = kind_index(kind);
+            max[i] = max[i].max(v.abs());
+        };
+        for k in 0..n {
+            let (x, u) = (&traj.x[k], &traj.u[k]);
+            self.shoot.step(model, &mut self.ws, self.structure.scheme, x, u, dt, Derivatives::None)?;
+            self.cost(start, k, x, Some(u), false);
+            cost += self.quad.value;
+            for i in 0..lay.nx() {
+                let d = self.shoot.x_next[i] - traj.x[k + 1][i];
+                g2 += dt * d * d;
+                note(TermKind::Dynamics, d, &mut max);
+            }
+            let ev = &self.shoot.stages[0];
+            let plan = &self.plans[k];
+            for item in &plan.eq {
+                let (r, m) = (item.row, item.rows);
+                let value = &mut self.eq_val.as_mut_slice()[r..r + m];
+                match item.kind {
+                    TermKind::StanceVelocity => stance::evaluate(ev, item.ee, value, None),
+                    TermKind::ZeroWrench => swing::zero_wrench(u.as_slice(), lay.wrench(item.ee), m, value, None),
+                    TermKind::SwingHeight => {
+                        let sw = item.swing.as_ref().expect("swing rows carry their swing");
+                        let (prof, gain) = (&self.structure.swing, self.structure.swing_gain);
+                        swing::swing_height(ev, item.ee, plan.t, sw, prof, gain, value, None);
+                    }
+                    _ => unreachable!("only equality kinds are planned as rows"),
+                }
+                for v in value.iter() {
+                    g2 += dt * v * v;
+                    note(item.kind, *v, &mut max);
+                }
+            }
+            for (e, mu) in &plan.cones {
+                let v = friction_cone::violation(u.as_slice(), lay.wrench(*e), *mu);
+                g2 += dt * v * v;
+                note(TermKind::FrictionCone, v, &mut max);
+            }
+            let vj = &u.as_slice()[lay.joint_velocities()..];
+            let v = joint_limits::violation(vj, &self.vel_limits);
+            g2 += dt * v * v;
+            note(TermKind::JointVelocity, v, &mut max);
+            if k > 0 {
+                let v = joint_limits::violation(&x.as_slice()[Layout::JOINTS..], &self.pos_limits);
+                g2 += dt * v * v;
+                note(TermKind::JointPosition, v, &mut max);
+            }
+        }
+        let xn = &traj.x[n];
+        if !euler::is_regular(&xn.fixed_rows::<3>(Layout::BASE_EULER).into_owned()) || xn.iter().any(|v| !v.is_finite()) {
+            return Err(OcpError::Numerical("terminal state is not finite or singular".into()));
+        }
+        self.cost(start, n, xn, None, false);
+        cost += self.quad.value;
+        let v = joint_limits::violation(&xn.as_slice()[Layout::JOINTS..], &self.pos_limits);
+        g2 += dt * v * v;
+        note(TermKind::JointPosition, v, &mut max);
+        let _ = ContactKind::Point;
+        let _ = &self.cone_w;
+        Ok(PointEval { cost, g: g2.sqrt(), max_by_kind: max })
+    }
+}
+
+fn z_norm(t: &Trajectory) -> f64 {
+    t.x.iter().chain(&t.u).map(|v| v.amax()).fold(0.0, f64::max)
+}
