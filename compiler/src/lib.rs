@@ -53,6 +53,7 @@
 
 pub mod contact;
 pub mod error;
+pub mod ir;
 pub mod rules;
 
 pub use contact::{

@@ -147,7 +147,11 @@ pub enum GaitKind {
     Standing,
     /// Each foot lifts once per `period`: it is in stance for `duty_factor · period` starting at
     /// `phase · period` (phases in [0, 1), one per foot end effector).
-    Periodic { period: Param, duty_factor: Param, phases: Vec<(Spanned<String>, Param)> },
+    Periodic {
+        period: Param,
+        duty_factor: Param,
+        phases: Vec<(Spanned<String>, Param)>,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -283,14 +287,27 @@ pub struct Shape {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum Geometry {
     /// Full edge lengths (x, y, z), m.
-    Box { size: Vec3 },
+    Box {
+        size: Vec3,
+    },
     /// Along the local z axis.
-    Cylinder { radius: Param, length: Param },
-    Sphere { radius: Param },
+    Cylinder {
+        radius: Param,
+        length: Param,
+    },
+    Sphere {
+        radius: Param,
+    },
     /// Along the local z axis; `length` between the two sphere centres.
-    Capsule { radius: Param, length: Param },
+    Capsule {
+        radius: Param,
+        length: Param,
+    },
     /// A mesh file (path resolved against the task file), scaled per axis.
-    Mesh { file: Spanned<String>, scale: Vec3 },
+    Mesh {
+        file: Spanned<String>,
+        scale: Vec3,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -311,7 +328,10 @@ impl Affordance {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum AffordanceKind {
     /// A graspable point; `approach` (unit) is the direction the gripper comes from, if fixed.
-    PrehensilePoint { position: Vec3, approach: Option<Vec3> },
+    PrehensilePoint {
+        position: Vec3,
+        approach: Option<Vec3>,
+    },
     /// A pushable point with its outward unit normal.
     NonprehensilePoint { position: Vec3, normal: Vec3 },
     /// A pushable surface.
@@ -321,10 +341,18 @@ pub enum AffordanceKind {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum Surface {
     /// A face of one of the object's box shapes: `face` is one of `+x -x +y -y +z -z`.
-    Face { shape: Spanned<String>, face: Spanned<Face> },
+    Face {
+        shape: Spanned<String>,
+        face: Spanned<Face>,
+    },
     /// A rectangle: centre, outward unit normal, unit width direction (⊥ normal), and size
     /// (width, height), m.
-    Rectangle { center: Vec3, normal: Vec3, width_axis: Vec3, size: [Param; 2] },
+    Rectangle {
+        center: Vec3,
+        normal: Vec3,
+        width_axis: Vec3,
+        size: [Param; 2],
+    },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

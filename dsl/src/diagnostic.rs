@@ -122,7 +122,10 @@ impl Diagnostic {
     }
 
     pub fn warning(code: Code, span: Span, message: impl Into<String>) -> Self {
-        Diagnostic { severity: Severity::Warning, ..Diagnostic::error(code, span, message) }
+        Diagnostic {
+            severity: Severity::Warning,
+            ..Diagnostic::error(code, span, message)
+        }
     }
 
     /// The note shown under the primary span.
@@ -132,7 +135,10 @@ impl Diagnostic {
     }
 
     pub fn with_label(mut self, span: Span, text: impl Into<String>) -> Self {
-        self.labels.push(Label { span, message: text.into() });
+        self.labels.push(Label {
+            span,
+            message: text.into(),
+        });
         self
     }
 
@@ -142,7 +148,10 @@ impl Diagnostic {
     }
 
     pub fn with_suggestion(mut self, span: Span, replacement: impl Into<String>) -> Self {
-        self.suggestion = Some(Suggestion { span, replacement: replacement.into() });
+        self.suggestion = Some(Suggestion {
+            span,
+            replacement: replacement.into(),
+        });
         self
     }
 
@@ -181,7 +190,11 @@ impl Diagnostics {
 
 /// Sort by location and drop exact repeats (the same error found again in another variant).
 pub fn dedup(mut ds: Vec<Diagnostic>) -> Vec<Diagnostic> {
-    ds.sort_by(|a, b| (a.span, a.code).cmp(&(b.span, b.code)).then_with(|| a.message.cmp(&b.message)));
+    ds.sort_by(|a, b| {
+        (a.span, a.code)
+            .cmp(&(b.span, b.code))
+            .then_with(|| a.message.cmp(&b.message))
+    });
     ds.dedup_by(|a, b| a.span == b.span && a.code == b.code && a.message == b.message);
     ds
 }

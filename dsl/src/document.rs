@@ -35,7 +35,13 @@ impl Document {
     /// Load `root` and everything it uses. Fails only if `root` itself cannot be read.
     pub fn load(root: &str, loader: &dyn SourceLoader) -> Result<Document, String> {
         let bytes = loader.load(root)?;
-        let mut doc = Document { sources: SourceMap::default(), root: FileId(0), syntax: Vec::new(), order: Vec::new(), diagnostics: Vec::new() };
+        let mut doc = Document {
+            sources: SourceMap::default(),
+            root: FileId(0),
+            syntax: Vec::new(),
+            order: Vec::new(),
+            diagnostics: Vec::new(),
+        };
         let mut stack = Vec::new();
         doc.root = doc.visit(root.to_string(), bytes, loader, &mut stack);
         Ok(doc)
@@ -43,9 +49,20 @@ impl Document {
 
     /// Parse a single in-memory text (its `use`s resolve through `loader`).
     pub fn from_text(path: &str, text: &str, loader: &dyn SourceLoader) -> Document {
-        let mut doc = Document { sources: SourceMap::default(), root: FileId(0), syntax: Vec::new(), order: Vec::new(), diagnostics: Vec::new() };
+        let mut doc = Document {
+            sources: SourceMap::default(),
+            root: FileId(0),
+            syntax: Vec::new(),
+            order: Vec::new(),
+            diagnostics: Vec::new(),
+        };
         let mut stack = Vec::new();
-        doc.root = doc.visit(path.to_string(), text.as_bytes().to_vec(), loader, &mut stack);
+        doc.root = doc.visit(
+            path.to_string(),
+            text.as_bytes().to_vec(),
+            loader,
+            &mut stack,
+        );
         doc
     }
 
@@ -63,9 +80,15 @@ impl Document {
         let (file, diags) = match bad_at {
             Some(at) => (
                 SyntaxFile::default(),
-                vec![Diagnostic::error(Code::InvalidUtf8, Span::new(id, at, bad_end.unwrap_or(at)), format!("invalid UTF-8 at byte {at}"))
+                vec![
+                    Diagnostic::error(
+                        Code::InvalidUtf8,
+                        Span::new(id, at, bad_end.unwrap_or(at)),
+                        format!("invalid UTF-8 at byte {at}"),
+                    )
                     .with_span_label("not UTF-8")
-                    .with_help("save the file as UTF-8")],
+                    .with_help("save the file as UTF-8"),
+                ],
             ),
             None => parser::parse(id, &self.sources.get(id).text),
         };
@@ -79,7 +102,13 @@ impl Document {
         id
     }
 
-    fn visit(&mut self, path: String, bytes: Vec<u8>, loader: &dyn SourceLoader, stack: &mut Vec<(String, Span)>) -> FileId {
+    fn visit(
+        &mut self,
+        path: String,
+        bytes: Vec<u8>,
+        loader: &dyn SourceLoader,
+        stack: &mut Vec<(String, Span)>,
+    ) -> FileId {
         let id = self.add_file(path.clone(), bytes);
         stack.push((path.clone(), Span::new(id, 0, 0)));
         let uses: Vec<Spanned<String>> = self.syntax[id.0 as usize]
@@ -93,9 +122,20 @@ impl Document {
         for u in uses {
             let target = loader.resolve(&path, &u.value);
             if let Some(pos) = stack.iter().position(|(p, _)| *p == target) {
-                let mut d = Diagnostic::error(Code::UseCycle, u.span, format!("`{}` is already being loaded: the files use each other in a cycle", u.value))
-                    .with_span_label("this `use` closes the cycle");
-                let chain: Vec<&str> = stack[pos..].iter().map(|(p, _)| p.as_str()).chain([target.as_str()]).collect();
+                let mut d = Diagnostic::error(
+                    Code::UseCycle,
+                    u.span,
+                    format!(
+                        "`{}` is already being loaded: the files use each other in a cycle",
+                        u.value
+                    ),
+                )
+                .with_span_label("this `use` closes the cycle");
+                let chain: Vec<&str> = stack[pos..]
+                    .iter()
+                    .map(|(p, _)| p.as_str())
+                    .chain([target.as_str()])
+                    .collect();
                 d = d.with_help(format!("cycle: {}", chain.join(" -> ")));
                 for (_, s) in &stack[pos..stack.len() - 1] {
                     d = d.with_label(*s, "used from here");
@@ -107,7 +147,11 @@ impl Document {
                 continue; // already loaded through another path: shared.
             }
             if stack.len() >= MAX_USE_DEPTH {
-                self.diagnostics.push(Diagnostic::error(Code::UseNotFound, u.span, format!("`use` chains deeper than {MAX_USE_DEPTH} files")));
+                self.diagnostics.push(Diagnostic::error(
+                    Code::UseNotFound,
+                    u.span,
+                    format!("`use` chains deeper than {MAX_USE_DEPTH} files"),
+                ));
                 continue;
             }
             match loader.load(&target) {
@@ -116,8 +160,12 @@ impl Document {
                     self.visit(target, bytes, loader, stack);
                 }
                 Err(why) => self.diagnostics.push(
-                    Diagnostic::error(Code::UseNotFound, u.span, format!("cannot read `{}`: {why}", u.value))
-                        .with_span_label(format!("resolved to `{target}`")),
+                    Diagnostic::error(
+                        Code::UseNotFound,
+                        u.span,
+                        format!("cannot read `{}`: {why}", u.value),
+                    )
+                    .with_span_label(format!("resolved to `{target}`")),
                 ),
             }
         }
@@ -146,7 +194,9 @@ impl Document {
             .iter()
             .flat_map(|id| self.syntax[id.0 as usize].entries.iter())
             .filter_map(|e| match e {
-                Entry::Block(b) if b.kind.value == "variant" => b.label.as_ref().map(|l| l.name.clone()),
+                Entry::Block(b) if b.kind.value == "variant" => {
+                    b.label.as_ref().map(|l| l.name.clone())
+                }
                 _ => None,
             })
             .collect()

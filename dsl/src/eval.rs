@@ -4,6 +4,10 @@
 //! such a name in arithmetic is an unknown-constant error. Iterative over chains, recursive
 //! only over brackets (whose depth the parser bounds).
 
+// Errors carry a full `Diagnostic` by value: they are the cold path (one per bad expression)
+// and boxing would only add noise at every `?`.
+#![allow(clippy::result_large_err)]
+
 use crate::diagnostic::{Code, Diagnostic};
 use crate::span::Span;
 use crate::suggest;
@@ -30,7 +34,12 @@ pub enum Value {
     /// `lo..hi`, both in SI with the same dimension.
     Range(f64, f64, Dim),
     /// `tunable(value, lo..hi)`: a number the browser panel may change within the range.
-    Tunable { value: f64, lo: f64, hi: f64, dim: Dim },
+    Tunable {
+        value: f64,
+        lo: f64,
+        hi: f64,
+        dim: Dim,
+    },
 }
 
 impl Value {
@@ -57,16 +66,27 @@ pub struct Scope<'a> {
 
 impl Scope<'_> {
     pub fn lookup(&self, name: &str) -> Option<&Val> {
-        self.bindings.iter().rev().find(|(n, _)| n == name).map(|(_, v)| v).or_else(|| self.constants.get(name))
+        self.bindings
+            .iter()
+            .rev()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v)
+            .or_else(|| self.constants.get(name))
     }
 
     fn names(&self) -> Vec<&str> {
-        self.constants.keys().map(String::as_str).chain(self.bindings.iter().map(|(n, _)| n.as_str())).collect()
+        self.constants
+            .keys()
+            .map(String::as_str)
+            .chain(self.bindings.iter().map(|(n, _)| n.as_str()))
+            .collect()
     }
 }
 
 const BUILTIN_CONSTANTS: &[(&str, f64)] = &[("pi", std::f64::consts::PI)];
-const FUNCTIONS: &[&str] = &["sin", "cos", "tan", "atan2", "sqrt", "abs", "min", "max", "around", "tunable"];
+const FUNCTIONS: &[&str] = &[
+    "sin", "cos", "tan", "atan2", "sqrt", "abs", "min", "max", "around", "tunable",
+];
 
 type R = Result<Val, Diagnostic>;
 
@@ -74,7 +94,9 @@ pub fn eval(e: &Expr, scope: &Scope<'_>) -> R {
     let span = e.span;
     let v = match &e.kind {
         ExprKind::Number { text, unit } => {
-            let x: f64 = text.parse().map_err(|_| Diagnostic::error(Code::Arithmetic, span, "invalid number"))?;
+            let x: f64 = text
+                .parse()
+                .map_err(|_| Diagnostic::error(Code::Arithmetic, span, "invalid number"))?;
             let (f, d) = match unit {
                 None => (1.0, Dim::NONE),
                 Some(u) => parse_unit(&u.value).map_err(|err| {
@@ -95,15 +117,17 @@ pub fn eval(e: &Expr, scope: &Scope<'_>) -> R {
         ExprKind::Paren(inner) => return eval(inner, scope).map(|v| Val { span, ..v }),
         ExprKind::Neg(inner) => {
             let v = eval(inner, scope)?;
-            match number(&v)? {
-                (x, d) => Value::Num(-x, d),
-            }
+            let (x, d) = number(&v)?;
+            Value::Num(-x, d)
         }
         ExprKind::Chain { first, rest } => {
             let mut acc = eval(first, scope)?;
             for (op, rhs) in rest {
                 let r = eval(rhs, scope)?;
-                acc = Val { v: binary(*op, &acc, &r, span)?, span: acc.span.to(r.span) };
+                acc = Val {
+                    v: binary(*op, &acc, &r, span)?,
+                    span: acc.span.to(r.span),
+                };
             }
             acc.v
         }
@@ -113,7 +137,12 @@ pub fn eval(e: &Expr, scope: &Scope<'_>) -> R {
             let d = unify(da, a, db, b, span)?;
             Value::Range(a, b, d)
         }
-        ExprKind::List(items) => Value::List(items.iter().map(|i| eval(i, scope)).collect::<Result<_, _>>()?),
+        ExprKind::List(items) => Value::List(
+            items
+                .iter()
+                .map(|i| eval(i, scope))
+                .collect::<Result<_, _>>()?,
+        ),
         ExprKind::Call { name, args } => call(&name.value, name.span, args, span, scope)?,
     };
     Ok(Val { v, span })
@@ -135,13 +164,22 @@ fn reference(segs: &[RefSeg], span: Span, scope: &Scope<'_>) -> R {
     }
     if names.len() == 1 {
         if let Some(v) = scope.lookup(&names[0]) {
-            return Ok(Val { v: v.v.clone(), span });
+            return Ok(Val {
+                v: v.v.clone(),
+                span,
+            });
         }
         if let Some((_, x)) = BUILTIN_CONSTANTS.iter().find(|(n, _)| *n == names[0]) {
-            return Ok(Val { v: Value::Num(*x, Dim::NONE), span });
+            return Ok(Val {
+                v: Value::Num(*x, Dim::NONE),
+                span,
+            });
         }
     }
-    Ok(Val { v: Value::Name(names), span })
+    Ok(Val {
+        v: Value::Name(names),
+        span,
+    })
 }
 
 /// The number in a value, or an error naming what was found instead.
@@ -149,9 +187,17 @@ pub fn number(v: &Val) -> Result<(f64, Dim), Diagnostic> {
     match &v.v {
         Value::Num(x, d) => Ok((*x, *d)),
         Value::Tunable { value, dim, .. } => Ok((*value, *dim)),
-        Value::Name(n) if n.len() == 1 => Err(Diagnostic::error(Code::UnknownConstant, v.span, format!("unknown constant `{}`", n[0]))
-            .with_span_label("not defined by `let` or `repeat`")),
-        other => Err(Diagnostic::error(Code::TypeMismatch, v.span, format!("expected a number, found {}", other.describe()))),
+        Value::Name(n) if n.len() == 1 => Err(Diagnostic::error(
+            Code::UnknownConstant,
+            v.span,
+            format!("unknown constant `{}`", n[0]),
+        )
+        .with_span_label("not defined by `let` or `repeat`")),
+        other => Err(Diagnostic::error(
+            Code::TypeMismatch,
+            v.span,
+            format!("expected a number, found {}", other.describe()),
+        )),
     }
 }
 
@@ -159,20 +205,34 @@ pub fn number(v: &Val) -> Result<(f64, Dim), Diagnostic> {
 pub fn integer(v: &Val) -> Result<i64, Diagnostic> {
     let (x, d) = number(v)?;
     if d != Dim::NONE || x.fract() != 0.0 || x.abs() > 1e9 {
-        return Err(Diagnostic::error(Code::TypeMismatch, v.span, format!("expected a whole number without unit, found {}", fmt_num(x, d))));
+        return Err(Diagnostic::error(
+            Code::TypeMismatch,
+            v.span,
+            format!(
+                "expected a whole number without unit, found {}",
+                fmt_num(x, d)
+            ),
+        ));
     }
     Ok(x as i64)
 }
 
 pub fn fmt_num(x: f64, d: Dim) -> String {
-    if d == Dim::NONE { format!("{x}") } else { format!("{x} {}", d.unit()) }
+    if d == Dim::NONE {
+        format!("{x}")
+    } else {
+        format!("{x} {}", d.unit())
+    }
 }
 
 fn finite(v: Value, span: Span) -> Result<Value, Diagnostic> {
     match v {
-        Value::Num(x, _) if !x.is_finite() => {
-            Err(Diagnostic::error(Code::Arithmetic, span, "this arithmetic has no finite result").with_span_label("overflow or division by zero"))
-        }
+        Value::Num(x, _) if !x.is_finite() => Err(Diagnostic::error(
+            Code::Arithmetic,
+            span,
+            "this arithmetic has no finite result",
+        )
+        .with_span_label("overflow or division by zero")),
         v => Ok(v),
     }
 }
@@ -186,7 +246,12 @@ fn unify(da: Dim, a: f64, db: Dim, b: f64, span: Span) -> Result<Dim, Diagnostic
     } else if db == Dim::NONE && b == 0.0 {
         Ok(da)
     } else {
-        Err(Diagnostic::error(Code::UnitMismatch, span, format!("cannot combine {da} with {db}")).with_span_label("the two sides have different units"))
+        Err(Diagnostic::error(
+            Code::UnitMismatch,
+            span,
+            format!("cannot combine {da} with {db}"),
+        )
+        .with_span_label("the two sides have different units"))
     }
 }
 
@@ -196,12 +261,15 @@ fn binary(op: BinOp, l: &Val, r: &Val, span: Span) -> Result<Value, Diagnostic> 
     let v = match op {
         BinOp::Add => Value::Num(a + b, unify(da, a, db, b, span)?),
         BinOp::Sub => Value::Num(a - b, unify(da, a, db, b, span)?),
-        BinOp::Mul => Value::Num(a * b, dim_checked(da.mul(db), span)?),
+        BinOp::Mul => Value::Num(a * b, dim_checked(da * db, span)?),
         BinOp::Div => {
             if b == 0.0 {
-                return Err(Diagnostic::error(Code::Arithmetic, r.span, "division by zero").with_span_label("this is zero"));
+                return Err(
+                    Diagnostic::error(Code::Arithmetic, r.span, "division by zero")
+                        .with_span_label("this is zero"),
+                );
             }
-            Value::Num(a / b, dim_checked(da.div(db), span)?)
+            Value::Num(a / b, dim_checked(da / db, span)?)
         }
     };
     finite(v, span)
@@ -212,16 +280,30 @@ fn dim_checked(d: Dim, span: Span) -> Result<Dim, Diagnostic> {
     if ok(d.m) && ok(d.kg) && ok(d.s) && ok(d.rad) {
         Ok(d)
     } else {
-        Err(Diagnostic::error(Code::Arithmetic, span, "unit powers grow beyond 12"))
+        Err(Diagnostic::error(
+            Code::Arithmetic,
+            span,
+            "unit powers grow beyond 12",
+        ))
     }
 }
 
-fn call(name: &str, name_span: Span, args: &[Expr], span: Span, scope: &Scope<'_>) -> Result<Value, Diagnostic> {
+fn call(
+    name: &str,
+    name_span: Span,
+    args: &[Expr],
+    span: Span,
+    scope: &Scope<'_>,
+) -> Result<Value, Diagnostic> {
     let arity = |n: usize| {
         if args.len() == n {
             Ok(())
         } else {
-            Err(Diagnostic::error(Code::TypeMismatch, span, format!("`{name}` takes {n} argument(s), found {}", args.len())))
+            Err(Diagnostic::error(
+                Code::TypeMismatch,
+                span,
+                format!("`{name}` takes {n} argument(s), found {}", args.len()),
+            ))
         }
     };
     let arg = |i: usize| eval(&args[i], scope);
@@ -230,7 +312,11 @@ fn call(name: &str, name_span: Span, args: &[Expr], span: Span, scope: &Scope<'_
         if d == Dim::ANGLE || d == Dim::NONE {
             Ok(x)
         } else {
-            Err(Diagnostic::error(Code::UnitMismatch, v.span, format!("expected an angle, found {d}")))
+            Err(Diagnostic::error(
+                Code::UnitMismatch,
+                v.span,
+                format!("expected an angle, found {d}"),
+            ))
         }
     };
     let v = match name {
@@ -256,9 +342,19 @@ fn call(name: &str, name_span: Span, args: &[Expr], span: Span, scope: &Scope<'_
             let v = arg(0)?;
             let (x, d) = number(&v)?;
             if x < 0.0 {
-                return Err(Diagnostic::error(Code::Arithmetic, v.span, "square root of a negative number"));
+                return Err(Diagnostic::error(
+                    Code::Arithmetic,
+                    v.span,
+                    "square root of a negative number",
+                ));
             }
-            let d = d.sqrt().ok_or_else(|| Diagnostic::error(Code::UnitMismatch, v.span, format!("the square root of {d} has no unit")))?;
+            let d = d.sqrt().ok_or_else(|| {
+                Diagnostic::error(
+                    Code::UnitMismatch,
+                    v.span,
+                    format!("the square root of {d} has no unit"),
+                )
+            })?;
             Value::Num(x.sqrt(), d)
         }
         "abs" => {
@@ -268,13 +364,21 @@ fn call(name: &str, name_span: Span, args: &[Expr], span: Span, scope: &Scope<'_
         }
         "min" | "max" => {
             if args.is_empty() {
-                return Err(Diagnostic::error(Code::TypeMismatch, span, format!("`{name}` needs at least one argument")));
+                return Err(Diagnostic::error(
+                    Code::TypeMismatch,
+                    span,
+                    format!("`{name}` needs at least one argument"),
+                ));
             }
             let (mut acc, d0) = number(&arg(0)?)?;
             for i in 1..args.len() {
                 let (x, d) = number(&arg(i)?)?;
                 unify(d0, acc, d, x, span)?;
-                acc = if name == "min" { acc.min(x) } else { acc.max(x) };
+                acc = if name == "min" {
+                    acc.min(x)
+                } else {
+                    acc.max(x)
+                };
             }
             Value::Num(acc, d0)
         }
@@ -285,7 +389,11 @@ fn call(name: &str, name_span: Span, args: &[Expr], span: Span, scope: &Scope<'_
             let (t, dt) = number(&tv)?;
             let d = unify(dc, c, dt, t, span)?;
             if t < 0.0 {
-                return Err(Diagnostic::error(Code::OutOfRange, tv.span, "a tolerance cannot be negative"));
+                return Err(Diagnostic::error(
+                    Code::OutOfRange,
+                    tv.span,
+                    "a tolerance cannot be negative",
+                ));
             }
             Value::Range(c - t, c + t, d)
         }
@@ -295,17 +403,36 @@ fn call(name: &str, name_span: Span, args: &[Expr], span: Span, scope: &Scope<'_
             let (x, dx) = number(&vv)?;
             let rv = arg(1)?;
             let Value::Range(lo, hi, dr) = rv.v else {
-                return Err(Diagnostic::error(Code::TypeMismatch, rv.span, format!("expected a range `lo..hi`, found {}", rv.v.describe())));
+                return Err(Diagnostic::error(
+                    Code::TypeMismatch,
+                    rv.span,
+                    format!("expected a range `lo..hi`, found {}", rv.v.describe()),
+                ));
             };
             let dim = unify(dx, x, dr, lo.max(hi), span)?;
             if !(lo <= x && x <= hi) {
-                return Err(Diagnostic::error(Code::OutOfRange, vv.span, "the value lies outside its tunable range").with_label(rv.span, "range"));
+                return Err(Diagnostic::error(
+                    Code::OutOfRange,
+                    vv.span,
+                    "the value lies outside its tunable range",
+                )
+                .with_label(rv.span, "range"));
             }
-            Value::Tunable { value: x, lo, hi, dim }
+            Value::Tunable {
+                value: x,
+                lo,
+                hi,
+                dim,
+            }
         }
         _ => {
             let (s, help) = suggest::help_for(name, FUNCTIONS, "function");
-            let mut d = Diagnostic::error(Code::UnknownConstant, name_span, format!("unknown function `{name}`")).with_help(help);
+            let mut d = Diagnostic::error(
+                Code::UnknownConstant,
+                name_span,
+                format!("unknown function `{name}`"),
+            )
+            .with_help(help);
             if let Some(s) = s {
                 d = d.with_suggestion(name_span, s);
             }
@@ -318,5 +445,12 @@ fn call(name: &str, name_span: Span, args: &[Expr], span: Span, scope: &Scope<'_
 /// "did you mean" over constants for an unknown name.
 pub fn unknown_constant_help(name: &str, scope: &Scope<'_>) -> Option<String> {
     let names = scope.names();
-    suggest::closest(name, names.iter().copied().chain(BUILTIN_CONSTANTS.iter().map(|(n, _)| *n))).map(|c| format!("did you mean `{c}`?"))
+    suggest::closest(
+        name,
+        names
+            .iter()
+            .copied()
+            .chain(BUILTIN_CONSTANTS.iter().map(|(n, _)| *n)),
+    )
+    .map(|c| format!("did you mean `{c}`?"))
 }

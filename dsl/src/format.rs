@@ -22,7 +22,10 @@ const INDENT: &str = "  ";
 /// Format a file's text. Errors are the syntax diagnostics that prevent formatting.
 pub fn format_source(text: &str) -> Result<String, Vec<Diagnostic>> {
     let (file, diags) = parser::parse(FileId(0), text);
-    let errors: Vec<Diagnostic> = diags.into_iter().filter(|d| d.severity == Severity::Error).collect();
+    let errors: Vec<Diagnostic> = diags
+        .into_iter()
+        .filter(|d| d.severity == Severity::Error)
+        .collect();
     if !errors.is_empty() {
         return Err(errors);
     }
@@ -73,8 +76,19 @@ struct Printer<'t> {
 /// Format an already parsed, error-free file.
 pub fn format_file(file: &SyntaxFile, text: &str) -> String {
     let mut line_starts = vec![0];
-    line_starts.extend(text.bytes().enumerate().filter(|(_, c)| *c == b'\n').map(|(i, _)| i + 1));
-    let mut p = Printer { text, comments: scan_comments(text), next: 0, out: String::new(), line_starts };
+    line_starts.extend(
+        text.bytes()
+            .enumerate()
+            .filter(|(_, c)| *c == b'\n')
+            .map(|(i, _)| i + 1),
+    );
+    let mut p = Printer {
+        text,
+        comments: scan_comments(text),
+        next: 0,
+        out: String::new(),
+        line_starts,
+    };
     p.entries(&file.entries, 0, text.len(), true);
     while p.out.ends_with("\n\n") {
         p.out.pop();
@@ -130,7 +144,10 @@ impl Printer<'_> {
     /// Append a comment that starts on the same line as `end_offset` (and before `limit`).
     fn trailing_comment(&mut self, end_offset: usize, limit: usize) -> Option<usize> {
         let c = self.comments.get(self.next)?;
-        if c.start < limit && c.start >= end_offset && self.line_of(c.start) == self.line_of(end_offset.saturating_sub(1).max(0)) {
+        if c.start < limit
+            && c.start >= end_offset
+            && self.line_of(c.start) == self.line_of(end_offset.saturating_sub(1))
+        {
             let end = c.end;
             let t = self.comment_text(c).to_string();
             self.out.push(' ');
@@ -147,7 +164,12 @@ impl Printer<'_> {
             let span = e.span();
             let (start, end) = (span.start as usize, span.end as usize);
             self.leading_comments(start, level, &mut prev_end);
-            if prev_end.is_some_and(|p| self.blank_between(p, start)) || (top && i > 0 && prev_end.is_some() && self.blank_between(prev_end.unwrap_or(0), start)) {
+            if prev_end.is_some_and(|p| self.blank_between(p, start))
+                || (top
+                    && i > 0
+                    && prev_end.is_some()
+                    && self.blank_between(prev_end.unwrap_or(0), start))
+            {
                 self.out.push('\n');
             }
             // Comments inside a non-block entry move before it.
@@ -157,7 +179,9 @@ impl Printer<'_> {
             }
             self.indent(level);
             self.entry(e, level);
-            let next_start = entries.get(i + 1).map_or(limit, |n| n.span().start as usize);
+            let next_start = entries
+                .get(i + 1)
+                .map_or(limit, |n| n.span().start as usize);
             let trailing = self.trailing_comment(end, next_start);
             self.out.push('\n');
             prev_end = Some(trailing.unwrap_or(end));
@@ -185,7 +209,11 @@ impl Printer<'_> {
                 self.out.push_str(&path(&r.path));
             }
             Entry::Forbid(f) => {
-                let s = format!("forbid {} with {}", expr(&f.end_effector, level, 0), expr(&f.affordance, level, 0));
+                let s = format!(
+                    "forbid {} with {}",
+                    expr(&f.end_effector, level, 0),
+                    expr(&f.affordance, level, 0)
+                );
                 self.out.push_str(&s);
             }
             Entry::Property(p) => {
@@ -197,7 +225,13 @@ impl Printer<'_> {
             }
             Entry::Repeat(r) => {
                 let head = format!("repeat {} in {} {{", r.var.value, expr(&r.range, level, 0));
-                self.block_body(&head, r.open_brace.start as usize, &r.entries, r.span.end as usize, level);
+                self.block_body(
+                    &head,
+                    r.open_brace.start as usize,
+                    &r.entries,
+                    r.span.end as usize,
+                    level,
+                );
             }
             Entry::Block(b) => {
                 let mut head = b.kind.value.clone();
@@ -213,7 +247,11 @@ impl Printer<'_> {
                 head.push_str(" {");
                 // Comments between the kind and `{` go before the block.
                 let brace = b.open_brace.start as usize;
-                if self.comments.get(self.next).is_some_and(|c| c.start < brace) {
+                if self
+                    .comments
+                    .get(self.next)
+                    .is_some_and(|c| c.start < brace)
+                {
                     // The block header was already indented; put the comments on lines above.
                     let saved = std::mem::take(&mut self.out);
                     let trimmed_len = saved.trim_end_matches(' ').len();
@@ -228,13 +266,23 @@ impl Printer<'_> {
         }
     }
 
-    fn block_body(&mut self, head: &str, brace: usize, entries: &[Entry], end: usize, level: usize) {
+    fn block_body(
+        &mut self,
+        head: &str,
+        brace: usize,
+        entries: &[Entry],
+        end: usize,
+        level: usize,
+    ) {
         self.out.push_str(head);
         // The closing brace is the last byte of the span.
         let close = end.saturating_sub(1);
         let first_start = entries.first().map_or(close, |e| e.span().start as usize);
         let header_comment = self.trailing_comment(brace + 1, first_start);
-        let has_inner_comments = self.comments.get(self.next).is_some_and(|c| c.start < close);
+        let has_inner_comments = self
+            .comments
+            .get(self.next)
+            .is_some_and(|c| c.start < close);
         if entries.is_empty() && header_comment.is_none() && !has_inner_comments {
             self.out.push('}');
             return;
@@ -294,8 +342,15 @@ fn flat(e: &Expr) -> String {
             }
             s
         }
-        ExprKind::Call { name, args } => format!("{}({})", name.value, args.iter().map(flat).collect::<Vec<_>>().join(", ")),
-        ExprKind::List(items) => format!("[{}]", items.iter().map(flat).collect::<Vec<_>>().join(", ")),
+        ExprKind::Call { name, args } => format!(
+            "{}({})",
+            name.value,
+            args.iter().map(flat).collect::<Vec<_>>().join(", ")
+        ),
+        ExprKind::List(items) => format!(
+            "[{}]",
+            items.iter().map(flat).collect::<Vec<_>>().join(", ")
+        ),
         ExprKind::Paren(inner) => format!("({})", flat(inner)),
         ExprKind::Neg(inner) => format!("-{}", flat(inner)),
         ExprKind::Chain { first, rest } => {

@@ -26,15 +26,22 @@ pub fn parse(file: FileId, text: &str) -> (SyntaxFile, Vec<Diagnostic>) {
         diags.push(Diagnostic::error(
             Code::TooLarge,
             Span::new(file, 0, 0),
-            format!("file is {} bytes; the limit is {MAX_FILE_BYTES} bytes", text.len()),
+            format!(
+                "file is {} bytes; the limit is {MAX_FILE_BYTES} bytes",
+                text.len()
+            ),
         ));
         return (SyntaxFile::default(), diags);
     }
     if let Some(at) = too_deep(text) {
         diags.push(
-            Diagnostic::error(Code::TooDeep, Span::new(file, at, at + 1), format!("nesting deeper than {MAX_NESTING} levels"))
-                .with_span_label("this bracket exceeds the limit")
-                .with_help("flatten the expression with `let` constants"),
+            Diagnostic::error(
+                Code::TooDeep,
+                Span::new(file, at, at + 1),
+                format!("nesting deeper than {MAX_NESTING} levels"),
+            )
+            .with_span_label("this bracket exceeds the limit")
+            .with_help("flatten the expression with `let` constants"),
         );
         return (SyntaxFile::default(), diags);
     }
@@ -46,18 +53,28 @@ pub fn parse(file: FileId, text: &str) -> (SyntaxFile, Vec<Diagnostic>) {
                 pest::error::InputLocation::Pos(p) => p,
                 pest::error::InputLocation::Span((s, _)) => s,
             };
-            diags.push(Diagnostic::error(Code::Syntax, Span::new(file, at, at), "the file could not be parsed"));
+            diags.push(Diagnostic::error(
+                Code::Syntax,
+                Span::new(file, at, at),
+                "the file could not be parsed",
+            ));
             return (SyntaxFile::default(), diags);
         }
     };
-    let mut b = Builder { file, diags };
+    let mut b = Builder { file, len: text.len(), diags };
     let mut entries = Vec::new();
-    for p in pairs.into_iter().next().into_iter().flat_map(|f| f.into_inner()) {
+    for p in pairs
+        .into_iter()
+        .next()
+        .into_iter()
+        .flat_map(|f| f.into_inner())
+    {
         match p.as_rule() {
             Rule::stray_close => {
                 let span = b.span(&p);
                 b.diags.push(
-                    Diagnostic::error(Code::StrayClose, span, "this `}` closes nothing").with_span_label("unmatched `}`"),
+                    Diagnostic::error(Code::StrayClose, span, "this `}` closes nothing")
+                        .with_span_label("unmatched `}`"),
                 );
             }
             Rule::EOI => {}
@@ -102,6 +119,8 @@ fn too_deep(text: &str) -> Option<usize> {
 
 struct Builder {
     file: FileId,
+    /// Length of the whole text.
+    len: usize,
     diags: Vec<Diagnostic>,
 }
 
@@ -110,7 +129,12 @@ impl Builder {
     /// at the end of rules with optional or repeated tails.
     fn span(&self, p: &Pair<Rule>) -> Span {
         let s = p.as_span();
-        Span::new(self.file, s.start(), s.start() + trimmed_len(p.as_str()))
+        let text = p.as_str();
+        // Skipped trivia always ends in whitespace (a comment's newline) unless it runs to the
+        // end of the file, so most pairs need no scan.
+        let clean = text.as_bytes().last().is_none_or(|b| !b.is_ascii_whitespace()) && s.end() < self.len;
+        let len = if clean { text.len() } else { trimmed_len(text) };
+        Span::new(self.file, s.start(), s.start() + len)
     }
 
     fn spanned(&self, p: &Pair<Rule>) -> Spanned<String> {
@@ -122,7 +146,10 @@ impl Builder {
         match p.as_rule() {
             Rule::use_stmt => {
                 let s = p.into_inner().nth(1).expect("use has a string");
-                Entry::Use(UseStmt { path: Spanned::new(string_value(&s), self.span(&s)), span })
+                Entry::Use(UseStmt {
+                    path: Spanned::new(string_value(&s), self.span(&s)),
+                    span,
+                })
             }
             Rule::let_stmt => {
                 let mut it = p.into_inner().skip(1);
@@ -138,7 +165,11 @@ impl Builder {
                 let mut it = p.into_inner();
                 let ee = self.expr_from_reference(it.nth(1).expect("forbid ee"));
                 let aff = self.expr_from_reference(it.nth(1).expect("forbid affordance"));
-                Entry::Forbid(ForbidStmt { end_effector: ee, affordance: aff, span })
+                Entry::Forbid(ForbidStmt {
+                    end_effector: ee,
+                    affordance: aff,
+                    span,
+                })
             }
             Rule::repeat_stmt => {
                 let mut it = p.into_inner().skip(1);
@@ -149,7 +180,14 @@ impl Builder {
                 if !closed {
                     self.unclosed(open_brace, "generator");
                 }
-                Entry::Repeat(Repeat { var, range, entries, closed, open_brace, span })
+                Entry::Repeat(Repeat {
+                    var,
+                    range,
+                    entries,
+                    closed,
+                    open_brace,
+                    span,
+                })
             }
             Rule::property => {
                 let mut it = p.into_inner();
@@ -170,7 +208,14 @@ impl Builder {
                 if !closed {
                     self.unclosed(open_brace, &format!("`{}` block", kind.value));
                 }
-                Entry::Block(Block { kind, label, entries, closed, open_brace, span })
+                Entry::Block(Block {
+                    kind,
+                    label,
+                    entries,
+                    closed,
+                    open_brace,
+                    span,
+                })
             }
             Rule::bad => {
                 let bad = self.bad(&p);
@@ -209,7 +254,9 @@ impl Builder {
         let span = self.span(&p);
         let mut it = p.into_inner();
         let name = self.spanned(&it.next().expect("label name"));
-        let index = it.next().map(|i| self.expr(i.into_inner().next().expect("index expr")));
+        let index = it
+            .next()
+            .map(|i| self.expr(i.into_inner().next().expect("index expr")));
         Label { name, index, span }
     }
 
@@ -231,15 +278,24 @@ impl Builder {
                     pest::error::InputLocation::Span((s, _)) => s,
                 };
                 let expected = match &e.variant {
-                    pest::error::ErrorVariant::ParsingError { positives, .. } => describe_expected(positives),
+                    pest::error::ErrorVariant::ParsingError { positives, .. } => {
+                        describe_expected(positives)
+                    }
                     pest::error::ErrorVariant::CustomError { message } => message.clone(),
                 };
                 let found = text[at..].chars().next();
                 if found == Some('"') && !text[at + 1..].contains('"') {
-                    return self.bad_at(text, start, at, "this quoted text is missing its closing `\"`".to_string());
+                    return self.bad_at(
+                        text,
+                        start,
+                        at,
+                        "this quoted text is missing its closing `\"`".to_string(),
+                    );
                 }
                 let found = match found {
-                    Some(c) if !c.is_whitespace() => format!("found `{}`", first_token(&text[at..])),
+                    Some(c) if !c.is_whitespace() => {
+                        format!("found `{}`", first_token(&text[at..]))
+                    }
                     _ => "found the end of the line".to_string(),
                 };
                 (at, format!("expected {expected}, {found}"))
@@ -251,19 +307,32 @@ impl Builder {
     fn bad_at(&self, text: &str, start: usize, offset: usize, message: String) -> Bad {
         let span = Span::new(self.file, start, start + trimmed_len(text).max(1));
         let tok = first_token(&text[offset..]).len().max(1);
-        let end = (start + offset + tok).min(start + text.len()).max(start + offset);
-        Bad { text: text.to_string(), message, error_at: Span::new(self.file, start + offset, end), span }
+        let end = (start + offset + tok)
+            .min(start + text.len())
+            .max(start + offset);
+        Bad {
+            text: text.to_string(),
+            message,
+            error_at: Span::new(self.file, start + offset, end),
+            span,
+        }
     }
 
     /// `= value`: the expression inside.
     fn assign(&mut self, p: Pair<Rule>) -> Expr {
-        let value = p.into_inner().find(|q| q.as_rule() == Rule::value).expect("assign value");
+        let value = p
+            .into_inner()
+            .find(|q| q.as_rule() == Rule::value)
+            .expect("assign value");
         self.expr(value.into_inner().next().expect("value expr"))
     }
 
     fn expr_from_reference(&mut self, p: Pair<Rule>) -> Expr {
         let span = self.span(&p);
-        Expr { kind: self.reference(p), span }
+        Expr {
+            kind: self.reference(p),
+            span,
+        }
     }
 
     fn reference(&mut self, p: Pair<Rule>) -> ExprKind {
@@ -287,7 +356,13 @@ impl Builder {
                 match it.nth(1) {
                     Some(hi) => {
                         let hi = self.expr(hi);
-                        Expr { kind: ExprKind::Range { lo: Box::new(lo), hi: Box::new(hi) }, span }
+                        Expr {
+                            kind: ExprKind::Range {
+                                lo: Box::new(lo),
+                                hi: Box::new(hi),
+                            },
+                            span,
+                        }
                     }
                     None => lo,
                 }
@@ -305,7 +380,17 @@ impl Builder {
                     };
                     rest.push((op, self.expr(rhs)));
                 }
-                if rest.is_empty() { first } else { Expr { kind: ExprKind::Chain { first: Box::new(first), rest }, span } }
+                if rest.is_empty() {
+                    first
+                } else {
+                    Expr {
+                        kind: ExprKind::Chain {
+                            first: Box::new(first),
+                            rest,
+                        },
+                        span,
+                    }
+                }
             }
             Rule::unary => {
                 let mut negs = 0usize;
@@ -319,30 +404,64 @@ impl Builder {
                 }
                 let atom = atom.expect("unary atom");
                 // Repeated minus signs collapse to their parity: no deep trees.
-                if negs % 2 == 1 { Expr { kind: ExprKind::Neg(Box::new(atom)), span } } else { atom }
+                if negs % 2 == 1 {
+                    Expr {
+                        kind: ExprKind::Neg(Box::new(atom)),
+                        span,
+                    }
+                } else {
+                    atom
+                }
             }
             Rule::quantity => {
                 let mut it = p.into_inner();
                 let text = it.next().expect("number").as_str().to_string();
                 let unit = it.next().map(|u| self.spanned(&u));
-                Expr { kind: ExprKind::Number { text, unit }, span }
+                Expr {
+                    kind: ExprKind::Number { text, unit },
+                    span,
+                }
             }
-            Rule::string => Expr { kind: ExprKind::Str(string_value(&p)), span },
-            Rule::boolean => Expr { kind: ExprKind::Bool(p.as_str() == "true"), span },
-            Rule::reference => Expr { kind: self.reference(p), span },
-            Rule::call => {
-                let mut it = p.into_inner();
-                let name = self.spanned(&it.next().expect("call name"));
-                let args = it.filter(|q| q.as_rule() == Rule::expr).map(|q| self.expr(q)).collect();
-                Expr { kind: ExprKind::Call { name, args }, span }
+            Rule::string => Expr {
+                kind: ExprKind::Str(string_value(&p)),
+                span,
+            },
+            Rule::boolean => Expr {
+                kind: ExprKind::Bool(p.as_str() == "true"),
+                span,
+            },
+            Rule::reference => Expr {
+                kind: self.reference(p),
+                span,
+            },
+            Rule::call_or_reference => {
+                let mut it = p.clone().into_inner();
+                let name = self.spanned(&it.next().expect("name"));
+                match it.next() {
+                    Some(args) if args.as_rule() == Rule::call_args => {
+                        let args = args.into_inner().filter(|q| q.as_rule() == Rule::expr).map(|q| self.expr(q)).collect();
+                        Expr { kind: ExprKind::Call { name, args }, span }
+                    }
+                    _ => Expr { kind: self.reference(p), span },
+                }
             }
             Rule::list => {
-                let items = p.into_inner().filter(|q| q.as_rule() == Rule::expr).map(|q| self.expr(q)).collect();
-                Expr { kind: ExprKind::List(items), span }
+                let items = p
+                    .into_inner()
+                    .filter(|q| q.as_rule() == Rule::expr)
+                    .map(|q| self.expr(q))
+                    .collect();
+                Expr {
+                    kind: ExprKind::List(items),
+                    span,
+                }
             }
             Rule::paren => {
                 let inner = self.expr(p.into_inner().next().expect("paren expr"));
-                Expr { kind: ExprKind::Paren(Box::new(inner)), span }
+                Expr {
+                    kind: ExprKind::Paren(Box::new(inner)),
+                    span,
+                }
             }
             r => unreachable!("expression rule {r:?}"),
         }
@@ -407,7 +526,11 @@ fn first_token(text: &str) -> &str {
         .char_indices()
         .find(|(_, c)| !(c.is_alphanumeric() || *c == '_' || *c == '.'))
         .map_or(text.len(), |(i, _)| i);
-    if end == 0 { text.char_indices().nth(1).map_or(text, |(i, _)| &text[..i]) } else { &text[..end] }
+    if end == 0 {
+        text.char_indices().nth(1).map_or(text, |(i, _)| &text[..i])
+    } else {
+        &text[..end]
+    }
 }
 
 fn describe_expected(rules: &[Rule]) -> String {
@@ -434,9 +557,13 @@ fn rule_name(r: Rule) -> Option<&'static str> {
         Rule::rparen => "`)`",
         Rule::rbracket => "`]`",
         Rule::comma => "`,`",
-        Rule::expr | Rule::sum | Rule::product | Rule::unary | Rule::quantity | Rule::reference | Rule::call => {
-            "a value"
-        }
+        Rule::expr
+        | Rule::sum
+        | Rule::product
+        | Rule::unary
+        | Rule::quantity
+        | Rule::reference
+        | Rule::call_or_reference => "a value",
         Rule::string => "a quoted path",
         Rule::kw_with => "`with`",
         Rule::kw_in => "`in`",
@@ -460,13 +587,24 @@ mod tests {
 
     #[test]
     fn parses_blocks_properties_and_units() {
-        let f = parse_ok("robot r {\n  mass = 2 kg // c\n  k = 1.5 N*m/rad\n  inner x[2] { a = [1, 2,] }\n}\n");
-        let Entry::Block(b) = &f.entries[0] else { panic!() };
+        let f = parse_ok(
+            "robot r {\n  mass = 2 kg // c\n  k = 1.5 N*m/rad\n  inner x[2] { a = [1, 2,] }\n}\n",
+        );
+        let Entry::Block(b) = &f.entries[0] else {
+            panic!()
+        };
         assert_eq!(b.kind.value, "robot");
         assert_eq!(b.entries.len(), 3);
-        let Entry::Property(p) = &b.entries[1] else { panic!() };
-        let ExprKind::Number { text, unit } = &p.value.kind else { panic!() };
-        assert_eq!((text.as_str(), unit.as_ref().unwrap().value.as_str()), ("1.5", "N*m/rad"));
+        let Entry::Property(p) = &b.entries[1] else {
+            panic!()
+        };
+        let ExprKind::Number { text, unit } = &p.value.kind else {
+            panic!()
+        };
+        assert_eq!(
+            (text.as_str(), unit.as_ref().unwrap().value.as_str()),
+            ("1.5", "N*m/rad")
+        );
     }
 
     #[test]
@@ -480,7 +618,9 @@ mod tests {
     #[test]
     fn unit_does_not_swallow_next_key() {
         let f = parse_ok("base { x = 0 y = 0 }");
-        let Entry::Block(b) = &f.entries[0] else { panic!() };
+        let Entry::Block(b) = &f.entries[0] else {
+            panic!()
+        };
         assert_eq!(b.entries.len(), 2);
     }
 
@@ -489,7 +629,11 @@ mod tests {
         let (f, d) = parse(FileId(0), "a {\n  x = = 1\n  y = 2\n}\nz = 3 }\n");
         assert_eq!(d.len(), 2, "{d:#?}");
         assert_eq!(d[0].code, Code::Syntax);
-        assert!(d[0].message.contains("expected a value"), "{}", d[0].message);
+        assert!(
+            d[0].message.contains("expected a value"),
+            "{}",
+            d[0].message
+        );
         assert_eq!(d[1].code, Code::StrayClose);
         assert_eq!(f.entries.len(), 2);
     }
@@ -504,10 +648,18 @@ mod tests {
 
     #[test]
     fn long_chains_and_minus_runs_stay_flat() {
-        let src = format!("x = 1{}\ny = {}1\n", " + 1".repeat(100_000), "-".repeat(100_001));
+        let src = format!(
+            "x = 1{}\ny = {}1\n",
+            " + 1".repeat(100_000),
+            "-".repeat(100_001)
+        );
         let f = parse_ok(&src);
-        let Entry::Property(p) = &f.entries[1] else { panic!() };
-        assert!(matches!(p.value.kind, ExprKind::Neg(ref e) if matches!(e.kind, ExprKind::Number { .. })));
+        let Entry::Property(p) = &f.entries[1] else {
+            panic!()
+        };
+        assert!(
+            matches!(p.value.kind, ExprKind::Neg(ref e) if matches!(e.kind, ExprKind::Number { .. }))
+        );
     }
 
     #[test]

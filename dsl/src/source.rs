@@ -42,7 +42,10 @@ impl MemoryLoader {
 
 impl SourceLoader for MemoryLoader {
     fn load(&self, path: &str) -> Result<Vec<u8>, String> {
-        self.files.get(&normalize(path)).cloned().ok_or_else(|| "no such file".to_string())
+        self.files
+            .get(&normalize(path))
+            .cloned()
+            .ok_or_else(|| "no such file".to_string())
     }
 }
 
@@ -77,7 +80,11 @@ pub fn normalize(path: &str) -> String {
         }
     }
     let joined = parts.join("/");
-    if absolute { format!("/{joined}") } else { joined }
+    if absolute {
+        format!("/{joined}")
+    } else {
+        joined
+    }
 }
 
 /// One loaded file. `text` is the file's contents if it was valid UTF-8, else a lossy copy
@@ -92,8 +99,17 @@ pub struct SourceFile {
 impl SourceFile {
     pub fn new(path: String, text: String) -> Self {
         let mut line_starts = vec![0u32];
-        line_starts.extend(text.bytes().enumerate().filter(|(_, b)| *b == b'\n').map(|(i, _)| i as u32 + 1));
-        SourceFile { path, text, line_starts }
+        line_starts.extend(
+            text.bytes()
+                .enumerate()
+                .filter(|(_, b)| *b == b'\n')
+                .map(|(i, _)| i as u32 + 1),
+        );
+        SourceFile {
+            path,
+            text,
+            line_starts,
+        }
     }
 
     /// 1-based line and column (in characters) of a byte offset.
@@ -101,7 +117,10 @@ impl SourceFile {
         let line = self.line_starts.partition_point(|&s| s <= offset) - 1;
         let start = self.line_starts[line] as usize;
         let end = (offset as usize).min(self.text.len());
-        let col = self.text.get(start..end).map_or(end - start, |s| s.chars().count());
+        let col = self
+            .text
+            .get(start..end)
+            .map_or(end - start, |s| s.chars().count());
         (line + 1, col + 1)
     }
 }
@@ -123,11 +142,17 @@ impl SourceMap {
     }
 
     pub fn find(&self, path: &str) -> Option<FileId> {
-        self.files.iter().position(|f| f.path == path).map(|i| FileId(i as u32))
+        self.files
+            .iter()
+            .position(|f| f.path == path)
+            .map(|i| FileId(i as u32))
     }
 
     pub fn files(&self) -> impl Iterator<Item = (FileId, &SourceFile)> {
-        self.files.iter().enumerate().map(|(i, f)| (FileId(i as u32), f))
+        self.files
+            .iter()
+            .enumerate()
+            .map(|(i, f)| (FileId(i as u32), f))
     }
 
     /// The text a span covers (empty if out of range).
@@ -149,8 +174,14 @@ mod tests {
 
     #[test]
     fn joins_relative_paths() {
-        assert_eq!(join_relative("examples/door.loco", "robots/locobot.loco"), "examples/robots/locobot.loco");
-        assert_eq!(join_relative("examples/robots/locobot.loco", "locobot/locobot.urdf"), "examples/robots/locobot/locobot.urdf");
+        assert_eq!(
+            join_relative("examples/door.loco", "robots/locobot.loco"),
+            "examples/robots/locobot.loco"
+        );
+        assert_eq!(
+            join_relative("examples/robots/locobot.loco", "locobot/locobot.urdf"),
+            "examples/robots/locobot/locobot.urdf"
+        );
         assert_eq!(join_relative("a/b/c.loco", "../d.loco"), "a/d.loco");
         assert_eq!(join_relative("c.loco", "../d.loco"), "../d.loco");
         assert_eq!(join_relative("/x/c.loco", "/abs/d.loco"), "/abs/d.loco");

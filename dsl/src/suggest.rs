@@ -11,14 +11,19 @@ pub const MIN_ALLOWED_DISTANCE: usize = 1;
 /// The closest candidate to `typed`, if close enough. Case differences count as half an edit
 /// (exact case-insensitive matches are always suggested).
 pub fn closest<'a>(typed: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let limit = ((typed.chars().count() as f64 * MAX_DISTANCE_RATIO) as usize).max(MIN_ALLOWED_DISTANCE);
+    let limit =
+        ((typed.chars().count() as f64 * MAX_DISTANCE_RATIO) as usize).max(MIN_ALLOWED_DISTANCE);
     let lower = typed.to_lowercase();
     let mut best: Option<(usize, &str)> = None;
     for c in candidates {
         if c == typed {
             continue;
         }
-        let d = if c.to_lowercase() == lower { 0 } else { strsim::damerau_levenshtein(&lower, &c.to_lowercase()) };
+        let d = if c.to_lowercase() == lower {
+            0
+        } else {
+            strsim::damerau_levenshtein(&lower, &c.to_lowercase())
+        };
         if d <= limit && best.is_none_or(|(bd, _)| d < bd) {
             best = Some((d, c));
         }

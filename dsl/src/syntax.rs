@@ -87,7 +87,11 @@ pub struct Path {
 
 impl Path {
     pub fn text(&self) -> String {
-        self.segments.iter().map(|s| s.value.as_str()).collect::<Vec<_>>().join(".")
+        self.segments
+            .iter()
+            .map(|s| s.value.as_str())
+            .collect::<Vec<_>>()
+            .join(".")
     }
 }
 
@@ -159,18 +163,30 @@ pub enum RefSeg {
 #[derive(Clone, Debug, PartialEq)]
 pub enum ExprKind {
     /// A number as written, with its unit text (`1.5`, `N*m/rad`).
-    Number { text: String, unit: Option<Spanned<String>> },
+    Number {
+        text: String,
+        unit: Option<Spanned<String>>,
+    },
     Str(String),
     Bool(bool),
     /// A name or dotted name: a constant, a choice (`revolute`), or a reference (`door.handle`).
     Ref(Vec<RefSeg>),
-    Call { name: Spanned<String>, args: Vec<Expr> },
+    Call {
+        name: Spanned<String>,
+        args: Vec<Expr>,
+    },
     List(Vec<Expr>),
     Paren(Box<Expr>),
     Neg(Box<Expr>),
     /// `first op e1 op e2 ...`, all of one precedence level.
-    Chain { first: Box<Expr>, rest: Vec<(BinOp, Expr)> },
-    Range { lo: Box<Expr>, hi: Box<Expr> },
+    Chain {
+        first: Box<Expr>,
+        rest: Vec<(BinOp, Expr)>,
+    },
+    Range {
+        lo: Box<Expr>,
+        hi: Box<Expr>,
+    },
 }
 
 impl Expr {

@@ -35,14 +35,6 @@ impl Dim {
         Dim { m, kg, s, rad }
     }
 
-    pub fn mul(self, o: Dim) -> Dim {
-        Dim::new(self.m + o.m, self.kg + o.kg, self.s + o.s, self.rad + o.rad)
-    }
-
-    pub fn div(self, o: Dim) -> Dim {
-        Dim::new(self.m - o.m, self.kg - o.kg, self.s - o.s, self.rad - o.rad)
-    }
-
     pub fn powi(self, k: i8) -> Dim {
         Dim::new(self.m * k, self.kg * k, self.s * k, self.rad * k)
     }
@@ -55,7 +47,10 @@ impl Dim {
 
     /// A name for the dimension, if it is a common one.
     pub fn name(self) -> Option<&'static str> {
-        NAMED.iter().find(|(d, _, _)| *d == self).map(|(_, n, _)| *n)
+        NAMED
+            .iter()
+            .find(|(d, _, _)| *d == self)
+            .map(|(_, n, _)| *n)
     }
 
     /// The unit the dimension is usually written in, e.g. `N*m/rad`.
@@ -65,16 +60,35 @@ impl Dim {
         }
         let mut num = Vec::new();
         let mut den = Vec::new();
-        for (e, n) in [(self.kg, "kg"), (self.m, "m"), (self.s, "s"), (self.rad, "rad")] {
-            let part = |k: i8| if k == 1 { n.to_string() } else { format!("{n}^{k}") };
+        for (e, n) in [
+            (self.kg, "kg"),
+            (self.m, "m"),
+            (self.s, "s"),
+            (self.rad, "rad"),
+        ] {
+            let part = |k: i8| {
+                if k == 1 {
+                    n.to_string()
+                } else {
+                    format!("{n}^{k}")
+                }
+            };
             if e > 0 {
                 num.push(part(e));
             } else if e < 0 {
                 den.push(part(-e));
             }
         }
-        let num = if num.is_empty() { "1".to_string() } else { num.join("*") };
-        if den.is_empty() { num } else { format!("{num}/{}", den.join("/")) }
+        let num = if num.is_empty() {
+            "1".to_string()
+        } else {
+            num.join("*")
+        };
+        if den.is_empty() {
+            num
+        } else {
+            format!("{num}/{}", den.join("/"))
+        }
     }
 }
 
@@ -90,13 +104,31 @@ const NAMED: &[(Dim, &str, &str)] = &[
     (Dim::VELOCITY, "a velocity", "m/s"),
     (Dim::ANGULAR_VELOCITY, "an angular velocity", "rad/s"),
     (Dim::LINEAR_STIFFNESS, "a linear stiffness", "N/m"),
-    (Dim::ROTATIONAL_STIFFNESS, "a rotational stiffness", "N*m/rad"),
+    (
+        Dim::ROTATIONAL_STIFFNESS,
+        "a rotational stiffness",
+        "N*m/rad",
+    ),
     (Dim::LINEAR_DAMPING, "a linear damping", "N*s/m"),
     (Dim::ROTATIONAL_DAMPING, "a rotational damping", "N*m*s/rad"),
     (Dim::INERTIA, "a moment of inertia", "kg*m^2"),
     (Dim::new(0, 0, -1, 0), "a frequency", "Hz"),
     (Dim::new(2, 0, 0, 0), "an area", "m^2"),
 ];
+
+impl std::ops::Mul for Dim {
+    type Output = Dim;
+    fn mul(self, o: Dim) -> Dim {
+        Dim::new(self.m + o.m, self.kg + o.kg, self.s + o.s, self.rad + o.rad)
+    }
+}
+
+impl std::ops::Div for Dim {
+    type Output = Dim;
+    fn div(self, o: Dim) -> Dim {
+        Dim::new(self.m - o.m, self.kg - o.kg, self.s - o.s, self.rad - o.rad)
+    }
+}
 
 impl fmt::Display for Dim {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -177,7 +209,7 @@ pub fn parse_unit(text: &str) -> Result<(f64, Dim), UnitError> {
         };
         let k = if divide { -power } else { power };
         factor *= f.powi(k as i32);
-        dim = dim.mul(d.powi(k));
+        dim = dim * d.powi(k);
         pos += part.len();
         divide = next_div;
     }
@@ -211,7 +243,10 @@ mod tests {
 
     #[test]
     fn dims_print_readably() {
-        assert_eq!(Dim::ROTATIONAL_DAMPING.to_string(), "a rotational damping (N*m*s/rad)");
+        assert_eq!(
+            Dim::ROTATIONAL_DAMPING.to_string(),
+            "a rotational damping (N*m*s/rad)"
+        );
         assert_eq!(Dim::new(3, 0, 0, 0).unit(), "m^3");
         assert_eq!(Dim::new(0, 1, -3, 0).unit(), "kg/s^3");
     }

@@ -36,11 +36,17 @@ fn corpus_matches_snapshots() {
         assert!(!diags.is_empty(), "{path}: no diagnostics");
         let codes: Vec<&str> = diags.iter().map(|d| d.code.as_str()).collect();
         for want in expected_codes(&bytes) {
-            assert!(codes.contains(&want.as_str()), "{path}: expected {want}, got {codes:?}");
+            assert!(
+                codes.contains(&want.as_str()),
+                "{path}: expected {want}, got {codes:?}"
+            );
         }
         for d in &diags {
             let len = doc.sources.get(d.span.file).text.len() as u32;
-            assert!(d.span.start <= d.span.end && d.span.end <= len, "{path}: span out of bounds {d:?}");
+            assert!(
+                d.span.start <= d.span.end && d.span.end <= len,
+                "{path}: span out of bounds {d:?}"
+            );
             assert!(!d.message.is_empty());
         }
         let rendered = render(&doc.sources, &diags, "");
@@ -54,7 +60,11 @@ fn corpus_matches_snapshots() {
             }
         }
     }
-    assert!(failures.is_empty(), "snapshots differ (UPDATE_EXPECT=1 to accept):\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "snapshots differ (UPDATE_EXPECT=1 to accept):\n{}",
+        failures.join("\n")
+    );
 }
 
 #[test]
@@ -62,8 +72,14 @@ fn one_run_reports_errors_from_several_blocks() {
     let doc = Document::load("tests/bad/many_errors.loco", &FsLoader).expect("readable");
     let diags = doc.check(&FsLoader);
     assert!(diags.len() >= 5, "{diags:#?}");
-    let lines: std::collections::BTreeSet<usize> = diags.iter().map(|d| doc.sources.get(d.span.file).line_col(d.span.start).0).collect();
-    assert!(lines.len() >= 5, "errors should be spread over the file: {lines:?}");
+    let lines: std::collections::BTreeSet<usize> = diags
+        .iter()
+        .map(|d| doc.sources.get(d.span.file).line_col(d.span.start).0)
+        .collect();
+    assert!(
+        lines.len() >= 5,
+        "errors should be spread over the file: {lines:?}"
+    );
 }
 
 /// A 10 MB file: thousands of constants and one error at the very end.
@@ -80,7 +96,10 @@ fn ten_megabyte_file_is_fine() {
     let diags = doc.check(&MemoryLoader::new());
     let codes: Vec<Code> = diags.iter().map(|d| d.code).collect();
     assert_eq!(codes, [Code::UnknownConstant], "{diags:#?}");
-    let (line, _) = doc.sources.get(diags[0].span.file).line_col(diags[0].span.start);
+    let (line, _) = doc
+        .sources
+        .get(diags[0].span.file)
+        .line_col(diags[0].span.start);
     assert_eq!(line, i + 1);
 }
 

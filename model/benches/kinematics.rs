@@ -5,9 +5,9 @@
 //! A_G"; and the OCP derivatives (velocities, 5 × d(J v)/dq, d(A_G v)/dq, d(CoM)/dq) on top of it.
 //! Robots: ANYmal B + Kinova arm (the peer-baseline robot, 18 joints) and locobot (18 joints).
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use locoman_model::nalgebra::{Matrix3xX, Matrix6xX};
-use locoman_model::{load_urdf, KinematicsData, LoadOptions, RobotModel};
+use locoman_model::{KinematicsData, LoadOptions, RobotModel, load_urdf};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -18,7 +18,13 @@ fn robots() -> Vec<(&'static str, PathBuf, [&'static str; 5])> {
         (
             "anymal_kinova",
             erd.join("anymal_b_simple_description/robots/anymal-kinova.urdf"),
-            ["LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT", "j2s6s200_end_effector"],
+            [
+                "LF_FOOT",
+                "RF_FOOT",
+                "LH_FOOT",
+                "RH_FOOT",
+                "j2s6s200_end_effector",
+            ],
         ),
         (
             "locobot",
@@ -54,8 +60,12 @@ fn bench(c: &mut Criterion) {
         let mut dh = Matrix6xX::zeros(nv);
         let mut jcom = Matrix3xX::zeros(nv);
         let mut g = c.benchmark_group(format!("kinematics/{name}"));
-        g.sample_size(30).warm_up_time(Duration::from_millis(300)).measurement_time(Duration::from_secs(1));
-        g.bench_function("fk_all_frames", |b| b.iter(|| model.forward_kinematics(&mut data, black_box(&q))));
+        g.sample_size(30)
+            .warm_up_time(Duration::from_millis(300))
+            .measurement_time(Duration::from_secs(1));
+        g.bench_function("fk_all_frames", |b| {
+            b.iter(|| model.forward_kinematics(&mut data, black_box(&q)))
+        });
         model.forward_kinematics(&mut data, &q);
         g.bench_function("jacobians_5_after_fk", |b| {
             b.iter(|| {
@@ -64,7 +74,9 @@ fn bench(c: &mut Criterion) {
                 }
             })
         });
-        g.bench_function("ag_after_fk", |b| b.iter(|| model.centroidal_momentum_matrix(&mut data)));
+        g.bench_function("ag_after_fk", |b| {
+            b.iter(|| model.centroidal_momentum_matrix(&mut data))
+        });
         g.bench_function("combined", |b| {
             b.iter(|| {
                 model.forward_kinematics(&mut data, black_box(&q));

@@ -14,7 +14,7 @@
 //! a base direction the whole robot moves and V_k = 0). Inertias change as S ×* I − I S ×m, so the
 //! momentum of subtree k changes by S_k ×* H_k − I^C_k (S_k ×m V_k): one term per column.
 
-use crate::kinematics::{joint_motion, KinematicsData};
+use crate::kinematics::{KinematicsData, joint_motion};
 use crate::robot::RobotModel;
 use crate::spatial::{Force, Motion};
 use nalgebra::{Matrix3xX, Matrix6xX, Vector3};
@@ -27,18 +27,28 @@ impl RobotModel {
         let r = data.pos[0];
         data.ref_point = r;
         let rot0 = data.rot[0];
-        data.vel[0] = Motion { lin: rot0 * Vector3::new(v[0], v[1], v[2]), ang: rot0 * Vector3::new(v[3], v[4], v[5]) };
+        data.vel[0] = Motion {
+            lin: rot0 * Vector3::new(v[0], v[1], v[2]),
+            ang: rot0 * Vector3::new(v[3], v[4], v[5]),
+        };
         for b in 1..data.vel.len() {
             let s = joint_motion(data, b, &r);
             let p = data.vel[data.parent[b]];
             let qd = v[5 + b];
-            data.vel[b] = Motion { lin: p.lin + s.lin * qd, ang: p.ang + s.ang * qd };
+            data.vel[b] = Motion {
+                lin: p.lin + s.lin * qd,
+                ang: p.ang + s.ang * qd,
+            };
         }
     }
 
     /// The world-aligned spatial velocity of a frame: linear velocity of its origin, then angular
     /// velocity (equals `J v`), after [`Self::compute_velocities`].
-    pub fn frame_velocity(&self, data: &KinematicsData, frame: usize) -> (Vector3<f64>, Vector3<f64>) {
+    pub fn frame_velocity(
+        &self,
+        data: &KinematicsData,
+        frame: usize,
+    ) -> (Vector3<f64>, Vector3<f64>) {
         let vb = data.vel[data.fr_body[frame]];
         let d = data.frame_pos[frame] - data.ref_point;
         (vb.lin + vb.ang.cross(&d), vb.ang)
@@ -46,14 +56,22 @@ impl RobotModel {
 
     /// d(J v)/dq of a frame (6 × nv: linear-velocity rows then angular), after forward kinematics
     /// and [`Self::compute_velocities`].
-    pub fn frame_velocity_derivative(&self, data: &KinematicsData, frame: usize, out: &mut Matrix6xX<f64>) {
+    pub fn frame_velocity_derivative(
+        &self,
+        data: &KinematicsData,
+        frame: usize,
+        out: &mut Matrix6xX<f64>,
+    ) {
         out.fill(0.0);
         let body = data.fr_body[frame];
         let r = data.ref_point;
         let d = data.frame_pos[frame] - r;
         let vb = data.vel[body];
         let mut column = |c: usize, xi: &Motion, vk: &Motion| {
-            let rel = Motion { lin: vb.lin - vk.lin, ang: vb.ang - vk.ang };
+            let rel = Motion {
+                lin: vb.lin - vk.lin,
+                ang: vb.ang - vk.ang,
+            };
             let dv = xi.cross(&rel);
             let dp = xi.lin + xi.ang.cross(&d);
             let dlin = dv.lin + dv.ang.cross(&d) + vb.ang.cross(&dp);
@@ -64,8 +82,22 @@ impl RobotModel {
         let rot0 = data.rot[0];
         for c in 0..3 {
             let e = rot0.column(c).into_owned();
-            column(c, &Motion { lin: e, ang: Vector3::zeros() }, &zero);
-            column(3 + c, &Motion { lin: Vector3::zeros(), ang: e }, &zero);
+            column(
+                c,
+                &Motion {
+                    lin: e,
+                    ang: Vector3::zeros(),
+                },
+                &zero,
+            );
+            column(
+                3 + c,
+                &Motion {
+                    lin: Vector3::zeros(),
+                    ang: e,
+                },
+                &zero,
+            );
         }
         let mut b = body;
         while b != 0 {
@@ -77,7 +109,11 @@ impl RobotModel {
 
     /// d(A_G v)/dq (6 × nv: linear momentum, then angular momentum about the CoM), after
     /// forward kinematics, [`Self::centroidal_momentum_matrix`] and [`Self::compute_velocities`].
-    pub fn centroidal_momentum_derivative(&self, data: &mut KinematicsData, out: &mut Matrix6xX<f64>) {
+    pub fn centroidal_momentum_derivative(
+        &self,
+        data: &mut KinematicsData,
+        out: &mut Matrix6xX<f64>,
+    ) {
         let nb = data.vel.len();
         for b in 0..nb {
             data.momentum[b] = data.inertia[b].apply(&data.vel[b]);
@@ -101,14 +137,37 @@ impl RobotModel {
         };
         for c in 0..3 {
             let e = rot0.column(c).into_owned();
-            write(c, &Motion { lin: e, ang: Vector3::zeros() }.cross_force(&total), &data.ag);
-            write(3 + c, &Motion { lin: Vector3::zeros(), ang: e }.cross_force(&total), &data.ag);
+            write(
+                c,
+                &Motion {
+                    lin: e,
+                    ang: Vector3::zeros(),
+                }
+                .cross_force(&total),
+                &data.ag,
+            );
+            write(
+                3 + c,
+                &Motion {
+                    lin: Vector3::zeros(),
+                    ang: e,
+                }
+                .cross_force(&total),
+                &data.ag,
+            );
         }
         for b in 1..nb {
             let s = joint_motion(data, b, &r);
             let a = s.cross_force(&data.momentum[b]);
             let w = data.composite[b].apply(&s.cross(&data.vel[b]));
-            write(5 + b, &Force { lin: a.lin - w.lin, ang: a.ang - w.ang }, &data.ag);
+            write(
+                5 + b,
+                &Force {
+                    lin: a.lin - w.lin,
+                    ang: a.ang - w.ang,
+                },
+                &data.ag,
+            );
         }
     }
 

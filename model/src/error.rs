@@ -49,8 +49,18 @@ pub struct ModelError {
 }
 
 impl ModelError {
-    pub(crate) fn new(kind: ModelErrorKind, element: impl Into<String>, message: impl Into<String>) -> Self {
-        ModelError { kind, file: None, line: None, element: element.into(), message: message.into() }
+    pub(crate) fn new(
+        kind: ModelErrorKind,
+        element: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        ModelError {
+            kind,
+            file: None,
+            line: None,
+            element: element.into(),
+            message: message.into(),
+        }
     }
 
     pub(crate) fn at_line(mut self, line: Option<usize>) -> Self {

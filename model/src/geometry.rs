@@ -12,14 +12,28 @@ use std::path::PathBuf;
 #[derive(Debug, Clone, PartialEq)]
 pub enum Shape {
     /// Full edge lengths along x, y, z.
-    Box { size: [f64; 3] },
+    Box {
+        size: [f64; 3],
+    },
     /// Radius and full length along z.
-    Cylinder { radius: f64, length: f64 },
+    Cylinder {
+        radius: f64,
+        length: f64,
+    },
     /// Radius and length of the cylindrical part along z (URDF 1.1 / urdf-rs convention).
-    Capsule { radius: f64, length: f64 },
-    Sphere { radius: f64 },
+    Capsule {
+        radius: f64,
+        length: f64,
+    },
+    Sphere {
+        radius: f64,
+    },
     /// A mesh: the URI as written, the resolved file when it exists, and the scale.
-    Mesh { uri: String, path: Option<PathBuf>, scale: [f64; 3] },
+    Mesh {
+        uri: String,
+        path: Option<PathBuf>,
+        scale: [f64; 3],
+    },
 }
 
 impl Shape {

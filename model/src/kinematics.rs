@@ -7,7 +7,7 @@
 //! [`KinematicsData::new`]; call [`RobotModel::forward_kinematics`] before anything that reads poses.
 
 use crate::robot::{JointKind, RobotModel};
-use crate::spatial::{axis_angle, skew, Force, Inertia, Motion};
+use crate::spatial::{Force, Inertia, Motion, axis_angle, skew};
 use nalgebra::{Matrix3, Matrix6xX, Quaternion, UnitQuaternion, Vector3};
 
 /// Precomputed per-body data and the results of the last evaluation.
@@ -62,7 +62,11 @@ impl KinematicsData {
             .iter()
             .map(|f| {
                 let r = *f.placement.rotation.to_rotation_matrix().matrix();
-                if (r - Matrix3::identity()).abs().max() == 0.0 { None } else { Some(r) }
+                if (r - Matrix3::identity()).abs().max() == 0.0 {
+                    None
+                } else {
+                    Some(r)
+                }
             })
             .collect();
         let nf = model.frames.len();
@@ -73,7 +77,11 @@ impl KinematicsData {
             prismatic,
             parent,
             fr_rot,
-            fr_pos: model.frames.iter().map(|f| f.placement.translation.vector).collect(),
+            fr_pos: model
+                .frames
+                .iter()
+                .map(|f| f.placement.translation.vector)
+                .collect(),
             fr_body: model.frames.iter().map(|f| f.body).collect(),
             rot: vec![Matrix3::identity(); nb],
             pos: vec![Vector3::zeros(); nb],
@@ -116,7 +124,9 @@ impl RobotModel {
     /// Base rotation from the quaternion in `q[3..7]` (x, y, z, w), normalised.
     fn base_rotation(q: &[f64]) -> Matrix3<f64> {
         let quat = Quaternion::new(q[6], q[3], q[4], q[5]);
-        *UnitQuaternion::from_quaternion(quat).to_rotation_matrix().matrix()
+        *UnitQuaternion::from_quaternion(quat)
+            .to_rotation_matrix()
+            .matrix()
     }
 
     /// Poses of every body and frame for configuration `q` (length [`RobotModel::nq`]).
@@ -168,7 +178,8 @@ impl RobotModel {
             if data.prismatic[b] {
                 out.fixed_view_mut::<3, 1>(0, col).copy_from(&a);
             } else {
-                out.fixed_view_mut::<3, 1>(0, col).copy_from(&a.cross(&(p - data.pos[b])));
+                out.fixed_view_mut::<3, 1>(0, col)
+                    .copy_from(&a.cross(&(p - data.pos[b])));
                 out.fixed_view_mut::<3, 1>(3, col).copy_from(&a);
             }
             b = data.parent[b];
@@ -184,7 +195,11 @@ impl RobotModel {
             let rot = &data.rot[b];
             let d = data.pos[b] + rot * body.com - r;
             let m = body.mass;
-            let inertia = Inertia { m, h: d * m, i: rot * body.inertia * rot.transpose() + crate::spatial::parallel_axis(&d) * m };
+            let inertia = Inertia {
+                m,
+                h: d * m,
+                i: rot * body.inertia * rot.transpose() + crate::spatial::parallel_axis(&d) * m,
+            };
             data.inertia[b] = inertia;
             data.composite[b] = inertia;
         }
@@ -202,7 +217,9 @@ impl RobotModel {
         let lin_ang = -skew(&g_rel) * rot0 * total.m;
         let ang_ang = i_g * rot0;
         data.ag.fill(0.0);
-        data.ag.fixed_view_mut::<3, 3>(0, 0).copy_from(&(rot0 * total.m));
+        data.ag
+            .fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(rot0 * total.m));
         data.ag.fixed_view_mut::<3, 3>(0, 3).copy_from(&lin_ang);
         data.ag.fixed_view_mut::<3, 3>(3, 3).copy_from(&ang_ang);
         for b in 1..data.composite.len() {
@@ -220,8 +237,14 @@ impl RobotModel {
 pub(crate) fn joint_motion(data: &KinematicsData, b: usize, r: &Vector3<f64>) -> Motion {
     let a = data.axis_w[b];
     if data.prismatic[b] {
-        Motion { lin: a, ang: Vector3::zeros() }
+        Motion {
+            lin: a,
+            ang: Vector3::zeros(),
+        }
     } else {
-        Motion { lin: a.cross(&(r - data.pos[b])), ang: a }
+        Motion {
+            lin: a.cross(&(r - data.pos[b])),
+            ang: a,
+        }
     }
 }

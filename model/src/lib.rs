@@ -20,4 +20,4 @@ pub use error::{ModelError, ModelErrorKind, Warning};
 pub use geometry::{LinkGeometry, Shape};
 pub use kinematics::KinematicsData;
 pub use robot::{Body, Frame, FrameKind, Joint, JointKind, JointLimits, Link, RobotModel};
-pub use urdf::{load_urdf, load_urdf_str, LoadOptions};
+pub use urdf::{LoadOptions, load_urdf, load_urdf_str};

@@ -145,6 +145,8 @@ impl RobotModel {
     /// Whether collision checking between two links is disabled by the SRDF.
     pub fn collision_disabled(&self, a: &str, b: &str) -> bool {
         let key = if a <= b { (a, b) } else { (b, a) };
-        self.disabled_collisions.iter().any(|(x, y)| x == key.0 && y == key.1)
+        self.disabled_collisions
+            .iter()
+            .any(|(x, y)| x == key.0 && y == key.1)
     }
 }

@@ -15,7 +15,17 @@ pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
 #[inline]
 pub fn parallel_axis(d: &Vector3<f64>) -> Matrix3<f64> {
     let (x, y, z) = (d.x, d.y, d.z);
-    Matrix3::new(y * y + z * z, -x * y, -x * z, -x * y, x * x + z * z, -y * z, -x * z, -y * z, x * x + y * y)
+    Matrix3::new(
+        y * y + z * z,
+        -x * y,
+        -x * z,
+        -x * y,
+        x * x + z * z,
+        -y * z,
+        -x * z,
+        -y * z,
+        x * x + y * y,
+    )
 }
 
 /// Rotation by `angle` about the unit `axis` (Rodrigues).
@@ -55,13 +65,19 @@ impl Motion {
     /// Motion cross product `self ×m m` (how `m` changes when the world moves by `self`).
     #[inline]
     pub fn cross(&self, m: &Motion) -> Motion {
-        Motion { lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang), ang: self.ang.cross(&m.ang) }
+        Motion {
+            lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang),
+            ang: self.ang.cross(&m.ang),
+        }
     }
 
     /// Force cross product `self ×* f`.
     #[inline]
     pub fn cross_force(&self, f: &Force) -> Force {
-        Force { lin: self.ang.cross(&f.lin), ang: self.lin.cross(&f.lin) + self.ang.cross(&f.ang) }
+        Force {
+            lin: self.ang.cross(&f.lin),
+            ang: self.lin.cross(&f.lin) + self.ang.cross(&f.ang),
+        }
     }
 }
 
@@ -78,7 +94,10 @@ impl Inertia {
     /// Momentum of this inertia moving with `v`.
     #[inline]
     pub fn apply(&self, v: &Motion) -> Force {
-        Force { lin: v.lin * self.m + v.ang.cross(&self.h), ang: self.i * v.ang + self.h.cross(&v.lin) }
+        Force {
+            lin: v.lin * self.m + v.ang.cross(&self.h),
+            ang: self.i * v.ang + self.h.cross(&v.lin),
+        }
     }
 
     #[inline]

@@ -5,8 +5,8 @@
 
 use crate::error::{ModelError, ModelErrorKind};
 use crate::urdf::scan::line_of;
-use quick_xml::events::Event;
 use quick_xml::Reader;
+use quick_xml::events::Event;
 use std::path::{Path, PathBuf};
 
 /// A disabled pair and the line it was declared on.
@@ -26,8 +26,12 @@ pub fn parse_disabled_collisions(text: &str) -> Result<Vec<DisabledPair>, ModelE
         let pos = reader.buffer_position() as usize;
         let event = reader.read_event().map_err(|e| {
             let at = reader.error_position() as usize;
-            ModelError::new(ModelErrorKind::MalformedXml, "SRDF", format!("malformed XML: {e}"))
-                .at_line(Some(line_of(text, at)))
+            ModelError::new(
+                ModelErrorKind::MalformedXml,
+                "SRDF",
+                format!("malformed XML: {e}"),
+            )
+            .at_line(Some(line_of(text, at)))
         })?;
         match event {
             Event::Start(e) | Event::Empty(e) if e.name().as_ref() == b"disable_collisions" => {
@@ -63,5 +67,7 @@ pub fn find_beside(urdf: &Path) -> Option<PathBuf> {
     let dir = urdf.parent().unwrap_or(Path::new("."));
     let mut name = stem.to_os_string();
     name.push(".srdf");
-    [dir.join(&name), dir.join("..").join("srdf").join(&name)].into_iter().find(|p| p.is_file())
+    [dir.join(&name), dir.join("..").join("srdf").join(&name)]
+        .into_iter()
+        .find(|p| p.is_file())
 }

@@ -2,7 +2,7 @@
 //! the line (0 = none) and a fragment of the message it must produce. Loading must return that
 //! error — never panic, never succeed.
 
-use locoman_model::{load_urdf, LoadOptions, ModelErrorKind};
+use locoman_model::{LoadOptions, ModelErrorKind, load_urdf};
 use std::path::PathBuf;
 
 fn expectation(text: &str, key: &str) -> String {
@@ -32,7 +32,10 @@ fn kind(name: &str) -> ModelErrorKind {
 #[test]
 fn every_bad_urdf_gives_its_stated_error() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/bad_urdf");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     files.sort();
     assert!(files.len() >= 15, "corpus too small");
     let mut failures = Vec::new();
@@ -45,8 +48,16 @@ fn every_bad_urdf_gives_its_stated_error() {
             Ok(_) => failures.push(format!("{}: loaded without error", f.display())),
             Err(e) => {
                 let shown = e.to_string();
-                let line_ok = if want_line == 0 { e.line.is_none() } else { e.line == Some(want_line) };
-                if e.kind != want_kind || !line_ok || !shown.contains(&want_text) || !shown.starts_with(&f.display().to_string()) {
+                let line_ok = if want_line == 0 {
+                    e.line.is_none()
+                } else {
+                    e.line == Some(want_line)
+                };
+                if e.kind != want_kind
+                    || !line_ok
+                    || !shown.contains(&want_text)
+                    || !shown.starts_with(&f.display().to_string())
+                {
                     failures.push(format!(
                         "{}: got {:?} line {:?} \"{shown}\"; want {want_kind:?} line {want_line} containing \"{want_text}\"",
                         f.display(),
@@ -62,7 +73,14 @@ fn every_bad_urdf_gives_its_stated_error() {
 
 #[test]
 fn missing_file_is_an_io_error() {
-    let e = load_urdf(std::path::Path::new("/nonexistent/robot.urdf"), &LoadOptions::default()).unwrap_err();
+    let e = load_urdf(
+        std::path::Path::new("/nonexistent/robot.urdf"),
+        &LoadOptions::default(),
+    )
+    .unwrap_err();
     assert_eq!(e.kind, ModelErrorKind::Io);
-    assert!(e.to_string().starts_with("/nonexistent/robot.urdf: cannot read"));
+    assert!(
+        e.to_string()
+            .starts_with("/nonexistent/robot.urdf: cannot read")
+    );
 }

@@ -348,7 +348,7 @@ fn robot_object_gradient_chains_through_the_object_jacobian() {
     for theta in [0.2, 0.5, 0.8] {
         let r = eval(theta);
         let q = DVector::from_vec(vec![theta]);
-        let jac = door.frame_jacobian(&q, &Isometry3::identity());
+        let jac = door.body_jacobian(&q);
         let analytic = (r.gradient_b.transpose() * jac)[0];
         let h = 1e-6;
         let fd =

@@ -20,6 +20,7 @@ const URDF: &str = r#"<robot name="two_arm">
     <inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
     <collision><origin xyz="0 0 0.15"/><geometry><capsule radius="0.03" length="0.3"/></geometry></collision>
     <collision><geometry><mesh filename="missing/forearm.stl"/></geometry></collision>
+    <collision><geometry><sphere radius="0"/></geometry></collision>
   </link>
   <link name="tool">
     <inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
@@ -65,6 +66,11 @@ fn urdf_links_become_bodies_with_merged_fixed_links() {
     assert_eq!(rc.bodies[2].shapes.len(), 2);
     assert!(
         rc.skipped.iter().any(|s| s.contains("forearm.stl")),
+        "{:?}",
+        rc.skipped
+    );
+    assert!(
+        rc.skipped.iter().any(|s| s.starts_with("lower: sphere")),
         "{:?}",
         rc.skipped
     );

@@ -3,14 +3,18 @@
 
 mod common;
 
-use common::{random_q, random_v, robots, Rng};
+use common::{Rng, random_q, random_v, robots};
 use locoman_model::{KinematicsData, RobotModel};
 use nalgebra::{Matrix3xX, Matrix6xX, Vector6};
 
 const H: f64 = 1e-6;
 
 /// Central difference of `f(q ⊕ h e_c)` for every tangent direction c.
-fn finite_difference(model: &RobotModel, q: &[f64], f: &mut dyn FnMut(&[f64]) -> Vec<f64>) -> Vec<Vec<f64>> {
+fn finite_difference(
+    model: &RobotModel,
+    q: &[f64],
+    f: &mut dyn FnMut(&[f64]) -> Vec<f64>,
+) -> Vec<Vec<f64>> {
     let mut cols = Vec::new();
     let mut qp = vec![0.0; model.nq()];
     let mut qm = vec![0.0; model.nq()];
@@ -31,7 +35,10 @@ fn assert_close(what: &str, analytic: &dyn Fn(usize, usize) -> f64, fd: &[Vec<f6
     for (c, col) in fd.iter().enumerate() {
         for (r, x) in col.iter().enumerate() {
             let a = analytic(r, c);
-            assert!((a - x).abs() <= 1e-6 * scale, "{what}: entry ({r}, {c}) analytic {a} vs finite difference {x} (scale {scale})");
+            assert!(
+                (a - x).abs() <= 1e-6 * scale,
+                "{what}: entry ({r}, {c}) analytic {a} vs finite difference {x} (scale {scale})"
+            );
         }
     }
 }
@@ -40,11 +47,20 @@ fn check(model: &RobotModel, seed: u64) {
     let mut rng = Rng::new(seed);
     let mut data = KinematicsData::new(model);
     let nv = model.nv();
-    let frames: Vec<usize> = ["LF_FOOT", "RH_FOOT", "gripper", "j2s6s200_end_effector", "RR_foot", "link06", "sensor", "toe"]
-        .iter()
-        .filter_map(|n| model.frame_id(n))
-        .chain([model.frames.len() - 1])
-        .collect();
+    let frames: Vec<usize> = [
+        "LF_FOOT",
+        "RH_FOOT",
+        "gripper",
+        "j2s6s200_end_effector",
+        "RR_foot",
+        "link06",
+        "sensor",
+        "toe",
+    ]
+    .iter()
+    .filter_map(|n| model.frame_id(n))
+    .chain([model.frames.len() - 1])
+    .collect();
     assert!(frames.len() >= 2);
     for _ in 0..3 {
         let q = random_q(model, &mut rng);
@@ -83,7 +99,11 @@ fn check(model: &RobotModel, seed: u64) {
                 model.forward_kinematics(&mut work, qq);
                 let dr = work.frame_rotation(f) * r0.transpose();
                 // vee of the skew part: sin(θ) · axis, exact to O(θ³).
-                let w = nalgebra::Vector3::new(dr[(2, 1)] - dr[(1, 2)], dr[(0, 2)] - dr[(2, 0)], dr[(1, 0)] - dr[(0, 1)]) / 2.0;
+                let w = nalgebra::Vector3::new(
+                    dr[(2, 1)] - dr[(1, 2)],
+                    dr[(0, 2)] - dr[(2, 0)],
+                    dr[(1, 0)] - dr[(0, 1)],
+                ) / 2.0;
                 let p = work.frame_position(f);
                 vec![p.x, p.y, p.z, w.x, w.y, w.z]
             });
@@ -92,7 +112,10 @@ fn check(model: &RobotModel, seed: u64) {
             let jv = &j * nalgebra::DVector::from_column_slice(&v);
             let (lin, ang) = model.frame_velocity(&data, f);
             let direct = Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z);
-            assert!((jv - direct).norm() <= 1e-12 * (1.0 + direct.norm()), "{name}: J v != frame velocity");
+            assert!(
+                (jv - direct).norm() <= 1e-12 * (1.0 + direct.norm()),
+                "{name}: J v != frame velocity"
+            );
             // d(J v)/dq.
             let mut dj = Matrix6xX::zeros(nv);
             model.frame_velocity_derivative(&data, f, &mut dj);

@@ -2,8 +2,8 @@
 //! finite differences, for revolute, prismatic and planar objects.
 
 use locoman_model::object::{
-    Affordance, AppliedWrench, ArticulatedJoint, GravityLoad, ObjectError, ObjectKind, ObjectModel,
-    PlanarBody, SmoothFriction, Spring,
+    Affordance, AppliedWrench, ArticulatedJoint, GravityLoad, JointType, ObjectError, ObjectKind,
+    ObjectModel, PlanarBody, SmoothFriction, Spring,
 };
 use nalgebra::{
     DMatrix, DVector, Isometry3, Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3,
@@ -94,6 +94,7 @@ fn drawer() -> ObjectModel {
 fn off_centre_box() -> ObjectModel {
     let mut body = PlanarBody::cuboid(2.0, [0.6, 0.4, 0.5], 0.4, 0.02);
     body.friction.stiction = 0.2;
+    body.damping = 1.5;
     // An irregular support set (five points, CoM inside).
     body.support_points.push(nalgebra::Vector2::new(0.1, 0.05));
     body.support_points[0].x = 0.35;
@@ -393,6 +394,23 @@ fn planar_box_weight_split_and_sliding_friction() {
 }
 
 #[test]
+fn planar_damping_is_viscous_on_the_translation_only() {
+    let mut body = PlanarBody::cuboid(2.0, [0.6, 0.4, 0.5], 0.0, 1e-3);
+    body.damping = 2.5;
+    let boxed = ObjectModel::new("box", ObjectKind::Planar(body), vec![]).unwrap();
+    let v = DVector::from_vec(vec![0.4, -0.2, 1.0]);
+    let p = boxed.passive_force(&DVector::from_vec(vec![0.1, 0.2, 0.3]), &v);
+    assert!(
+        (&p.force - DVector::from_vec(vec![-1.0, 0.5, 0.0])).norm() < 1e-12,
+        "{}",
+        p.force
+    );
+    assert!(
+        (p.d_v - DMatrix::from_diagonal(&DVector::from_vec(vec![-2.5, -2.5, 0.0]))).norm() < 1e-12
+    );
+}
+
+#[test]
 fn planar_weight_split_balances_an_asymmetric_support() {
     let mut body = PlanarBody::cuboid(3.0, [0.6, 0.4, 0.5], 0.4, 1e-3);
     body.support_points = vec![
@@ -428,12 +446,25 @@ fn planar_weight_split_balances_an_asymmetric_support() {
 
 #[test]
 fn wrench_at_an_affordance_gives_the_expected_generalised_force() {
-    // A vertical-axis door (hinge along z through the origin): a force along +y at
-    // a handle 0.8 m out along x produces τ = 0.8 f.
-    let joint = ArticulatedJoint::revolute(Isometry3::identity(), Vector3::z_axis(), 2.0);
+    // A vertical-axis door (hinge along z through (2, 1, 0)): a force along +y at a
+    // handle 0.8 m out along x produces τ = 0.8 f.
+    let joint = ArticulatedJoint::about_world_axis(
+        JointType::Revolute,
+        Point3::new(2.0, 1.0, 0.0),
+        Vector3::z_axis(),
+        2.0,
+    );
     let handle =
         Affordance::prehensile_point("handle", Isometry3::translation(0.8, 0.0, 1.0)).unwrap();
     let door = ObjectModel::new("door", ObjectKind::Articulated(joint), vec![handle]).unwrap();
+    let at_zero = door
+        .affordance_pose(&DVector::zeros(1), 0)
+        .translation
+        .vector;
+    assert!(
+        (at_zero - Vector3::new(2.8, 1.0, 1.0)).norm() < 1e-15,
+        "{at_zero}"
+    );
     let w = AppliedWrench {
         affordance: 0,
         wrench: Vector6::new(0.0, 10.0, 0.0, 0.0, 0.0, 1.0),
@@ -529,4 +560,35 @@ fn invalid_parameters_are_errors_naming_the_field() {
     let twice = vec![affordances()[0].clone(), affordances()[0].clone()];
     let err = ObjectModel::new("door", ObjectKind::Articulated(base), twice).unwrap_err();
     assert!(err.to_string().contains("used twice"), "{err}");
+}
+
+mod random_states {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+        /// Derivatives at random states (including near-zero speeds, where the
+        /// smooth friction is steepest) and random wrenches.
+        #[test]
+        fn derivatives_match_finite_differences_at_random_states(
+            which in 0usize..3,
+            q in prop::array::uniform3(-2.0..2.0f64),
+            v in prop::array::uniform3(-0.1..0.1f64),
+            w in prop::array::uniform6(-20.0..20.0f64),
+        ) {
+            let obj = [dishwasher(), drawer(), off_centre_box()][which].clone();
+            let n = obj.nq();
+            let q = DVector::from_iterator(n, q.iter().copied().take(n));
+            let v = DVector::from_iterator(n, v.iter().copied().take(n));
+            let ws = vec![AppliedWrench { affordance: 1, wrench: Vector6::from_row_slice(&w) }];
+            let d = obj.forward_dynamics_derivatives(&q, &v, &ws);
+            let fd_q = central(n, |dq| vec_mat(obj.forward_dynamics(&(&q + dq), &v, &ws)));
+            let fd_v = central(n, |dv| vec_mat(obj.forward_dynamics(&q, &(&v + dv), &ws)));
+            let scale = 1.0 + d.d_v.abs().max();
+            prop_assert!((&fd_q - &d.d_q).abs().max() < 1e-5 * (1.0 + d.d_q.abs().max()), "{fd_q} vs {}", d.d_q);
+            prop_assert!((&fd_v - &d.d_v).abs().max() < 1e-5 * scale, "{fd_v} vs {}", d.d_v);
+        }
+    }
 }

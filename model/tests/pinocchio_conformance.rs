@@ -7,10 +7,10 @@
 
 mod common;
 
-use common::{random_q, robots, Rng};
+use common::{Rng, random_q, robots};
 use locoman_model::{KinematicsData, RobotModel};
 use nalgebra::Matrix6xX;
-use serde_json::{json, Value};
+use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
@@ -64,14 +64,21 @@ fn python() -> &'static Path {
 }
 
 fn flat(v: &Value) -> Vec<f64> {
-    v.as_array().expect("array").iter().map(|x| x.as_f64().expect("number")).collect()
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect()
 }
 
 /// max |a − b| / max(1, max |b|).
 fn rel_err(ours: &[f64], theirs: &[f64]) -> f64 {
     assert_eq!(ours.len(), theirs.len());
     let scale = theirs.iter().fold(1.0f64, |m, x| m.max(x.abs()));
-    ours.iter().zip(theirs).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale
+    ours.iter()
+        .zip(theirs)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+        / scale
 }
 
 fn row_major(m: &Matrix6xX<f64>) -> Vec<f64> {
@@ -86,7 +93,11 @@ fn row_major(m: &Matrix6xX<f64>) -> Vec<f64> {
 
 fn check_robot(name: &str, seed: u64) {
     let (_, urdf) = robots().into_iter().find(|(n, _)| *n == name).unwrap();
-    assert!(urdf.is_file(), "robot {name}: URDF {} not found (is ../shared beside the repository?)", urdf.display());
+    assert!(
+        urdf.is_file(),
+        "robot {name}: URDF {} not found (is ../shared beside the repository?)",
+        urdf.display()
+    );
     let model: RobotModel = common::load(&urdf);
     let mut rng = Rng::new(seed);
     let configs: Vec<Vec<f64>> = (0..CONFIGS).map(|_| random_q(&model, &mut rng)).collect();
@@ -103,11 +114,16 @@ fn check_robot(name: &str, seed: u64) {
     });
     std::fs::write(&input, serde_json::to_vec(&request).unwrap()).unwrap();
     let script = common::workspace().join("tools/peer/pinocchio_reference.py");
-    run(Command::new(python()).arg(&script).arg(&input).arg(&output)).unwrap_or_else(|e| panic!("{e}"));
+    run(Command::new(python()).arg(&script).arg(&input).arg(&output))
+        .unwrap_or_else(|e| panic!("{e}"));
     let reference: Value = serde_json::from_slice(&std::fs::read(&output).unwrap()).unwrap();
 
     let pin_mass = reference["mass"].as_f64().unwrap();
-    assert!((model.mass() - pin_mass).abs() <= TOL * pin_mass, "{name}: mass {} vs Pinocchio {pin_mass}", model.mass());
+    assert!(
+        (model.mass() - pin_mass).abs() <= TOL * pin_mass,
+        "{name}: mass {} vs Pinocchio {pin_mass}",
+        model.mass()
+    );
     let results = reference["results"].as_array().unwrap();
     assert_eq!(results.len(), CONFIGS);
     let mut data = KinematicsData::new(&model);
@@ -128,12 +144,19 @@ fn check_robot(name: &str, seed: u64) {
                 rel_err(&row_major(&jac), &flat(&r["jacobian"])),
             ];
             for (k, e) in errs.iter().enumerate() {
-                assert!(*e <= TOL, "{name}: frame {fname} {} error {e:e} at q = {q:?}", ["position", "rotation", "jacobian"][k]);
+                assert!(
+                    *e <= TOL,
+                    "{name}: frame {fname} {} error {e:e} at q = {q:?}",
+                    ["position", "rotation", "jacobian"][k]
+                );
                 worst[k] = worst[k].max(*e);
             }
         }
         let e_com = rel_err(data.com().as_slice(), &flat(&res["com"]));
-        let e_ag = rel_err(&row_major(data.centroidal_momentum_matrix()), &flat(&res["ag"]));
+        let e_ag = rel_err(
+            &row_major(data.centroidal_momentum_matrix()),
+            &flat(&res["ag"]),
+        );
         assert!(e_com <= TOL, "{name}: CoM error {e_com:e} at q = {q:?}");
         assert!(e_ag <= TOL, "{name}: A_G error {e_ag:e} at q = {q:?}");
         worst[3] = worst[3].max(e_com);

@@ -3,7 +3,9 @@
 
 mod common;
 
-use locoman_model::{load_urdf, load_urdf_str, FrameKind, JointKind, KinematicsData, LoadOptions, Shape};
+use locoman_model::{
+    FrameKind, JointKind, KinematicsData, LoadOptions, Shape, load_urdf, load_urdf_str,
+};
 use nalgebra::Vector3;
 
 const TWO_BODY: &str = r#"<robot name="t">
@@ -29,7 +31,10 @@ fn fixed_joints_are_merged_and_their_frames_kept() {
     assert_eq!(m.bodies.len(), 2, "base+weight merged, arm+tip merged");
     assert_eq!(m.joints.len(), 1);
     assert_eq!(m.joints[0].kind, JointKind::Revolute);
-    assert!((m.joints[0].axis - Vector3::z()).norm() < 1e-15, "axis normalised");
+    assert!(
+        (m.joints[0].axis - Vector3::z()).norm() < 1e-15,
+        "axis normalised"
+    );
     assert_eq!((m.nq(), m.nv()), (8, 7));
     assert!((m.mass() - 9.0).abs() < 1e-15);
     // Lumped base: mass 8 with CoM at (2*0.1 + 6*0.5)/8 = 0.4.
@@ -37,7 +42,13 @@ fn fixed_joints_are_merged_and_their_frames_kept() {
     assert!((m.bodies[0].com - Vector3::new(0.4, 0.0, 0.0)).norm() < 1e-15);
     // Parallel axis about the lumped CoM: Iyy = 1 + 0.1 + 2*0.3² + 6*0.1².
     assert!((m.bodies[0].inertia[(1, 1)] - (1.1 + 2.0 * 0.09 + 6.0 * 0.01)).abs() < 1e-12);
-    for (name, kind) in [("base", FrameKind::Link), ("weld", FrameKind::FixedJoint), ("weight", FrameKind::Link), ("tip_joint", FrameKind::FixedJoint), ("tip", FrameKind::Link)] {
+    for (name, kind) in [
+        ("base", FrameKind::Link),
+        ("weld", FrameKind::FixedJoint),
+        ("weight", FrameKind::Link),
+        ("tip_joint", FrameKind::FixedJoint),
+        ("tip", FrameKind::Link),
+    ] {
         let f = m.frame_id(name).unwrap_or_else(|| panic!("frame {name}"));
         assert_eq!(m.frames[f].kind, kind);
     }
@@ -46,7 +57,10 @@ fn fixed_joints_are_merged_and_their_frames_kept() {
     q[7] = std::f64::consts::FRAC_PI_2;
     m.forward_kinematics(&mut data, &q);
     let tip = data.frame_position(m.frame_id("tip").unwrap());
-    assert!((tip - Vector3::new(0.5, 1.0, 1.0)).norm() < 1e-12, "tip at {tip}");
+    assert!(
+        (tip - Vector3::new(0.5, 1.0, 1.0)).norm() < 1e-12,
+        "tip at {tip}"
+    );
     let weld = data.frame_position(m.frame_id("weld").unwrap());
     assert!((weld - Vector3::new(0.5, 0.0, 0.0)).norm() < 1e-15);
 }
@@ -57,7 +71,15 @@ fn package_uris_resolve_through_the_search_path_and_missing_meshes_warn() {
     let mesh = dir.join("pkg/meshes/base.stl");
     std::fs::create_dir_all(mesh.parent().unwrap()).unwrap();
     std::fs::write(&mesh, b"solid x\nendsolid x\n").unwrap();
-    let found = load_urdf_str(TWO_BODY, None, &LoadOptions { package_paths: vec![dir.clone()], ..Default::default() }).unwrap();
+    let found = load_urdf_str(
+        TWO_BODY,
+        None,
+        &LoadOptions {
+            package_paths: vec![dir.clone()],
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let base = &found.links[0];
     match &base.collisions[0].shape {
         Shape::Mesh { path, scale, uri } => {
@@ -68,12 +90,25 @@ fn package_uris_resolve_through_the_search_path_and_missing_meshes_warn() {
         other => panic!("expected a mesh, got {other:?}"),
     }
     assert!((base.collisions[0].origin.translation.vector.z - 0.1).abs() < 1e-15);
-    assert_eq!(base.collisions[1].shape, Shape::Cylinder { radius: 0.1, length: 0.3 });
+    assert_eq!(
+        base.collisions[1].shape,
+        Shape::Cylinder {
+            radius: 0.1,
+            length: 0.3
+        }
+    );
     assert!(found.warnings.is_empty(), "{:?}", found.warnings);
     // Without the search path the mesh is missing: a warning naming the link, and no crash.
     let missing = load_urdf_str(TWO_BODY, None, &LoadOptions::default()).unwrap();
-    assert!(matches!(&missing.links[0].collisions[0].shape, Shape::Mesh { path: None, .. }));
-    let w = missing.warnings.iter().find(|w| w.message.contains("not found")).expect("missing-mesh warning");
+    assert!(matches!(
+        &missing.links[0].collisions[0].shape,
+        Shape::Mesh { path: None, .. }
+    ));
+    let w = missing
+        .warnings
+        .iter()
+        .find(|w| w.message.contains("not found"))
+        .expect("missing-mesh warning");
     assert!(w.element.contains("link \"base\" <collision> #1"), "{w}");
     assert_eq!(w.line, Some(2));
     std::fs::remove_dir_all(&dir).unwrap();
@@ -81,17 +116,37 @@ fn package_uris_resolve_through_the_search_path_and_missing_meshes_warn() {
 
 #[test]
 fn srdf_beside_the_urdf_is_read() {
-    let (_, path) = common::robots().into_iter().find(|(n, _)| *n == "anymal_kinova").unwrap();
+    let (_, path) = common::robots()
+        .into_iter()
+        .find(|(n, _)| *n == "anymal_kinova")
+        .unwrap();
     let m = load_urdf(&path, &LoadOptions::default()).unwrap();
-    assert!(m.disabled_collisions.len() > 100, "{}", m.disabled_collisions.len());
-    assert!(m.collision_disabled("LF_SHANK", "LF_THIGH") || m.collision_disabled("LF_THIGH", "LF_SHANK"));
-    let no = load_urdf(&path, &LoadOptions { no_srdf: true, ..Default::default() }).unwrap();
+    assert!(
+        m.disabled_collisions.len() > 100,
+        "{}",
+        m.disabled_collisions.len()
+    );
+    assert!(
+        m.collision_disabled("LF_SHANK", "LF_THIGH")
+            || m.collision_disabled("LF_THIGH", "LF_SHANK")
+    );
+    let no = load_urdf(
+        &path,
+        &LoadOptions {
+            no_srdf: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert!(no.disabled_collisions.is_empty());
 }
 
 #[test]
 fn locobot_has_the_agreed_names_and_mass() {
-    let (_, path) = common::robots().into_iter().find(|(n, _)| *n == "locobot").unwrap();
+    let (_, path) = common::robots()
+        .into_iter()
+        .find(|(n, _)| *n == "locobot")
+        .unwrap();
     let m = load_urdf(&path, &LoadOptions::default()).unwrap();
     assert!(m.warnings.is_empty(), "{:?}", m.warnings);
     let names: Vec<&str> = m.joint_names().collect();
@@ -110,7 +165,11 @@ fn locobot_has_the_agreed_names_and_mass() {
     assert!((45.0..55.0).contains(&m.mass()), "mass {}", m.mass());
     assert!(m.collision_disabled("LF_SHANK", "LF_FOOT"));
     for l in &m.links {
-        assert!(!l.collisions.is_empty(), "link {} has no collision shape", l.name);
+        assert!(
+            !l.collisions.is_empty(),
+            "link {} has no collision shape",
+            l.name
+        );
     }
     // Nominal stance: HFE ±0.6, KFE ∓1.2 puts the feet about 0.525 m below the base origin
     // (0.495 m to the foot centres plus the 0.03 m foot radius).

@@ -1,2 +1,60 @@
-//! Placeholder-free: filled in below once the solver exists.
-fn main() {}
+//! One segment solve of the contact-driven OCP: locobot from standing into a trot towards a
+//! base target 0.3 m ahead, T = 1.4 s, dt = 0.05 s (N = 28), RK2, default settings.
+//!
+//! `cargo bench -p locoman-planner --bench segment` — criterion medians of
+//! - `cold`: from the default guess (every node at the start state, weight-compensating forces);
+//! - `warm`: the tree-extension case, warm-started from the converged trajectory of a nearby
+//!   problem (target 0.25 m) as a parent node would provide.
+//!
+//! Before timing, one line per case prints status, SQP and QP iterations, time per SQP
+//! iteration and the time split (model evaluation, QP, line search) of a single solve.
+
+#[path = "../tests/ocp_common/mod.rs"]
+mod ocp_common;
+
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use locoman_planner::ocp::{SegmentResult, SegmentSolver, Se2, SqpSettings, SqpStatus};
+
+fn report(name: &str, r: &SegmentResult) {
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    println!(
+        "{name}: {:?}, {} SQP iterations ({} QP iterations), {:.1} ms total, {:.2} ms/SQP iteration; model {:.1} ms, QP {:.1} ms, line search {:.1} ms; max violation {:.1e}",
+        r.status,
+        r.iterations,
+        r.qp_iterations,
+        ms(r.time.total),
+        ms(r.time.total) / r.iterations.max(1) as f64,
+        ms(r.time.model),
+        ms(r.time.qp),
+        ms(r.time.line_search),
+        r.max_violation(),
+    );
+}
+
+fn bench(c: &mut Criterion) {
+    let model = ocp_common::locobot();
+    let x0 = ocp_common::standing_state(&model);
+    let target = Se2 { x: 0.3, y: 0.0, yaw: 0.0 };
+    let s = ocp_common::trot_structure(&model, 1.4, 0.05, 0.0, target);
+    let mut solver = SegmentSolver::new(&model, s, SqpSettings::default()).expect("valid structure");
+    let cold = solver.solve(&x0, None).expect("solvable");
+    assert_eq!(cold.status, SqpStatus::Converged);
+    report("cold", &cold);
+    solver.set_target(Se2 { x: 0.25, ..target });
+    let parent = solver.solve(&x0, None).expect("solvable").trajectory;
+    solver.set_target(target);
+    let warm = solver.solve(&x0, Some(&parent)).expect("solvable");
+    assert_eq!(warm.status, SqpStatus::Converged);
+    report("warm", &warm);
+
+    let mut group = c.benchmark_group("segment");
+    group.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(5));
+    group.bench_function("trot_0.3m_cold", |b| b.iter(|| solver.solve(&x0, None).expect("solvable").status));
+    group.bench_function("trot_0.3m_warm", |b| b.iter(|| solver.solve(&x0, Some(&parent)).expect("solvable").status));
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -6,12 +6,19 @@ use locoman_planner::qp::clarabel_ref::{self, ReferenceSettings};
 use locoman_planner::qp::{IpmSettings, IpmSolver, OcpQp, QpSolution, QpStatus};
 use qp_common::{GenOptions, robot_qp, robot_qp_with};
 
+/// Tight settings: the random QPs have weakly active constraints, so a primal agreement of
+/// 1e-6 needs both solvers well past their default 1e-8 tolerances (at 1e-8 the primal of
+/// either solver is only good to ~1e-4, the objective to ~1e-9 relative).
 fn tight_reference() -> ReferenceSettings {
-    ReferenceSettings { tol_feas: 1e-10, tol_gap_abs: 1e-10, tol_gap_rel: 1e-10, ..Default::default() }
+    ReferenceSettings { tol_feas: 1e-12, tol_gap_abs: 1e-12, tol_gap_rel: 1e-12, ..Default::default() }
 }
 
 fn tight_ipm() -> IpmSettings {
-    IpmSettings { tol_feas: 1e-10, tol_gap_abs: 1e-10, tol_gap_rel: 1e-10, ..Default::default() }
+    IpmSettings { tol_feas: 1e-11, tol_gap_abs: 1e-11, tol_gap_rel: 1e-11, ..Default::default() }
+}
+
+fn converged(s: QpStatus) -> bool {
+    matches!(s, QpStatus::Solved | QpStatus::AlmostSolved)
 }
 
 /// Count of inequality rows and cones active (within 1e-6) at a solution, to show that the
@@ -36,21 +43,24 @@ fn active_count(qp: &OcpQp, s: &QpSolution) -> usize {
 }
 
 fn compare(qp: &OcpQp, label: &str, check_primal: bool) {
-    let mut ipm = IpmSolver::new(qp, tight_ipm()).unwrap();
+    // Default settings: both must report Solved.
+    let mut ipm = IpmSolver::new(qp, IpmSettings::default()).unwrap();
     let a = ipm.solve(qp).unwrap().clone();
-    let b = clarabel_ref::solve(qp, &tight_reference()).unwrap();
+    let b = clarabel_ref::solve(qp, &ReferenceSettings::default()).unwrap();
     assert_eq!(b.status, QpStatus::Solved, "{label}: clarabel");
     assert_eq!(a.status, QpStatus::Solved, "{label}: ipm after {} iterations ({:?})", a.info.iterations, a.info);
     let scale = a.objective.abs().max(1.0);
-    assert!(
-        (a.objective - b.objective).abs() <= 1e-6 * scale,
-        "{label}: objective {} vs {}",
-        a.objective,
-        b.objective
-    );
+    assert!((a.objective - b.objective).abs() <= 1e-6 * scale, "{label}: objective {} vs {}", a.objective, b.objective);
     if check_primal {
-        let d = a.primal_distance(&b);
-        assert!(d <= 1e-6 * b.primal_norm().max(1.0), "{label}: primal distance {d}");
+        // Tight settings (Solved, or AlmostSolved = within 100× of these tolerances).
+        let mut ipm = IpmSolver::new(qp, tight_ipm()).unwrap();
+        let at = ipm.solve(qp).unwrap().clone();
+        let bt = clarabel_ref::solve(qp, &tight_reference()).unwrap();
+        assert!(converged(at.status), "{label}: tight ipm {:?}", at.status);
+        assert!(converged(bt.status), "{label}: tight clarabel {:?}", bt.status);
+        assert!((at.objective - bt.objective).abs() <= 1e-6 * scale, "{label}: tight objective");
+        let d = at.primal_distance(&bt);
+        assert!(d <= 1e-6, "{label}: primal distance {d}");
     }
     // Independent feasibility check of the IPM's primal on the original data.
     for (k, st) in qp.stages.iter().enumerate() {

@@ -77,6 +77,13 @@ int main(int argc, char **argv) {
     std::istringstream in(line);
     std::string tag;
     in >> tag;
+    struct Check {
+      std::istringstream &in;
+      const std::string &line;
+      ~Check() noexcept(false) {
+        if (in.fail()) throw std::runtime_error("cannot parse model line: " + line);
+      }
+    } check{in, line};
     if (tag == "dims") {
       int nq, nv;
       in >> nq >> nv;
@@ -108,6 +115,10 @@ int main(int argc, char **argv) {
       model.addFrame(pin::Frame(name, pj, pf, M, static_cast<pin::FrameType>(type)), false);
     }
   }
+  if (!file.eof() && file.fail()) {
+    std::fprintf(stderr, "model file %s: read error\n", argv[1]);
+    return 1;
+  }
   if (q.size() != model.nq || v.size() != model.nv) {
     std::fprintf(stderr, "model file %s: dimensions do not match\n", argv[1]);
     return 1;
@@ -134,6 +145,16 @@ int main(int argc, char **argv) {
   std::printf("jacobians_5 %.1f\n", median_ns(jac));
   std::printf("ag %.1f\n", median_ns(ag));
   std::printf("combined %.1f\n", median_ns([&] { fk(); jac(); ag(); }));
+  // The same outputs with one fewer kinematics pass: computeJointJacobians runs FK itself.
+  std::printf("combined_lean %.1f\n", median_ns([&] {
+                pin::computeJointJacobians(model, data, qr);
+                pin::updateFramePlacements(model, data);
+                for (int k = 0; k < 5; ++k) {
+                  J[k].setZero();
+                  pin::getFrameJacobian(model, data, ee[k], pin::LOCAL_WORLD_ALIGNED, J[k]);
+                }
+                ag();
+              }));
   // Sanity: the rebuilt model has the URDF's total mass.
   std::fprintf(stderr, "rebuilt model: nq %d nv %d frames %zu mass %.6f\n", model.nq, model.nv, model.frames.size(),
                pin::computeTotalMass(model));

@@ -52,7 +52,8 @@ def export(model, q, v, path):
     for j in range(1, model.njoints):
         Y = model.inertias[j]
         I = Y.inertia
-        lines.append(f"inertia {j} {Y.mass!r} {row(Y.lever)} {I[0,0]!r} {I[0,1]!r} {I[1,1]!r} {I[0,2]!r} {I[1,2]!r} {I[2,2]!r}")
+        sym = [I[0, 0], I[0, 1], I[1, 1], I[0, 2], I[1, 2], I[2, 2]]
+        lines.append(f"inertia {j} {float(Y.mass)!r} {row(Y.lever)} {row(sym)}")
     for f in list(model.frames)[1:]:
         M = f.placement
         lines.append(f"frame {f.name} {f.parentJoint} {f.parentFrame} {int(f.type)} {row(M.rotation)} {row(M.translation)}")

@@ -19,9 +19,16 @@ pub fn lower(cx: &mut Cx<'_>, b: &BlockRef<'_>) -> Environment {
             g.finish(cx);
             (h, f)
         }
-        None => (super::param(0.0, r.span()), super::param(DEFAULT_GROUND_FRICTION, r.span())),
+        None => (
+            super::param(0.0, r.span()),
+            super::param(DEFAULT_GROUND_FRICTION, r.span()),
+        ),
     };
     let obstacles = shapes(cx, &mut r);
     r.finish(cx);
-    Environment { ground_height, ground_friction, obstacles }
+    Environment {
+        ground_height,
+        ground_friction,
+        obstacles,
+    }
 }

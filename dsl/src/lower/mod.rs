@@ -22,7 +22,12 @@ use crate::syntax::{Block, Entry};
 use crate::units::Dim;
 
 pub fn lower(doc: &Document, variant: Option<&str>, loader: &dyn SourceLoader) -> Lowered {
-    let mut cx = Cx { sources: &doc.sources, loader, constants: Default::default(), diags: Vec::new() };
+    let mut cx = Cx {
+        sources: &doc.sources,
+        loader,
+        constants: Default::default(),
+        diags: Vec::new(),
+    };
     let mut entries = doc.merged_entries();
     let variants: Vec<Block> = entries
         .iter()
@@ -35,10 +40,20 @@ pub fn lower(doc: &Document, variant: Option<&str>, loader: &dyn SourceLoader) -
     let mut seen: Vec<&Spanned<String>> = Vec::new();
     for v in &variants {
         match &v.label {
-            None => cx.error(Diagnostic::error(Code::Missing, v.kind.span, "a variant needs a name").with_help("write `variant open { ... }`")),
+            None => cx.error(
+                Diagnostic::error(Code::Missing, v.kind.span, "a variant needs a name")
+                    .with_help("write `variant open { ... }`"),
+            ),
             Some(l) => {
                 if let Some(first) = seen.iter().find(|s| s.value == l.name.value) {
-                    cx.error(Diagnostic::error(Code::DuplicateVariant, l.name.span, format!("variant `{}` is defined twice", l.name.value)).with_label(first.span, "first defined here"));
+                    cx.error(
+                        Diagnostic::error(
+                            Code::DuplicateVariant,
+                            l.name.span,
+                            format!("variant `{}` is defined twice", l.name.value),
+                        )
+                        .with_label(first.span, "first defined here"),
+                    );
                 } else {
                     seen.push(&l.name);
                 }
@@ -47,7 +62,10 @@ pub fn lower(doc: &Document, variant: Option<&str>, loader: &dyn SourceLoader) -
     }
     let mut variant_name = None;
     if let Some(name) = variant {
-        match variants.iter().find(|v| v.label.as_ref().is_some_and(|l| l.name.value == name)) {
+        match variants
+            .iter()
+            .find(|v| v.label.as_ref().is_some_and(|l| l.name.value == name))
+        {
             Some(v) => {
                 patch::apply(&mut entries, v, &mut cx.diags);
                 variant_name = v.label.as_ref().map(|l| l.name.clone());
@@ -55,7 +73,14 @@ pub fn lower(doc: &Document, variant: Option<&str>, loader: &dyn SourceLoader) -
             None => {
                 let names: Vec<&str> = seen.iter().map(|s| s.value.as_str()).collect();
                 let (_, help) = suggest::help_for(name, &names, "variant");
-                cx.error(Diagnostic::error(Code::UnknownVariant, Span::new(doc.root, 0, 0), format!("there is no variant `{name}`")).with_help(help));
+                cx.error(
+                    Diagnostic::error(
+                        Code::UnknownVariant,
+                        Span::new(doc.root, 0, 0),
+                        format!("there is no variant `{name}`"),
+                    )
+                    .with_help(help),
+                );
             }
         }
     }
@@ -65,29 +90,64 @@ pub fn lower(doc: &Document, variant: Option<&str>, loader: &dyn SourceLoader) -
     top.accept_lets();
     let robots = top.named_blocks(&mut cx, "robot");
     if robots.len() > 1 {
-        cx.error(Diagnostic::error(Code::Duplicate, robots[1].0.span, "only one `robot` per task").with_label(robots[0].0.span, "first robot"));
+        cx.error(
+            Diagnostic::error(
+                Code::Duplicate,
+                robots[1].0.span,
+                "only one `robot` per task",
+            )
+            .with_label(robots[0].0.span, "first robot"),
+        );
     }
-    let robot = robots.first().map(|(n, b)| robot::lower(&mut cx, n.clone(), b));
-    let objects: Vec<_> = top.named_blocks(&mut cx, "object").iter().map(|(n, b)| object::lower(&mut cx, n.clone(), b)).collect();
+    let robot = robots
+        .first()
+        .map(|(n, b)| robot::lower(&mut cx, n.clone(), b));
+    let objects: Vec<_> = top
+        .named_blocks(&mut cx, "object")
+        .iter()
+        .map(|(n, b)| object::lower(&mut cx, n.clone(), b))
+        .collect();
     let environment = match top.block(&mut cx, "environment") {
         Some(b) => environment::lower(&mut cx, &b),
-        None => Environment { ground_height: param(0.0, root_span), ground_friction: param(environment::DEFAULT_GROUND_FRICTION, root_span), obstacles: Vec::new() },
+        None => Environment {
+            ground_height: param(0.0, root_span),
+            ground_friction: param(environment::DEFAULT_GROUND_FRICTION, root_span),
+            obstacles: Vec::new(),
+        },
     };
-    let task = top.block(&mut cx, "task").map(|b| task::lower(&mut cx, &b, robot.as_ref(), &objects));
+    let task = top
+        .block(&mut cx, "task")
+        .map(|b| task::lower(&mut cx, &b, robot.as_ref(), &objects));
     let rules = match top.block(&mut cx, "rules") {
         Some(b) => rules::lower(&mut cx, &b, robot.as_ref(), &objects),
         None => rules::defaults(root_span),
     };
     let blocks = entries.iter().any(|e| matches!(e, Entry::Block(_)));
     if blocks && robot.is_none() {
-        cx.error(Diagnostic::error(Code::Missing, root_span, "no `robot` block").with_help("add `use \"robots/locobot.loco\"` or a `robot name { ... }` block"));
+        cx.error(
+            Diagnostic::error(Code::Missing, root_span, "no `robot` block")
+                .with_help("add `use \"robots/locobot.loco\"` or a `robot name { ... }` block"),
+        );
     }
     if blocks && task.is_none() {
-        cx.error(Diagnostic::error(Code::Missing, root_span, "no `task` block").with_help("add `task { start { ... } goal { ... } }`"));
+        cx.error(
+            Diagnostic::error(Code::Missing, root_span, "no `task` block")
+                .with_help("add `task { start { ... } goal { ... } }`"),
+        );
     }
     top.finish(&mut cx);
-    let problem = Problem { variant: variant_name, robot, objects, environment, task, rules };
-    Lowered { problem, diagnostics: dedup(cx.diags) }
+    let problem = Problem {
+        variant: variant_name,
+        robot,
+        objects,
+        environment,
+        task,
+        rules,
+    };
+    Lowered {
+        problem,
+        diagnostics: dedup(cx.diags),
+    }
 }
 
 /// Evaluate top-level `let`s in order; later ones may use earlier ones.
@@ -96,11 +156,24 @@ fn constants(cx: &mut Cx<'_>, entries: &[Entry]) {
     for e in entries {
         let Entry::Let(l) = e else { continue };
         if let Some(s) = first.get(&l.name.value) {
-            cx.error(Diagnostic::error(Code::DuplicateConstant, l.name.span, format!("constant `{}` is defined twice", l.name.value)).with_label(*s, "first defined here"));
+            cx.error(
+                Diagnostic::error(
+                    Code::DuplicateConstant,
+                    l.name.span,
+                    format!("constant `{}` is defined twice", l.name.value),
+                )
+                .with_label(*s, "first defined here"),
+            );
             continue;
         }
         first.insert(l.name.value.clone(), l.name.span);
-        let r = eval::eval(&l.value, &Scope { constants: &cx.constants, bindings: &[] });
+        let r = eval::eval(
+            &l.value,
+            &Scope {
+                constants: &cx.constants,
+                bindings: &[],
+            },
+        );
         match r {
             Ok(v) => {
                 cx.constants.insert(l.name.value.clone(), v);
@@ -108,7 +181,13 @@ fn constants(cx: &mut Cx<'_>, entries: &[Entry]) {
             Err(mut d) => {
                 if d.code == Code::UnknownConstant {
                     let name = cx.sources.snippet(d.span).to_string();
-                    if let Some(h) = eval::unknown_constant_help(&name, &Scope { constants: &cx.constants, bindings: &[] }) {
+                    if let Some(h) = eval::unknown_constant_help(
+                        &name,
+                        &Scope {
+                            constants: &cx.constants,
+                            bindings: &[],
+                        },
+                    ) {
                         d = d.with_help(h);
                     }
                 }
@@ -119,7 +198,11 @@ fn constants(cx: &mut Cx<'_>, entries: &[Entry]) {
 }
 
 pub(crate) fn param(value: f64, span: Span) -> Param {
-    Param { value, span, tunable: None }
+    Param {
+        value,
+        span,
+        tunable: None,
+    }
 }
 
 pub(crate) fn vec3(value: [f64; 3], span: Span) -> Vec3 {
@@ -130,7 +213,10 @@ pub(crate) fn vec3(value: [f64; 3], span: Span) -> Vec3 {
 pub(crate) fn unit_vector(cx: &mut Cx<'_>, v: Vec3, what: &str) -> Vec3 {
     let n = v.value.iter().map(|x| x * x).sum::<f64>().sqrt();
     if n < 1e-9 {
-        cx.error(Diagnostic::error(Code::OutOfRange, v.span, format!("{what} must not be zero")).with_span_label("zero vector"));
+        cx.error(
+            Diagnostic::error(Code::OutOfRange, v.span, format!("{what} must not be zero"))
+                .with_span_label("zero vector"),
+        );
         return vec3([0.0, 0.0, 1.0], v.span);
     }
     vec3([v.value[0] / n, v.value[1] / n, v.value[2] / n], v.span)

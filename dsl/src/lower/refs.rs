@@ -9,7 +9,12 @@ use crate::suggest;
 
 pub fn unknown_name(cx: &mut Cx<'_>, what: &str, name: &Spanned<String>, candidates: &[&str]) {
     let (s, help) = suggest::help_for(&name.value, candidates, what);
-    let mut d = Diagnostic::error(Code::UnknownReference, name.span, format!("unknown {what} `{}`", name.value)).with_help(help);
+    let mut d = Diagnostic::error(
+        Code::UnknownReference,
+        name.span,
+        format!("unknown {what} `{}`", name.value),
+    )
+    .with_help(help);
     if let Some(s) = s {
         d = d.with_suggestion(name.span, s);
     }
@@ -22,12 +27,20 @@ pub fn end_effector(cx: &mut Cx<'_>, robot: Option<&Robot>, name: &Spanned<Strin
     if robot.end_effector(&name.value).is_some() {
         return true;
     }
-    let names: Vec<&str> = robot.end_effectors.iter().map(|e| e.name.value.as_str()).collect();
+    let names: Vec<&str> = robot
+        .end_effectors
+        .iter()
+        .map(|e| e.name.value.as_str())
+        .collect();
     unknown_name(cx, "end effector", name, &names);
     false
 }
 
-pub fn object<'o>(cx: &mut Cx<'_>, objects: &'o [Object], name: &Spanned<String>) -> Option<&'o Object> {
+pub fn object<'o>(
+    cx: &mut Cx<'_>,
+    objects: &'o [Object],
+    name: &Spanned<String>,
+) -> Option<&'o Object> {
     if let Some(o) = objects.iter().find(|o| o.name.value == name.value) {
         return Some(o);
     }
@@ -37,11 +50,22 @@ pub fn object<'o>(cx: &mut Cx<'_>, objects: &'o [Object], name: &Spanned<String>
 }
 
 /// `object.affordance` as a dotted name; returns (object, affordance) names when both exist.
-pub fn affordance(cx: &mut Cx<'_>, objects: &[Object], path: &Spanned<Vec<String>>) -> Option<(Spanned<String>, Spanned<String>)> {
+pub fn affordance(
+    cx: &mut Cx<'_>,
+    objects: &[Object],
+    path: &Spanned<Vec<String>>,
+) -> Option<(Spanned<String>, Spanned<String>)> {
     if path.value.len() != 2 {
         cx.error(
-            Diagnostic::error(Code::TypeMismatch, path.span, format!("expected `object.affordance`, found `{}`", path.value.join(".")))
-                .with_help("name the object, then the affordance: `door.handle`"),
+            Diagnostic::error(
+                Code::TypeMismatch,
+                path.span,
+                format!(
+                    "expected `object.affordance`, found `{}`",
+                    path.value.join(".")
+                ),
+            )
+            .with_help("name the object, then the affordance: `door.handle`"),
         );
         return None;
     }
@@ -50,8 +74,17 @@ pub fn affordance(cx: &mut Cx<'_>, objects: &[Object], path: &Spanned<Vec<String
     let aname = Spanned::new(path.value[1].clone(), as_);
     let o = object(cx, objects, &oname)?;
     if o.affordance(&aname.value).is_none() {
-        let names: Vec<&str> = o.affordances.iter().map(|a| a.name.value.as_str()).collect();
-        unknown_name(cx, &format!("affordance of `{}`", o.name.value), &aname, &names);
+        let names: Vec<&str> = o
+            .affordances
+            .iter()
+            .map(|a| a.name.value.as_str())
+            .collect();
+        unknown_name(
+            cx,
+            &format!("affordance of `{}`", o.name.value),
+            &aname,
+            &names,
+        );
         return None;
     }
     Some((oname, aname))
@@ -60,12 +93,30 @@ pub fn affordance(cx: &mut Cx<'_>, objects: &[Object], path: &Spanned<Vec<String
 /// Spans of the two parts of `a.b` written at `span` (the first part has `first`'s length).
 fn split_spans(span: Span, first: &str) -> (Span, Span) {
     let cut = (span.start + first.len() as u32).min(span.end);
-    (Span { end: cut, ..span }, Span { start: (cut + 1).min(span.end), ..span })
+    (
+        Span { end: cut, ..span },
+        Span {
+            start: (cut + 1).min(span.end),
+            ..span
+        },
+    )
 }
 
 /// An end effector paired with an affordance (initial contacts, `forbid`).
-pub fn contact(cx: &mut Cx<'_>, robot: Option<&Robot>, objects: &[Object], ee: Spanned<String>, aff: &Spanned<Vec<String>>, span: Span) -> Option<ContactRef> {
+pub fn contact(
+    cx: &mut Cx<'_>,
+    robot: Option<&Robot>,
+    objects: &[Object],
+    ee: Spanned<String>,
+    aff: &Spanned<Vec<String>>,
+    span: Span,
+) -> Option<ContactRef> {
     let ok = end_effector(cx, robot, &ee);
     let (object, affordance) = affordance(cx, objects, aff)?;
-    ok.then_some(ContactRef { end_effector: ee, object, affordance, span })
+    ok.then_some(ContactRef {
+        end_effector: ee,
+        object,
+        affordance,
+        span,
+    })
 }

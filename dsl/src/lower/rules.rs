@@ -18,23 +18,43 @@ pub fn defaults(at: Span) -> Rules {
         min_locomoting_feet: Spanned::new(DEFAULT_MIN_LOCOMOTING_FEET, at),
         disabled: Vec::new(),
         no_immediate_undo: Spanned::new(true, at),
-        reach: ReachGate { enabled: Spanned::new(true, at), radii: Vec::new(), default_radius: param(DEFAULT_REACH_RADIUS, at) },
+        reach: ReachGate {
+            enabled: Spanned::new(true, at),
+            radii: Vec::new(),
+            default_radius: param(DEFAULT_REACH_RADIUS, at),
+        },
         forbid: Vec::new(),
         max_closed_contacts: None,
         span: at,
     }
 }
 
-pub fn lower(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: &[Object]) -> Rules {
+pub fn lower(
+    cx: &mut Cx<'_>,
+    b: &BlockRef<'_>,
+    robot: Option<&Robot>,
+    objects: &[Object],
+) -> Rules {
     let mut r = b.reader(cx, "`rules`");
     let at = r.span();
     let mut rules = defaults(at);
     rules.span = b.span();
     if let Some(n) = r.count(cx, "min_locomoting_feet") {
         if let Some(robot) = robot {
-            let feet = robot.end_effectors.iter().filter(|e| e.category.value == Category::Foot).count() as u64;
+            let feet = robot
+                .end_effectors
+                .iter()
+                .filter(|e| e.category.value == Category::Foot)
+                .count() as u64;
             if n.value > feet {
-                cx.error(Diagnostic::error(Code::OutOfRange, n.span, format!("the robot has only {feet} feet")).with_span_label(format!("asks for {}", n.value)));
+                cx.error(
+                    Diagnostic::error(
+                        Code::OutOfRange,
+                        n.span,
+                        format!("the robot has only {feet} feet"),
+                    )
+                    .with_span_label(format!("asks for {}", n.value)),
+                );
             }
         }
         rules.min_locomoting_feet = n;
@@ -53,12 +73,22 @@ pub fn lower(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: 
     if let Some(rb) = r.block(cx, "reach") {
         let mut g = rb.reader(cx, "`reach`");
         rules.reach.enabled = g.boolean_or(cx, "enabled", true);
-        rules.reach.default_radius = g.quantity_or(cx, "default_radius", Dim::LENGTH, DEFAULT_REACH_RADIUS);
-        check_bounds(cx, &rules.reach.default_radius, "a reach radius", Some(0.0), None, true);
+        rules.reach.default_radius =
+            g.quantity_or(cx, "default_radius", Dim::LENGTH, DEFAULT_REACH_RADIUS);
+        check_bounds(
+            cx,
+            &rules.reach.default_radius,
+            "a reach radius",
+            Some(0.0),
+            None,
+            true,
+        );
         if let Some(radb) = g.block(cx, "radius") {
             let mut m = radb.reader(cx, "`radius`");
             for (ee, v) in m.map(cx) {
-                let Some(p) = to_param(cx, &v, &[Dim::LENGTH]) else { continue };
+                let Some(p) = to_param(cx, &v, &[Dim::LENGTH]) else {
+                    continue;
+                };
                 check_bounds(cx, &p, "a reach radius", Some(0.0), None, true);
                 if refs::end_effector(cx, robot, &ee) {
                     rules.reach.radii.push((ee, p));
@@ -70,7 +100,11 @@ pub fn lower(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: 
     }
     for (ee, aff, span) in r.forbids(cx) {
         if ee.value.len() != 1 {
-            cx.error(Diagnostic::error(Code::TypeMismatch, ee.span, "expected an end effector name"));
+            cx.error(Diagnostic::error(
+                Code::TypeMismatch,
+                ee.span,
+                "expected an end effector name",
+            ));
             continue;
         }
         let ee = Spanned::new(ee.value[0].clone(), ee.span);
@@ -82,7 +116,11 @@ pub fn lower(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: 
     if let Some(m) = &rules.max_closed_contacts
         && m.value == 0
     {
-        cx.error(Diagnostic::warning(Code::OutOfRange, m.span, "a cap of 0 closed contacts forbids all manipulation"));
+        cx.error(Diagnostic::warning(
+            Code::OutOfRange,
+            m.span,
+            "a cap of 0 closed contacts forbids all manipulation",
+        ));
     }
     r.finish(cx);
     rules

@@ -26,14 +26,29 @@ pub fn lower(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: 
         Some(sb) => start(cx, &sb, robot, objects),
         None => {
             r.missing(cx, "start", "a `start { ... }` block");
-            Start { base: BasePose { x: param(0.0, at), y: param(0.0, at), yaw: param(0.0, at) }, posture: Spanned::new("nominal".into(), at), objects: Vec::new(), contacts: Vec::new() }
+            Start {
+                base: BasePose {
+                    x: param(0.0, at),
+                    y: param(0.0, at),
+                    yaw: param(0.0, at),
+                },
+                posture: Spanned::new("nominal".into(), at),
+                objects: Vec::new(),
+                contacts: Vec::new(),
+            }
         }
     };
     let goal = match r.block(cx, "goal") {
         Some(gb) => goal(cx, &gb, objects),
         None => {
             r.missing(cx, "goal", "a `goal { ... }` block");
-            Goal { base_x: None, base_y: None, base_yaw: None, objects: Vec::new(), span: at }
+            Goal {
+                base_x: None,
+                base_y: None,
+                base_yaw: None,
+                objects: Vec::new(),
+                span: at,
+            }
         }
     };
     let manipulators = match r.names(cx, "manipulators") {
@@ -42,14 +57,20 @@ pub fn lower(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: 
             for n in list {
                 let n = Spanned::new(n.value.join("."), n.span);
                 if out.iter().any(|o| o.value == n.value) {
-                    cx.error(Diagnostic::error(Code::Duplicate, n.span, format!("`{}` is listed twice", n.value)));
+                    cx.error(Diagnostic::error(
+                        Code::Duplicate,
+                        n.span,
+                        format!("`{}` is listed twice", n.value),
+                    ));
                 } else if refs::end_effector(cx, robot, &n) {
                     out.push(n);
                 }
             }
             out
         }
-        None => robot.map(|r| r.end_effectors.iter().map(|e| e.name.clone()).collect()).unwrap_or_default(),
+        None => robot
+            .map(|r| r.end_effectors.iter().map(|e| e.name.clone()).collect())
+            .unwrap_or_default(),
     };
     let gait = r.text(cx, "gait");
     if let (Some(g), Some(robot)) = (&gait, robot)
@@ -58,7 +79,11 @@ pub fn lower(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: 
         let names: Vec<&str> = robot.gaits.iter().map(|g| g.name.value.as_str()).collect();
         refs::unknown_name(cx, "gait", g, &names);
     }
-    let gait = gait.or_else(|| robot.and_then(|r| r.gait("stand").or(r.gaits.first())).map(|g| g.name.clone()));
+    let gait = gait.or_else(|| {
+        robot
+            .and_then(|r| r.gait("stand").or(r.gaits.first()))
+            .map(|g| g.name.clone())
+    });
     let planner = match r.block(cx, "planner") {
         Some(pb) => {
             let pr = pb.reader(cx, "`planner`");
@@ -70,7 +95,14 @@ pub fn lower(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: 
         }
     };
     r.finish(cx);
-    Task { start, goal, manipulators, gait, planner, span: b.span() }
+    Task {
+        start,
+        goal,
+        manipulators,
+        gait,
+        planner,
+        span: b.span(),
+    }
 }
 
 fn base_pose(cx: &mut Cx<'_>, b: &BlockRef<'_>) -> BasePose {
@@ -82,10 +114,23 @@ fn base_pose(cx: &mut Cx<'_>, b: &BlockRef<'_>) -> BasePose {
     BasePose { x, y, yaw }
 }
 
+/// Values written for one object: its name, the block, (coordinate, dimensions, value).
+type ObjectValues = (
+    Spanned<String>,
+    Span,
+    Vec<(Spanned<String>, &'static [Dim], crate::eval::Val)>,
+);
+
 /// The dimension of an object's coordinate (`None` if the coordinate does not exist).
 fn coordinate_dim(o: &Object, name: &str) -> Option<&'static [Dim]> {
     match &o.kind {
-        ObjectKind::Articulated(j) if j.name.value == name => Some(if j.kind == JointKind::Revolute { ANGLE } else { LENGTH }),
+        ObjectKind::Articulated(j) if j.name.value == name => {
+            Some(if j.kind == JointKind::Revolute {
+                ANGLE
+            } else {
+                LENGTH
+            })
+        }
         ObjectKind::Planar(_) if name == "x" || name == "y" => Some(LENGTH),
         ObjectKind::Planar(_) if name == "yaw" => Some(ANGLE),
         _ => None,
@@ -93,7 +138,7 @@ fn coordinate_dim(o: &Object, name: &str) -> Option<&'static [Dim]> {
 }
 
 /// `object name { coord = value ... }` blocks in `start` or `goal`: (object, coordinate, value).
-fn object_values<'o>(cx: &mut Cx<'_>, r: &mut Reader<'_>, objects: &'o [Object]) -> Vec<(Spanned<String>, Span, Vec<(Spanned<String>, &'static [Dim], crate::eval::Val)>)> {
+fn object_values(cx: &mut Cx<'_>, r: &mut Reader<'_>, objects: &[Object]) -> Vec<ObjectValues> {
     let mut out = Vec::new();
     let mut seen: Vec<Spanned<String>> = Vec::new();
     for (name, ob) in r.named_blocks(cx, "object") {
@@ -104,12 +149,19 @@ fn object_values<'o>(cx: &mut Cx<'_>, r: &mut Reader<'_>, objects: &'o [Object])
         let mut or = ob.reader(cx, &format!("object `{}`", name.value));
         let entries = or.map(cx);
         or.finish(cx);
-        let Some(o) = refs::object(cx, objects, &name) else { continue };
+        let Some(o) = refs::object(cx, objects, &name) else {
+            continue;
+        };
         let mut coords = Vec::new();
         for (k, v) in entries {
             match coordinate_dim(o, &k.value) {
                 Some(dims) => coords.push((k, dims, v)),
-                None => refs::unknown_name(cx, &format!("coordinate of `{}`", o.name.value), &k, &o.coordinates()),
+                None => refs::unknown_name(
+                    cx,
+                    &format!("coordinate of `{}`", o.name.value),
+                    &k,
+                    &o.coordinates(),
+                ),
             }
         }
         out.push((name, ob.span(), coords));
@@ -122,14 +174,24 @@ fn start(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: &[Ob
     let at = r.span();
     let base = match r.block(cx, "base") {
         Some(bb) => base_pose(cx, &bb),
-        None => BasePose { x: param(0.0, at), y: param(0.0, at), yaw: param(0.0, at) },
+        None => BasePose {
+            x: param(0.0, at),
+            y: param(0.0, at),
+            yaw: param(0.0, at),
+        },
     };
-    let posture = r.text(cx, "posture").unwrap_or(Spanned::new("nominal".into(), at));
+    let posture = r
+        .text(cx, "posture")
+        .unwrap_or(Spanned::new("nominal".into(), at));
     if let Some(robot) = robot
         && robot.posture(&posture.value).is_none()
         && !robot.postures.is_empty()
     {
-        let names: Vec<&str> = robot.postures.iter().map(|p| p.name.value.as_str()).collect();
+        let names: Vec<&str> = robot
+            .postures
+            .iter()
+            .map(|p| p.name.value.as_str())
+            .collect();
         refs::unknown_name(cx, "posture", &posture, &names);
     }
     let mut states = Vec::new();
@@ -140,14 +202,31 @@ fn start(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: &[Ob
                 coordinates.push((k, p));
             }
         }
-        states.push(ObjectState { object, coordinates, span });
+        states.push(ObjectState {
+            object,
+            coordinates,
+            span,
+        });
     }
     // Range checks against articulated joint ranges.
     for s in &states {
-        let Some(ObjectKind::Articulated(j)) = objects.iter().find(|o| o.name.value == s.object.value).map(|o| &o.kind) else { continue };
+        let Some(ObjectKind::Articulated(j)) = objects
+            .iter()
+            .find(|o| o.name.value == s.object.value)
+            .map(|o| &o.kind)
+        else {
+            continue;
+        };
         for (_, p) in &s.coordinates {
             if !j.range.contains(p.value) {
-                cx.error(Diagnostic::error(Code::OutOfRange, p.span, "the start value lies outside the joint range").with_label(j.range.span, "joint range"));
+                cx.error(
+                    Diagnostic::error(
+                        Code::OutOfRange,
+                        p.span,
+                        "the start value lies outside the joint range",
+                    )
+                    .with_label(j.range.span, "joint range"),
+                );
             }
         }
     }
@@ -158,17 +237,28 @@ fn start(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: &[Ob
             match &v.v {
                 Value::Name(path) => {
                     let path = Spanned::new(path.clone(), v.span);
-                    if let Some(cr) = refs::contact(cx, robot, objects, ee.clone(), &path, ee.span.to(v.span)) {
+                    if let Some(cr) =
+                        refs::contact(cx, robot, objects, ee.clone(), &path, ee.span.to(v.span))
+                    {
                         contacts.push(cr);
                     }
                 }
-                other => cx.error(type_error(v.span, "an affordance `object.affordance`", other)),
+                other => cx.error(type_error(
+                    v.span,
+                    "an affordance `object.affordance`",
+                    other,
+                )),
             }
         }
         c.finish(cx);
     }
     r.finish(cx);
-    Start { base, posture, objects: states, contacts }
+    Start {
+        base,
+        posture,
+        objects: states,
+        contacts,
+    }
 }
 
 fn goal(cx: &mut Cx<'_>, b: &BlockRef<'_>, objects: &[Object]) -> Goal {
@@ -185,33 +275,77 @@ fn goal(cx: &mut Cx<'_>, b: &BlockRef<'_>, objects: &[Object]) -> Goal {
     for (object, _, coords) in object_values(cx, &mut r, objects) {
         for (k, dims, v) in coords {
             if let Some(range) = to_interval(cx, &v, dims) {
-                goals.push(ObjectGoal { object: object.clone(), coordinate: k, range });
+                goals.push(ObjectGoal {
+                    object: object.clone(),
+                    coordinate: k,
+                    range,
+                });
             }
         }
     }
     r.finish(cx);
-    let written = b.block.entries.iter().any(|e| matches!(e, crate::syntax::Entry::Block(_) | crate::syntax::Entry::Repeat(_)));
+    let written = b.block.entries.iter().any(|e| {
+        matches!(
+            e,
+            crate::syntax::Entry::Block(_) | crate::syntax::Entry::Repeat(_)
+        )
+    });
     if !written {
-        cx.error(Diagnostic::error(Code::Missing, b.block.kind.span, "the goal region is empty").with_help("give `base { x = ... }` and/or `object name { coordinate = lo..hi }`"));
+        cx.error(
+            Diagnostic::error(Code::Missing, b.block.kind.span, "the goal region is empty")
+                .with_help("give `base { x = ... }` and/or `object name { coordinate = lo..hi }`"),
+        );
     }
-    Goal { base_x, base_y, base_yaw, objects: goals, span: b.span() }
+    Goal {
+        base_x,
+        base_y,
+        base_yaw,
+        objects: goals,
+        span: b.span(),
+    }
 }
 
 fn planner(cx: &mut Cx<'_>, mut r: Reader<'_>) -> PlannerSettings {
     let horizon = r.quantity_or(cx, "horizon", Dim::TIME, DEFAULT_HORIZON);
     check_bounds(cx, &horizon, "the horizon", Some(0.0), None, true);
     let time_step = r.quantity_or(cx, "time_step", Dim::TIME, DEFAULT_TIME_STEP);
-    check_bounds(cx, &time_step, "the time step", Some(0.0), Some(horizon.value), true);
+    check_bounds(
+        cx,
+        &time_step,
+        "the time step",
+        Some(0.0),
+        Some(horizon.value),
+        true,
+    );
     let seed = r.count(cx, "seed").unwrap_or(Spanned::new(0, r.span()));
     let time_budget = r.quantity_or(cx, "time_budget", Dim::TIME, DEFAULT_TIME_BUDGET);
     check_bounds(cx, &time_budget, "the time budget", Some(0.0), None, true);
     let goal_bias = r.quantity_or(cx, "goal_bias", Dim::NONE, DEFAULT_GOAL_BIAS);
     check_bounds(cx, &goal_bias, "the goal bias", Some(0.0), Some(1.0), false);
-    let heuristic_weight = r.quantity_or(cx, "heuristic_weight", Dim::NONE, DEFAULT_HEURISTIC_WEIGHT);
-    check_bounds(cx, &heuristic_weight, "the heuristic weight", Some(1.0), None, false);
+    let heuristic_weight =
+        r.quantity_or(cx, "heuristic_weight", Dim::NONE, DEFAULT_HEURISTIC_WEIGHT);
+    check_bounds(
+        cx,
+        &heuristic_weight,
+        "the heuristic weight",
+        Some(1.0),
+        None,
+        false,
+    );
     let switch_cost = r.quantity_or(cx, "switch_cost", Dim::NONE, DEFAULT_SWITCH_COST);
     check_bounds(cx, &switch_cost, "the switch cost", Some(0.0), None, false);
-    let max_extensions = r.count(cx, "max_extensions").unwrap_or(Spanned::new(DEFAULT_MAX_EXTENSIONS, r.span()));
+    let max_extensions = r
+        .count(cx, "max_extensions")
+        .unwrap_or(Spanned::new(DEFAULT_MAX_EXTENSIONS, r.span()));
     r.finish(cx);
-    PlannerSettings { horizon, time_step, seed, time_budget, goal_bias, heuristic_weight, switch_cost, max_extensions }
+    PlannerSettings {
+        horizon,
+        time_step,
+        seed,
+        time_budget,
+        goal_bias,
+        heuristic_weight,
+        switch_cost,
+        max_extensions,
+    }
 }

@@ -16,7 +16,10 @@ impl SourceLoader for FsLoader {
 
 /// The repository's `examples/` directory.
 pub fn examples_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples").canonicalize().expect("examples dir")
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples")
+        .canonicalize()
+        .expect("examples dir")
 }
 
 pub fn example_files() -> Vec<PathBuf> {
@@ -44,7 +47,11 @@ pub fn render(sources: &SourceMap, ds: &[Diagnostic], strip: &str) -> String {
             out += &format!("  = at `{}`: {}\n", sources.snippet(d.span), d.span_label);
         }
         for l in &d.labels {
-            out += &format!("  = {}: {}\n", sources.location(l.span).replace(strip, ""), l.message);
+            out += &format!(
+                "  = {}: {}\n",
+                sources.location(l.span).replace(strip, ""),
+                l.message
+            );
         }
         if let Some(h) = &d.help {
             out += &format!("  = help: {h}\n");

@@ -186,6 +186,10 @@ fn core_distance(
 /// between nearly coincident points is ill-conditioned.
 const POLISH_MIN_DISTANCE: f64 = 1e-6;
 
+/// The polishing stops when an iteration shortens the distance by less than this
+/// (metres): the remaining error is then a small multiple of it.
+const POLISH_TOLERANCE: f64 = 1e-12;
+
 /// Iteration cap of the polishing; each iteration is two exact projections.
 const POLISH_ITERATIONS: usize = 32;
 
@@ -216,7 +220,7 @@ fn polish(
         if d.is_nan() || d >= best {
             break;
         }
-        let converged = best - d <= 1e-14 * best;
+        let converged = best - d <= POLISH_TOLERANCE;
         (p1, p2, best) = (q1, q2, d);
         if converged {
             break;

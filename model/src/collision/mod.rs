@@ -44,15 +44,6 @@ pub enum CollisionError {
         /// What is wrong.
         reason: String,
     },
-    /// A shape of a robot link is invalid.
-    #[error("link `{link}`: {source}")]
-    InLink {
-        /// The URDF link.
-        link: String,
-        /// What is wrong with its shape.
-        #[source]
-        source: Box<CollisionError>,
-    },
     /// Two bodies share a name.
     #[error("two collision bodies are named `{name}`")]
     DuplicateBody {

@@ -15,6 +15,10 @@
 //! [`RobotCollision::skipped`], and the link keeps its other shapes (the loader
 //! has already warned about missing files).
 //!
+//! A degenerate element (a zero size, a flat mesh) is skipped and listed the same
+//! way: the loader accepts zero sizes, but a shape without volume has no
+//! well-defined signed distance.
+//!
 //! SRDF pairs name URDF links; they are mapped onto the bodies those links were
 //! merged into, and pairs that fall inside one body are dropped.
 
@@ -84,11 +88,13 @@ pub fn robot_collision(
                     Geometry::ConvexMesh { vertices }
                 }
             };
-            let shape =
-                CollisionShape::new(geometry, origin).map_err(|e| CollisionError::InLink {
-                    link: link.name.clone(),
-                    source: Box::new(e),
-                })?;
+            let shape = match CollisionShape::new(geometry, origin) {
+                Ok(shape) => shape,
+                Err(e) => {
+                    skipped.push(format!("{}: {} ({e})", link.name, element.shape.kind()));
+                    continue;
+                }
+            };
             bodies[frame.body].shapes.push(shape);
         }
     }

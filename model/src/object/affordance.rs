@@ -32,6 +32,37 @@ pub enum AffordanceKind {
     },
 }
 
+/// A face of a box, by its outward normal in the box frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoxFace {
+    /// The face at +x.
+    PosX,
+    /// The face at −x.
+    NegX,
+    /// The face at +y.
+    PosY,
+    /// The face at −y.
+    NegY,
+    /// The face at +z.
+    PosZ,
+    /// The face at −z.
+    NegZ,
+}
+
+impl BoxFace {
+    /// Outward normal axis index (0, 1, 2) and sign.
+    fn axis_sign(self) -> (usize, f64) {
+        match self {
+            Self::PosX => (0, 1.0),
+            Self::NegX => (0, -1.0),
+            Self::PosY => (1, 1.0),
+            Self::NegY => (1, -1.0),
+            Self::PosZ => (2, 1.0),
+            Self::NegZ => (2, -1.0),
+        }
+    }
+}
+
 /// An affordance: a named contact frame fixed in the object's moving body.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Affordance {
@@ -96,6 +127,37 @@ impl Affordance {
             kind: AffordanceKind::NonprehensileSurface { half_extents },
             local: Isometry3::from_parts(Translation3::from(centre.coords), rotation),
         })
+    }
+
+    /// The nonprehensile surface covering one face of a box shape whose frame is
+    /// `box_pose` in the body frame, with half extents `half_extents` (box frame).
+    /// The rectangle's first side is the face's next axis in cyclic order (x→y→z→x).
+    pub fn box_face(
+        name: &str,
+        box_pose: &Isometry3<f64>,
+        half_extents: &Vector3<f64>,
+        face: BoxFace,
+    ) -> Result<Self, ObjectError> {
+        if !half_extents.iter().all(|h| h.is_finite() && *h > 0.0) {
+            return Err(ObjectError::invalid(
+                name,
+                "half_extents",
+                "must be finite and > 0",
+            ));
+        }
+        let (axis, sign) = face.axis_sign();
+        let (first, second) = ((axis + 1) % 3, (axis + 2) % 3);
+        let unit = |i: usize| Vector3::ith(i, 1.0);
+        let centre = box_pose * Point3::from(unit(axis) * (sign * half_extents[axis]));
+        let normal = box_pose.rotation * (unit(axis) * sign);
+        let side = box_pose.rotation * unit(first);
+        Self::nonprehensile_surface(
+            name,
+            centre,
+            normal,
+            side,
+            [half_extents[first], half_extents[second]],
+        )
     }
 
     /// Outward normal in the body frame (frame z); meaningful for nonprehensile kinds.
@@ -215,6 +277,42 @@ mod tests {
         let c = a.surface_corners().unwrap();
         assert!((c[0] - Point3::new(0.2, 0.1, 1.0)).norm() < 1e-12);
         assert!((c[2] - Point3::new(-0.2, -0.1, 1.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn box_faces_sit_on_the_box_with_outward_normals() {
+        let pose = Isometry3::from_parts(
+            Translation3::new(0.1, 0.2, 0.3),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, std::f64::consts::FRAC_PI_2),
+        );
+        let h = Vector3::new(0.4, 0.2, 0.1);
+        let a = Affordance::box_face("side", &pose, &h, BoxFace::NegX).unwrap();
+        // −x of the box is world −y after the 90° yaw.
+        assert!((a.local_normal() - Vector3::new(0.0, -1.0, 0.0)).norm() < 1e-12);
+        assert!((a.local.translation.vector - Vector3::new(0.1, -0.2, 0.3)).norm() < 1e-12);
+        assert_eq!(
+            a.kind,
+            AffordanceKind::NonprehensileSurface {
+                half_extents: [0.2, 0.1]
+            }
+        );
+        let top = Affordance::box_face("top", &Isometry3::identity(), &h, BoxFace::PosZ).unwrap();
+        assert!((top.local.translation.vector - Vector3::new(0.0, 0.0, 0.1)).norm() < 1e-12);
+        assert_eq!(
+            top.kind,
+            AffordanceKind::NonprehensileSurface {
+                half_extents: [0.4, 0.2]
+            }
+        );
+        // Every corner lies on the box's face.
+        for c in a.surface_corners().unwrap() {
+            let local = pose.inverse() * c;
+            assert!(
+                (local.x + 0.4).abs() < 1e-12
+                    && local.y.abs() <= 0.2 + 1e-12
+                    && local.z.abs() <= 0.1 + 1e-12
+            );
+        }
     }
 
     #[test]

@@ -88,6 +88,24 @@ impl ArticulatedJoint {
         Self::new(JointType::Revolute, joint_frame, axis, inertia)
     }
 
+    /// A joint given the task language's way: a world point on the axis and a world
+    /// axis. The joint frame is then world-aligned at `anchor`, so a point that is
+    /// at world position `p` when the coordinate is 0 has body coordinates
+    /// `p − anchor`.
+    pub fn about_world_axis(
+        joint_type: JointType,
+        anchor: Point3<f64>,
+        axis: Unit<Vector3<f64>>,
+        inertia: f64,
+    ) -> Self {
+        Self::new(
+            joint_type,
+            Isometry3::translation(anchor.x, anchor.y, anchor.z),
+            axis,
+            inertia,
+        )
+    }
+
     /// A prismatic joint with the given moving mass and no passive forces.
     pub fn prismatic(joint_frame: Isometry3<f64>, axis: Unit<Vector3<f64>>, mass: f64) -> Self {
         Self::new(JointType::Prismatic, joint_frame, axis, mass)

@@ -82,6 +82,10 @@ impl ObjectModel {
                 }
             }
             ObjectKind::Planar(planar) => {
+                for i in 0..2 {
+                    out.force[i] -= planar.damping * v[i];
+                    out.d_v[(i, i)] -= planar.damping;
+                }
                 for (k, law) in self.ground_laws.iter().enumerate() {
                     let r = body.rotation * planar.support_point_offset(k);
                     let jac = kinematics::shifted_jacobian(&self.origin_jacobian, &r);

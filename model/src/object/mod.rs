@@ -35,7 +35,7 @@ mod friction;
 mod kinematics;
 mod planar;
 
-pub use affordance::{Affordance, AffordanceKind};
+pub use affordance::{Affordance, AffordanceKind, BoxFace};
 pub use articulated::{ArticulatedJoint, GravityLoad, JointType, Spring};
 pub use dynamics::{AppliedWrench, ForwardDynamicsDerivatives, PassiveForce};
 pub use friction::SmoothFriction;
@@ -192,6 +192,12 @@ impl ObjectModel {
     pub fn frame_jacobian(&self, q: &DVector<f64>, local: &Isometry3<f64>) -> Matrix6xX<f64> {
         let r = self.lever(q, local);
         kinematics::shifted_jacobian(&self.origin_jacobian, &r)
+    }
+
+    /// Jacobian (6 × n) of the body frame itself: the map from `v_o` to the body
+    /// twist that multiplies a collision gradient of the object's shapes.
+    pub fn body_jacobian(&self, q: &DVector<f64>) -> Matrix6xX<f64> {
+        self.frame_jacobian(q, &Isometry3::identity())
     }
 
     /// `∂(J(q) v)/∂q` (6 × n) for the frame Jacobian `J` of a body-fixed frame.

@@ -6,7 +6,8 @@
 //! is constant. Ground friction acts at each support point `k` (body-frame
 //! `(x, y)`; the point is on the ground) with the isotropic smooth Coulomb law
 //! `F_k = −N_k [μ s + μ_s 2 s (1 − s²)] u_k/‖u_k‖`, `s = tanh(‖u_k‖/ε)`, where
-//! `u_k` is the point's sliding velocity (see [`super::SmoothFriction`]).
+//! `u_k` is the point's sliding velocity (see [`super::SmoothFriction`]), plus an
+//! optional viscous damping `−b (ẋ, ẏ)` on the translation.
 //!
 //! Normal forces `N_k` split the weight over the points: the minimum-norm split
 //! that balances force and moment about the CoM, `Σ N_k = m g`,
@@ -37,6 +38,8 @@ pub struct PlanarBody {
     /// Friction coefficients (dimensionless `μ` in `kinetic`, `μ_s` in `stiction`)
     /// and the sliding-speed scale `ε` (m/s).
     pub friction: SmoothFriction,
+    /// Viscous damping on the translation, `F = −b (ẋ, ẏ)` (N·s/m, ≥ 0). Default 0.
+    pub damping: f64,
     /// Gravitational acceleration magnitude (m/s², > 0). Default 9.81.
     pub gravity: f64,
 }
@@ -62,6 +65,7 @@ impl PlanarBody {
                 stiction: 0.0,
                 epsilon,
             },
+            damping: 0.0,
             gravity: STANDARD_GRAVITY,
         }
     }
@@ -121,6 +125,9 @@ impl PlanarBody {
         }
         if !self.height.is_finite() {
             return bad("height", "must be finite");
+        }
+        if !(self.damping.is_finite() && self.damping >= 0.0) {
+            return bad("damping", "must be finite and >= 0");
         }
         if !(self.gravity.is_finite() && self.gravity > 0.0) {
             return bad("gravity", "must be finite and > 0");

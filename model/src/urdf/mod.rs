@@ -33,7 +33,8 @@ pub fn load_urdf(path: &Path, options: &LoadOptions) -> Result<RobotModel, Model
     let text = std::fs::read_to_string(path).map_err(|e| {
         ModelError::new(ModelErrorKind::Io, "", format!("cannot read: {e}")).in_file(file.clone())
     })?;
-    let mut model = load_urdf_str(&text, path.parent(), options).map_err(|e| e.in_file(file.clone()))?;
+    let mut model =
+        load_urdf_str(&text, path.parent(), options).map_err(|e| e.in_file(file.clone()))?;
     let srdf_path = match (&options.srdf, options.no_srdf) {
         (Some(p), _) => Some(p.clone()),
         (None, false) => srdf::find_beside(path),
@@ -45,24 +46,34 @@ pub fn load_urdf(path: &Path, options: &LoadOptions) -> Result<RobotModel, Model
     Ok(model)
 }
 
-/// Loads a URDF from text; relative mesh paths resolve against `base_dir`. No SRDF is read
-/// unless `options.srdf` names one.
+/// Loads a URDF from text; relative mesh paths resolve against `base_dir`. An SRDF is read only
+/// when `options.srdf` names one.
 pub fn load_urdf_str(
+    text: &str,
+    base_dir: Option<&Path>,
+    options: &LoadOptions,
+) -> Result<RobotModel, ModelError> {
+    let mut model = build_model(text, base_dir, options)?;
+    if let Some(p) = &options.srdf {
+        apply_srdf(&mut model, p)?;
+    }
+    Ok(model)
+}
+
+fn build_model(
     text: &str,
     base_dir: Option<&Path>,
     options: &LoadOptions,
 ) -> Result<RobotModel, ModelError> {
     let scan = scan::scan(text)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| {
-        ModelError::new(ModelErrorKind::MalformedXml, "<robot>", format!("not a valid URDF: {e}"))
+        ModelError::new(
+            ModelErrorKind::MalformedXml,
+            "<robot>",
+            format!("not a valid URDF: {e}"),
+        )
     })?;
-    let mut model = tree::build(&robot, &scan, base_dir, options)?;
-    if base_dir.is_none() {
-        if let Some(p) = &options.srdf {
-            apply_srdf(&mut model, p)?;
-        }
-    }
-    Ok(model)
+    tree::build(&robot, &scan, base_dir, options)
 }
 
 /// Reads an SRDF and records its disabled collision pairs on the model. Pairs naming unknown
@@ -70,7 +81,8 @@ pub fn load_urdf_str(
 pub fn apply_srdf(model: &mut RobotModel, path: &Path) -> Result<(), ModelError> {
     let file = Some(path.to_path_buf());
     let text = std::fs::read_to_string(path).map_err(|e| {
-        ModelError::new(ModelErrorKind::Io, "SRDF", format!("cannot read: {e}")).in_file(file.clone())
+        ModelError::new(ModelErrorKind::Io, "SRDF", format!("cannot read: {e}"))
+            .in_file(file.clone())
     })?;
     let pairs = srdf::parse_disabled_collisions(&text).map_err(|e| e.in_file(file.clone()))?;
     for p in pairs {
@@ -79,11 +91,18 @@ pub fn apply_srdf(model: &mut RobotModel, path: &Path) -> Result<(), ModelError>
             model.warnings.push(Warning {
                 line: Some(p.line),
                 element: format!("SRDF {} <disable_collisions>", path.display()),
-                message: format!("unknown link in pair (\"{}\", \"{}\"); ignored", p.link1, p.link2),
+                message: format!(
+                    "unknown link in pair (\"{}\", \"{}\"); ignored",
+                    p.link1, p.link2
+                ),
             });
             continue;
         }
-        let pair = if p.link1 <= p.link2 { (p.link1, p.link2) } else { (p.link2, p.link1) };
+        let pair = if p.link1 <= p.link2 {
+            (p.link1, p.link2)
+        } else {
+            (p.link2, p.link1)
+        };
         if !model.disabled_collisions.contains(&pair) {
             model.disabled_collisions.push(pair);
         }

@@ -5,8 +5,8 @@
 //! the line of each `<link>` and `<joint>` so later errors can point at them.
 
 use crate::error::{ModelError, ModelErrorKind};
-use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
+use quick_xml::events::{BytesStart, Event};
 use std::collections::{HashMap, HashSet};
 
 /// What the first pass learnt about the document.
@@ -23,7 +23,11 @@ pub(crate) struct Scan {
 /// 1-based line number of a byte offset.
 pub(crate) fn line_of(text: &str, offset: usize) -> usize {
     let end = offset.min(text.len());
-    text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
+    text.as_bytes()[..end]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
 }
 
 fn attr(e: &BytesStart<'_>, key: &str) -> Option<String> {
@@ -47,8 +51,12 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
         let pos = reader.buffer_position() as usize;
         let event = reader.read_event().map_err(|e| {
             let at = reader.error_position() as usize;
-            ModelError::new(ModelErrorKind::MalformedXml, "", format!("malformed XML: {e}"))
-                .at_line(Some(line_of(text, at)))
+            ModelError::new(
+                ModelErrorKind::MalformedXml,
+                "",
+                format!("malformed XML: {e}"),
+            )
+            .at_line(Some(line_of(text, at)))
         })?;
         let (start, empty) = match &event {
             Event::Start(e) => (Some(e.clone()), false),
@@ -89,7 +97,9 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
             let kind = attr(&e, "type").unwrap_or_default();
             if !JOINT_TYPES.contains(&kind.as_str()) {
                 let why = match kind.as_str() {
-                    "floating" | "planar" | "spherical" => "is not supported (only the root is floating)",
+                    "floating" | "planar" | "spherical" => {
+                        "is not supported (only the root is floating)"
+                    }
                     "" => "is missing",
                     _ => "is unknown",
                 };
@@ -100,10 +110,11 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
                 )
                 .at_line(Some(line)));
             }
-        } else if stack.len() == 2 && name == "inertial" {
-            if let Some(link) = &current_link {
-                out.explicit_inertial.insert(link.clone());
-            }
+        } else if stack.len() == 2
+            && name == "inertial"
+            && let Some(link) = &current_link
+        {
+            out.explicit_inertial.insert(link.clone());
         }
         if !empty {
             stack.push(name);
@@ -118,7 +129,11 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
         .at_line(Some(line_of(text, text.len()))));
     }
     if !saw_root {
-        return Err(ModelError::new(ModelErrorKind::MalformedXml, "", "no <robot> element in the document"));
+        return Err(ModelError::new(
+            ModelErrorKind::MalformedXml,
+            "",
+            "no <robot> element in the document",
+        ));
     }
     Ok(out)
 }

@@ -1,7 +1,7 @@
 //! Helpers shared by the integration tests: robot paths, a seeded generator, random configurations.
 #![allow(dead_code)]
 
-use locoman_model::{load_urdf, LoadOptions, RobotModel};
+use locoman_model::{LoadOptions, RobotModel, load_urdf};
 use std::path::PathBuf;
 
 pub fn workspace() -> PathBuf {
@@ -15,18 +15,36 @@ pub fn shared() -> PathBuf {
 
 /// The four robots of the conformance set: (name, URDF path).
 pub fn robots() -> Vec<(&'static str, PathBuf)> {
-    let erd = shared().join("robots").join("example-robot-data").join("robots");
+    let erd = shared()
+        .join("robots")
+        .join("example-robot-data")
+        .join("robots");
     vec![
-        ("anymal_kinova", erd.join("anymal_b_simple_description/robots/anymal-kinova.urdf")),
-        ("anymal_c", erd.join("anymal_c_simple_description/urdf/anymal.urdf")),
+        (
+            "anymal_kinova",
+            erd.join("anymal_b_simple_description/robots/anymal-kinova.urdf"),
+        ),
+        (
+            "anymal_c",
+            erd.join("anymal_c_simple_description/urdf/anymal.urdf"),
+        ),
         ("b1_z1", erd.join("b1_description/urdf/b1-z1.urdf")),
-        ("locobot", workspace().join("examples/robots/locobot/locobot.urdf")),
-        ("mixed_joints", PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/urdf/mixed_joints.urdf")),
+        (
+            "locobot",
+            workspace().join("examples/robots/locobot/locobot.urdf"),
+        ),
+        (
+            "mixed_joints",
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/urdf/mixed_joints.urdf"),
+        ),
     ]
 }
 
-pub fn load(path: &PathBuf) -> RobotModel {
-    let options = LoadOptions { package_paths: vec![shared().join("robots")], ..Default::default() };
+pub fn load(path: &std::path::Path) -> RobotModel {
+    let options = LoadOptions {
+        package_paths: vec![shared().join("robots")],
+        ..Default::default()
+    };
     load_urdf(path, &options).unwrap_or_else(|e| panic!("{e}"))
 }
 

@@ -75,7 +75,7 @@ impl PeriodicGait {
     pub fn phases(&self, foot: usize, t_start: f64, horizon: f64, ground: f64, mu: f64) -> Vec<Phase> {
         let stance = PhaseKind::Stance { ground_height: ground, mu };
         let mut phases = Vec::new();
-        let mut push = |t0: f64, t1: f64, kind: PhaseKind, phases: &mut Vec<Phase>| {
+        let push = |t0: f64, t1: f64, kind: PhaseKind, phases: &mut Vec<Phase>| {
             let (t0, t1) = (t0.max(0.0), t1.min(horizon));
             if t1 - t0 <= 1e-12 {
                 return;

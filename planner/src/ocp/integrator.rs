@@ -109,8 +109,9 @@ impl Shooting {
                 self.dk_du[s].copy_from(&st.fu);
                 self.dk_du[s].gemm(1.0, &st.fx, &self.dxs_du, 1.0);
             }
-            self.a.axpy(ws_[s] * dt, &self.dk_dx[s], 1.0);
-            self.b.axpy(ws_[s] * dt, &self.dk_du[s], 1.0);
+            let w = ws_[s] * dt;
+            self.a.zip_apply(&self.dk_dx[s], |a, d| *a += w * d);
+            self.b.zip_apply(&self.dk_du[s], |a, d| *a += w * d);
         }
         Ok(())
     }

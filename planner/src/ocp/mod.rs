@@ -28,7 +28,7 @@ pub use centroidal::{CentroidalModel, Derivatives, EndEffector, GRAVITY, ModelWo
 pub use gait::{PeriodicGait, SwingProfile};
 pub use integrator::{Scheme, Shooting};
 pub use layout::{ContactKind, Layout};
-pub use result::{SegmentResult, SqpStatus, TimeSplit, Trajectory};
+pub use result::{IterationLog, SegmentResult, SqpStatus, TimeSplit, Trajectory};
 pub use settings::SqpSettings;
 pub use sqp::SegmentSolver;
 pub use structure::{OcpStructure, Phase, PhaseKind, Se2, Weights};

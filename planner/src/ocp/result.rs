@@ -46,6 +46,21 @@ pub struct TimeSplit {
     pub total: Duration,
 }
 
+/// One SQP iteration, for diagnosis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IterationLog {
+    /// Accepted step length (0 when none was accepted).
+    pub alpha: f64,
+    /// Cost after the iteration.
+    pub cost: f64,
+    /// Violation `g` after the iteration.
+    pub violation: f64,
+    /// ∞-norm of the full QP step.
+    pub step: f64,
+    /// Interior-point iterations of the QP.
+    pub qp_iterations: usize,
+}
+
 /// The result of one segment solve.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SegmentResult {
@@ -67,6 +82,8 @@ pub struct SegmentResult {
     pub qp_iterations: usize,
     /// Time split.
     pub time: TimeSplit,
+    /// Per-iteration log.
+    pub history: Vec<IterationLog>,
     /// Why the solve stopped, when not converged.
     pub message: Option<String>,
 }

@@ -20,13 +20,13 @@
 
 use std::time::Instant;
 
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 use super::centroidal::{CentroidalModel, Derivatives, GRAVITY, ModelWorkspace};
 use super::cost::{Quadratic, base_tracking, force_reference, input_penalty, posture};
 use super::integrator::Shooting;
-use super::layout::{ContactKind, Layout};
-use super::result::{SegmentResult, SqpStatus, TimeSplit, Trajectory};
+use super::layout::Layout;
+use super::result::{IterationLog, SegmentResult, SqpStatus, TimeSplit, Trajectory};
 use super::settings::SqpSettings;
 use super::structure::{OcpStructure, PhaseKind, Se2};
 use super::terms::swing::Swing;
@@ -52,6 +52,10 @@ struct NodePlan {
     n_eq: usize,
     cones: Vec<(usize, f64)>,
     stance: Vec<bool>,
+    /// Wrenches held at zero `(offset in u, dim)`: removed from the QP's inputs.
+    zero: Vec<(usize, usize)>,
+    /// Input entries the QP carries (all others are fixed at zero).
+    active: Vec<usize>,
 }
 
 /// Values of the merit pieces at one trajectory.
@@ -90,7 +94,8 @@ pub struct SegmentSolver<'m> {
     shoot: Shooting,
     quad: Quadratic,
     eq_val: DVector<f64>,
-    cone_w: DVector<f64>,
+    cu_full: DMatrix<f64>,
+    tu_full: DMatrix<f64>,
     ground: f64,
 }
 
@@ -109,6 +114,7 @@ impl<'m> SegmentSolver<'m> {
             let mut row = 0;
             let mut cones = Vec::new();
             let mut stance = vec![false; lay.n_ee()];
+            let mut zero = Vec::new();
             for e in 0..lay.n_ee() {
                 let ph = structure.phase(e, k);
                 let mut push = |kind, rows, swing| {
@@ -123,15 +129,16 @@ impl<'m> SegmentSolver<'m> {
                         ground = ground.min(ground_height);
                     }
                     PhaseKind::Swing { liftoff_height, touchdown_height, start, end } => {
-                        push(TermKind::ZeroWrench, 3, None);
+                        zero.push((lay.wrench(e), 3));
                         let sw = Swing { start, end, liftoff_height, touchdown_height };
                         push(TermKind::SwingHeight, 1, Some(sw));
                         ground = ground.min(liftoff_height.min(touchdown_height));
                     }
-                    PhaseKind::Free => push(TermKind::ZeroWrench, lay.contacts[e].dim(), None),
+                    PhaseKind::Free => zero.push((lay.wrench(e), lay.contacts[e].dim())),
                 }
             }
-            plans.push(NodePlan { t: structure.time(k), eq, n_eq: row, cones, stance });
+            let active = (0..nu).filter(|&i| !zero.iter().any(|&(o, d)| i >= o && i < o + d)).collect();
+            plans.push(NodePlan { t: structure.time(k), eq, n_eq: row, cones, stance, zero, active });
         }
         if !ground.is_finite() {
             ground = 0.0;
@@ -155,13 +162,14 @@ impl<'m> SegmentSolver<'m> {
             (0..lay.nj).filter(|&j| vel_limits[j].0.is_finite() || vel_limits[j].1.is_finite()).collect();
         let mut dims = Vec::with_capacity(n + 1);
         for (k, p) in plans.iter().enumerate() {
+            let pos = |i: usize| p.active.iter().position(|&a| a == i).expect("joint velocities are active");
             dims.push(StageDims {
                 nx,
-                nu,
+                nu: p.active.len(),
                 n_eq: p.n_eq,
                 n_ineq: 0,
                 x_bounded: if k == 0 { Vec::new() } else { x_bounded.iter().map(|j| Layout::JOINTS + j).collect() },
-                u_bounded: u_bounded.iter().map(|j| lay.joint_velocities() + j).collect(),
+                u_bounded: u_bounded.iter().map(|j| pos(lay.joint_velocities() + j)).collect(),
                 cones: vec![friction_cone::DIM; p.cones.len()],
             });
         }
@@ -193,8 +201,9 @@ impl<'m> SegmentSolver<'m> {
             ws: model.workspace(),
             shoot: Shooting::new(model),
             quad: Quadratic::new(nx, nu),
-            eq_val: DVector::zeros(max_eq),
-            cone_w: DVector::zeros(friction_cone::DIM),
+            eq_val: DVector::zeros(max_eq.max(6)),
+            cu_full: DMatrix::zeros(max_eq, nu),
+            tu_full: DMatrix::zeros(friction_cone::DIM, nu),
             ground,
         })
     }
@@ -228,10 +237,6 @@ impl<'m> SegmentSolver<'m> {
         Se2 { x: x_init[Layout::BASE_POS], y: x_init[Layout::BASE_POS + 1], yaw: x_init[Layout::BASE_EULER] }
     }
 
-    fn stage_reference(&self, start: &Se2, k: usize) -> Se2 {
-        base_tracking::interpolate(start, &self.structure.target, k as f64 / self.n as f64)
-    }
-
     /// Stage cost (into `self.quad`) at node `k < N`, or the terminal cost at `k = N`.
     fn cost(&mut self, start: &Se2, k: usize, x: &DVector<f64>, u: Option<&DVector<f64>>, derivatives: bool) {
         let s = &self.structure;
@@ -239,7 +244,8 @@ impl<'m> SegmentSolver<'m> {
         let dt = s.dt;
         let target_z = self.ground + s.nominal_height;
         self.quad.clear(derivatives);
-        posture::add(x.as_slice(), w, &s.nominal_joints, target_z, dt, &mut self.quad);
+        let h_ref = [(s.target.x - start.x) / s.horizon, (s.target.y - start.y) / s.horizon, 0.0, 0.0, 0.0, 0.0];
+        posture::add(x.as_slice(), w, &s.nominal_joints, target_z, &h_ref, dt, &mut self.quad);
         if k < self.n {
             let r = base_tracking::interpolate(start, &s.target, k as f64 / self.n as f64);
             base_tracking::add(x.as_slice(), &r, dt * w.base_xy, dt * w.base_yaw, &mut self.quad);
@@ -251,7 +257,7 @@ impl<'m> SegmentSolver<'m> {
         } else {
             base_tracking::add(x.as_slice(), &s.target, w.terminal_xy, w.terminal_yaw, &mut self.quad);
             for i in 0..6 {
-                self.quad.add_x(Layout::H_LIN + i, w.terminal_momentum, x[Layout::H_LIN + i]);
+                self.quad.add_x(Layout::H_LIN + i, w.terminal_momentum, x[Layout::H_LIN + i] - h_ref[i]);
             }
         }
     }
@@ -283,11 +289,18 @@ impl<'m> SegmentSolver<'m> {
             None => self.default_guess(x_init),
         };
         traj.x[0].copy_from(x_init);
+        // Wrenches the mode holds at zero are not QP variables: project the guess onto them.
+        for (k, u) in traj.u.iter_mut().enumerate() {
+            for &(o, d) in &self.plans[k].zero {
+                u.rows_mut(o, d).fill(0.0);
+            }
+        }
         let start = Self::start_pose(x_init);
         let mut time = TimeSplit::default();
         let mut iterations = 0;
         let mut qp_iterations = 0;
         let mut message = None;
+        let mut history = Vec::new();
 
         let tl = Instant::now();
         let mut current = match self.evaluate_point(&start, &traj) {
@@ -321,6 +334,7 @@ impl<'m> SegmentSolver<'m> {
                 }
             };
             qp_iterations += sol.info.iterations;
+            let qp_its = sol.info.iterations;
             match sol.status {
                 QpStatus::Solved | QpStatus::MaxIterations => {}
                 QpStatus::PrimalInfeasible => {
@@ -341,7 +355,12 @@ impl<'m> SegmentSolver<'m> {
                 break;
             }
             let dx: Vec<DVector<f64>> = sol.x.clone();
-            let du: Vec<DVector<f64>> = sol.u[..n].to_vec();
+            let mut du: Vec<DVector<f64>> = vec![DVector::zeros(nu); n];
+            for (k, d) in du.iter_mut().enumerate() {
+                for (i, &a) in self.plans[k].active.iter().enumerate() {
+                    d[a] = sol.u[k][i];
+                }
+            }
             // Directional derivative of the cost and the step size.
             let mut dcost = 0.0;
             let mut step = 0.0_f64;
@@ -349,7 +368,7 @@ impl<'m> SegmentSolver<'m> {
                 dcost += self.qp.stages[k].qv.dot(&dx[k]);
                 step = step.max(dx[k].amax());
                 if k < n {
-                    dcost += self.qp.stages[k].rv.dot(&du[k]);
+                    dcost += self.qp.stages[k].rv.dot(&sol.u[k]);
                     step = step.max(du[k].amax());
                 }
             }
@@ -375,6 +394,13 @@ impl<'m> SegmentSolver<'m> {
                 alpha *= 0.5;
             }
             time.line_search += tl.elapsed();
+            history.push(IterationLog {
+                alpha: if accepted.is_some() { alpha } else { 0.0 },
+                cost: accepted.as_ref().map_or(current.cost, |p| p.cost),
+                violation: accepted.as_ref().map_or(current.g, |p| p.g),
+                step,
+                qp_iterations: qp_its,
+            });
             let Some(next) = accepted else {
                 let small = step <= self.settings.tol_step * (1.0 + z_norm(&traj));
                 if current.max_violation() <= self.settings.tol_feasibility && small {
@@ -412,6 +438,7 @@ impl<'m> SegmentSolver<'m> {
             iterations,
             qp_iterations,
             time,
+            history,
             message,
         })
     }
@@ -443,11 +470,17 @@ impl<'m> SegmentSolver<'m> {
             let (x, u) = (&traj.x[k], &traj.u[k]);
             self.shoot.step(model, &mut self.ws, self.structure.scheme, x, u, dt, Derivatives::First)?;
             self.cost(start, k, x, Some(u), true);
+            let plan = &self.plans[k];
+            let act = &plan.active;
             let st = &mut self.qp.stages[k];
             st.q.copy_from(&self.quad.q);
-            st.r.copy_from(&self.quad.r);
             st.qv.copy_from(&self.quad.qv);
-            st.rv.copy_from(&self.quad.rv);
+            for (i, &a) in act.iter().enumerate() {
+                st.rv[i] = self.quad.rv[a];
+                for (j, &b) in act.iter().enumerate() {
+                    st.r[(i, j)] = self.quad.r[(a, b)];
+                }
+            }
             for i in 0..st.q.nrows() {
                 st.q[(i, i)] += reg;
             }
@@ -456,34 +489,42 @@ impl<'m> SegmentSolver<'m> {
             }
             let dynamics = st.dynamics.as_mut().expect("non-terminal stage has dynamics");
             dynamics.a.copy_from(&self.shoot.a);
-            dynamics.b.copy_from(&self.shoot.b);
+            for (i, &a) in act.iter().enumerate() {
+                dynamics.b.set_column(i, &self.shoot.b.column(a));
+            }
             dynamics.c.copy_from(&self.shoot.x_next);
             dynamics.c -= &traj.x[k + 1];
             let ev = &self.shoot.stages[0];
-            let plan = &self.plans[k];
             for item in &plan.eq {
                 let (r, m) = (item.row, item.rows);
                 let value = &mut self.eq_val.as_mut_slice()[r..r + m];
                 let jx = st.eq.cx.rows_mut(r, m);
-                let ju = st.eq.cu.rows_mut(r, m);
+                let ju = self.cu_full.rows_mut(r, m);
                 match item.kind {
                     TermKind::StanceVelocity => stance::evaluate(ev, item.ee, value, Some((jx, ju))),
-                    TermKind::ZeroWrench => swing::zero_wrench(u.as_slice(), lay.wrench(item.ee), m, value, Some((jx, ju))),
                     TermKind::SwingHeight => {
                         let sw = item.swing.as_ref().expect("swing rows carry their swing");
                         let (prof, gain) = (&self.structure.swing, self.structure.swing_gain);
                         swing::swing_height(ev, item.ee, plan.t, sw, prof, gain, value, Some((jx, ju)));
                     }
-                    _ => unreachable!("only equality kinds are planned as rows"),
+                    _ => unreachable!("only stance and swing-height rows are planned as QP rows"),
                 }
                 for i in 0..m {
                     st.eq.rhs[r + i] = -value[i];
                 }
             }
+            for (i, &a) in act.iter().enumerate() {
+                for r in 0..plan.n_eq {
+                    st.eq.cu[(r, i)] = self.cu_full[(r, a)];
+                }
+            }
             for (c, (e, mu)) in plan.cones.iter().enumerate() {
                 let cone = &mut st.cones[c];
                 cone.tx.fill(0.0);
-                friction_cone::evaluate(u.as_slice(), lay.wrench(*e), *mu, &mut cone.tu, &mut cone.t);
+                friction_cone::evaluate(u.as_slice(), lay.wrench(*e), *mu, &mut self.tu_full, &mut cone.t);
+                for (i, &a) in act.iter().enumerate() {
+                    cone.tu.set_column(i, &self.tu_full.column(a));
+                }
             }
             self.bounds(k, x, Some(u));
         }
@@ -529,7 +570,7 @@ impl<'m> SegmentSolver<'m> {
         let mut cost = 0.0;
         let mut g2 = 0.0;
         let mut max = [0.0_f64; TermKind::ALL.len()];
-        let mut note = |kind: TermKind, v: f64, max: &mut [f64; TermKind::ALL.len()]| {
+        let note = |kind: TermKind, v: f64, max: &mut [f64; TermKind::ALL.len()]| {
             let i = kind_index(kind);
             max[i] = max[i].max(v.abs());
         };
@@ -550,7 +591,6 @@ impl<'m> SegmentSolver<'m> {
                 let value = &mut self.eq_val.as_mut_slice()[r..r + m];
                 match item.kind {
                     TermKind::StanceVelocity => stance::evaluate(ev, item.ee, value, None),
-                    TermKind::ZeroWrench => swing::zero_wrench(u.as_slice(), lay.wrench(item.ee), m, value, None),
                     TermKind::SwingHeight => {
                         let sw = item.swing.as_ref().expect("swing rows carry their swing");
                         let (prof, gain) = (&self.structure.swing, self.structure.swing_gain);
@@ -561,6 +601,14 @@ impl<'m> SegmentSolver<'m> {
                 for v in value.iter() {
                     g2 += dt * v * v;
                     note(item.kind, *v, &mut max);
+                }
+            }
+            for &(o, d) in &plan.zero {
+                let value = &mut self.eq_val.as_mut_slice()[..d];
+                swing::zero_wrench(u.as_slice(), o, d, value, None);
+                for v in value.iter() {
+                    g2 += dt * v * v;
+                    note(TermKind::ZeroWrench, *v, &mut max);
                 }
             }
             for (e, mu) in &plan.cones {
@@ -587,8 +635,6 @@ impl<'m> SegmentSolver<'m> {
         let v = joint_limits::violation(&xn.as_slice()[Layout::JOINTS..], &self.pos_limits);
         g2 += dt * v * v;
         note(TermKind::JointPosition, v, &mut max);
-        let _ = ContactKind::Point;
-        let _ = &self.cone_w;
         Ok(PointEval { cost, g: g2.sqrt(), max_by_kind: max })
     }
 }

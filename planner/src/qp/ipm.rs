@@ -37,6 +37,10 @@ struct Ws {
     erhs: DVector<f64>,
     tc: DMatrix<f64>,
     tct: DVector<f64>,
+    /// Columns where `gmat` resp. `tc` have a nonzero (recomputed per solve; the scaled
+    /// Gram updates of the stage Hessian run over these only).
+    g_cols: Vec<usize>,
+    tc_cols: Vec<usize>,
     // Iterate.
     z: DVector<f64>,
     pi: DVector<f64>,
@@ -65,6 +69,15 @@ struct Ws {
     dlc: DVector<f64>,
     rco: DVector<f64>,
     dc: DVector<f64>,
+    // Full-system refinement: residual rows (3) and (4), and the step corrections.
+    e3o: DVector<f64>,
+    e3c: DVector<f64>,
+    e4o: DVector<f64>,
+    e4c: DVector<f64>,
+    cso: DVector<f64>,
+    clo: DVector<f64>,
+    csc: DVector<f64>,
+    clc: DVector<f64>,
     corr_c: DVector<f64>,
     // Temporaries.
     gz: DVector<f64>,
@@ -74,6 +87,14 @@ struct Ws {
     tmp1: DVector<f64>,
     tmp2: DVector<f64>,
     psi_c: DVector<f64>,
+    psi_o: DVector<f64>,
+}
+
+impl Ws {
+    /// `ψ_o[i] = (q4 + λ q3)/s` for orthant row `i`.
+    fn corr_tmp_o(&mut self, i: usize) {
+        self.psi_o[i] = (self.e4o[i] + self.lo[i] * self.e3o[i]) / self.so[i];
+    }
 }
 
 /// Right-hand side / solution of the reduced KKT system, per stage.
@@ -199,6 +220,8 @@ impl IpmSolver {
                 erhs: v(ne),
                 tc: DMatrix::zeros(nc, nz),
                 tct: v(nc),
+                g_cols: Vec::with_capacity(nz),
+                tc_cols: Vec::with_capacity(nz),
                 z: v(nz),
                 pi: v(nx),
                 y: v(ne),
@@ -222,6 +245,14 @@ impl IpmSolver {
                 dlc: v(nc),
                 rco: v(no),
                 dc: v(nc),
+                e3o: v(no),
+                e3c: v(nc),
+                e4o: v(no),
+                e4c: v(nc),
+                cso: v(no),
+                clo: v(no),
+                csc: v(nc),
+                clc: v(nc),
                 corr_c: v(nc),
                 gz: v(ni),
                 coef: v(ni),
@@ -230,6 +261,7 @@ impl IpmSolver {
                 tmp1: v(nc),
                 tmp2: v(nc),
                 psi_c: v(nc),
+                psi_o: v(no),
             });
         }
         let nzs: Vec<usize> = ws.iter().map(|w| w.nx + w.nu).collect();
@@ -316,6 +348,10 @@ impl IpmSolver {
                 w.tc.view_mut((o, nx), (m, nu)).copy_from(&cone.tu);
                 w.tct.rows_mut(o, m).copy_from(&cone.t);
             }
+            support(&w.gmat, &mut w.g_cols);
+            support(&w.tc, &mut w.tc_cols);
+            w.gsc.fill(0.0);
+            w.tsc.fill(0.0);
             let pe = &mut self.peq[k];
             super::dense::gemm(1.0 / delta, &w.ceq, super::dense::Op::T, &w.ceq, super::dense::Op::N, 0.0, pe);
         }
@@ -442,11 +478,11 @@ impl IpmSolver {
                 }
                 for r in 0..w.gmat.nrows() {
                     let sq = w.coef[r].sqrt();
-                    for c in 0..w.gmat.ncols() {
+                    for &c in &w.g_cols {
                         w.gsc[(r, c)] = sq * w.gmat[(r, c)];
                     }
                 }
-                super::dense::gemm(1.0, &w.gsc, super::dense::Op::T, &w.gsc, super::dense::Op::N, 1.0, hw);
+                add_gram(hw, &w.gsc, &w.g_cols);
             }
             if w.tc.nrows() > 0 {
                 if identity {
@@ -458,13 +494,13 @@ impl IpmSolver {
                         let vj = &w.v.as_slice()[o..o + m];
                         let nr = w.tc.nrows();
                         let (tcs, tss) = (w.tc.as_slice(), w.tsc.as_mut_slice());
-                        for c in 0..w.tc.ncols() {
+                        for &c in &w.tc_cols {
                             let r = c * nr + o..c * nr + o + m;
                             cones::apply_winv(beta, vj, &tcs[r.clone()], &mut tss[r]);
                         }
                     }
                 }
-                super::dense::gemm(1.0, &w.tsc, super::dense::Op::T, &w.tsc, super::dense::Op::N, 1.0, hw);
+                add_gram(hw, &w.tsc, &w.tc_cols);
             }
         }
     }
@@ -491,45 +527,12 @@ impl IpmSolver {
         true
     }
 
-    /// Newton right-hand side from the complementarity terms `rco` (orthant) and `dc`
-    /// (cones, `ν⁻¹ ∘ r_c`): `b1 = −r_d + Tᵀψ`, `b2 = −r_dyn`, `b3 = −r_eq`.
-    fn newton_rhs(&mut self) {
-        for (k, w) in self.ws.iter_mut().enumerate() {
-            let lay = &self.layout.stages[k];
-            let b1 = &mut self.rhs.z[k];
-            b1.copy_from(&w.rd);
-            b1.neg_mut();
-            // ψ_o = (r_c − λ r_i)/s, kept in corr-free scratch dso (overwritten later).
-            for i in 0..w.so.len() {
-                w.dso[i] = (w.rco[i] - w.lo[i] * w.rio[i]) / w.so[i];
-            }
-            // ψ_c = W⁻¹ (d − W⁻¹ r_i).
-            for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
-                let m = lay.cone_offsets[j + 1] - o;
-                let vj = &w.v.as_slice()[o..o + m];
-                let t1 = &mut w.tmp1.as_mut_slice()[o..o + m];
-                cones::apply_winv(w.beta[j], vj, &w.ric.as_slice()[o..o + m], t1);
-                for (a, d) in t1.iter_mut().zip(&w.dc.as_slice()[o..o + m]) {
-                    *a = d - *a;
-                }
-                cones::apply_winv(w.beta[j], vj, t1, &mut w.psi_c.as_mut_slice()[o..o + m]);
-            }
-            add_t_transpose(&w.gmat, &w.tc, &mut w.coef, lay, 1.0, &w.dso, &w.psi_c, b1);
-            if k == 0 {
-                b1.rows_mut(0, w.nx).fill(0.0);
-            }
-            self.rhs.p[k].copy_from(&w.rdyn);
-            self.rhs.p[k].neg_mut();
-            self.rhs.y[k].copy_from(&w.req);
-            self.rhs.y[k].neg_mut();
-        }
-    }
-
-    /// One solve with the regularised factorisation: `out = K_reg⁻¹ b`.
-    fn solve_reg(&mut self, qp: &OcpQp, use_err: bool) {
+    /// One solve with the regularised factorisation: `out = K_reg⁻¹ rhs`, `out` being `dir`
+    /// or (`to_cor`) `cor`.
+    fn solve_reg(&mut self, qp: &OcpQp, to_cor: bool) {
         let delta = self.settings.eq_reg;
         let n = self.n_stages();
-        let b = if use_err { &self.err } else { &self.rhs };
+        let b = &self.rhs;
         for k in 0..n {
             let w = &self.ws[k];
             let rho = &mut self.rho[k];
@@ -541,7 +544,7 @@ impl IpmSolver {
             self.dvec[k].copy_from(&b.p[k]);
             self.dvec[k].neg_mut();
         }
-        let out = if use_err { &mut self.cor } else { &mut self.dir };
+        let out = if to_cor { &mut self.cor } else { &mut self.dir };
         self.riccati.solve(qp, &mut self.rho, &self.dvec, &mut out.z, &mut out.p);
         for k in 0..n {
             if out.y[k].len() > 0 {
@@ -590,18 +593,23 @@ impl IpmSolver {
         e.amax()
     }
 
-    /// Solve the reduced KKT system for `rhs` into `dir`, with iterative refinement.
-    fn solve_kkt(&mut self, qp: &OcpQp) {
+    /// Solve the reduced KKT system for `rhs` into `dir`, with iterative refinement down to
+    /// `max(abstol + reltol‖b‖, inexact)`: `inexact` lets early iterations, whose own
+    /// residuals are large, skip refinement (an inexact Newton step; the error only feeds
+    /// into the next iteration's residuals, which refinement then drives down).
+    fn solve_kkt(&mut self, qp: &OcpQp, inexact: f64) {
         self.solve_reg(qp, false);
         let bnorm = self.rhs.amax();
-        let tol = self.settings.refine_abstol + self.settings.refine_reltol * bnorm;
+        let tol = (self.settings.refine_abstol + self.settings.refine_reltol * bnorm).max(inexact);
         let mut enorm = self.kkt_residual(qp);
         let e0 = enorm;
         for _ in 0..self.settings.refine_max_iter {
             if !(enorm > tol) {
                 break;
             }
+            std::mem::swap(&mut self.rhs, &mut self.err);
             self.solve_reg(qp, true);
+            std::mem::swap(&mut self.rhs, &mut self.err);
             // Tentatively apply the correction; keep it only if it reduces the residual.
             self.dir.add(&self.cor);
             let new = self.kkt_residual(qp);
@@ -630,27 +638,214 @@ impl IpmSolver {
         }
     }
 
-    /// From `dir.z`, the slack and multiplier steps: `Δs = TΔz + r_i`,
-    /// `Δλ_o = (r_c − λΔs)/s`, `Δλ_c = W⁻¹(d − W⁻¹Δs)`.
-    fn recover(&mut self) {
+    /// Fill the full-system right-hand side `q` into the `err` buffers from the iterate:
+    /// `q1 = −r_d`, `q2 = −(r_dyn, r_eq)`, `q3 = −r_i`, `q4 = (rco, dc)`.
+    fn primary_q(&mut self) {
+        for (k, w) in self.ws.iter_mut().enumerate() {
+            self.err.z[k].copy_from(&w.rd);
+            self.err.z[k].neg_mut();
+            self.err.p[k].copy_from(&w.rdyn);
+            self.err.p[k].neg_mut();
+            self.err.y[k].copy_from(&w.req);
+            self.err.y[k].neg_mut();
+            w.e3o.copy_from(&w.rio);
+            w.e3o.neg_mut();
+            w.e3c.copy_from(&w.ric);
+            w.e3c.neg_mut();
+            w.e4o.copy_from(&w.rco);
+            w.e4c.copy_from(&w.dc);
+        }
+    }
+
+    /// Reduce the full system with right-hand side `q` (in `err`, `e3*`, `e4*`) to the
+    /// Riccati form in `rhs`: `b1 = q1 + Tᵀψ`, `ψ_o = (q4 + λ q3)/s`, `ψ_c = W⁻¹(q4 + W⁻¹q3)`.
+    fn reduce(&mut self) {
         for (k, w) in self.ws.iter_mut().enumerate() {
             let lay = &self.layout.stages[k];
-            apply_t(&w.gmat, &w.tc, &mut w.gz, lay, &self.dir.z[k], &mut w.dso, &mut w.dsc);
-            w.dso += &w.rio;
-            w.dsc += &w.ric;
             for i in 0..w.so.len() {
-                w.dlo[i] = (w.rco[i] - w.lo[i] * w.dso[i]) / w.so[i];
+                w.corr_tmp_o(i);
             }
             for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
                 let m = lay.cone_offsets[j + 1] - o;
                 let vj = &w.v.as_slice()[o..o + m];
                 let t1 = &mut w.tmp1.as_mut_slice()[o..o + m];
-                cones::apply_winv(w.beta[j], vj, &w.dsc.as_slice()[o..o + m], t1);
-                for (a, d) in t1.iter_mut().zip(&w.dc.as_slice()[o..o + m]) {
+                cones::apply_winv(w.beta[j], vj, &w.e3c.as_slice()[o..o + m], t1);
+                for (a, d) in t1.iter_mut().zip(&w.e4c.as_slice()[o..o + m]) {
+                    *a += d;
+                }
+                cones::apply_winv(w.beta[j], vj, t1, &mut w.psi_c.as_mut_slice()[o..o + m]);
+            }
+            let b1 = &mut self.rhs.z[k];
+            b1.copy_from(&self.err.z[k]);
+            add_t_transpose(&w.gmat, &w.tc, &mut w.coef, lay, 1.0, &w.psi_o, &w.psi_c, b1);
+            if k == 0 {
+                b1.rows_mut(0, w.nx).fill(0.0);
+            }
+            self.rhs.p[k].copy_from(&self.err.p[k]);
+            self.rhs.y[k].copy_from(&self.err.y[k]);
+        }
+    }
+
+    /// From `Δz` (of `dir`, or `cor` with `to_cor`) and `q3`, `q4`: `Δs = TΔz − q3`,
+    /// `Δλ_o = (q4 − λΔs)/s`, `Δλ_c = W⁻¹(q4 − W⁻¹Δs)`.
+    fn expand(&mut self, to_cor: bool) {
+        for (k, w) in self.ws.iter_mut().enumerate() {
+            let lay = &self.layout.stages[k];
+            let dz = if to_cor { &self.cor.z[k] } else { &self.dir.z[k] };
+            let (ds, dl, dsc, dlc) = if to_cor {
+                (&mut w.cso, &mut w.clo, &mut w.csc, &mut w.clc)
+            } else {
+                (&mut w.dso, &mut w.dlo, &mut w.dsc, &mut w.dlc)
+            };
+            apply_t(&w.gmat, &w.tc, &mut w.gz, lay, dz, ds, dsc);
+            *ds -= &w.e3o;
+            *dsc -= &w.e3c;
+            for i in 0..w.so.len() {
+                dl[i] = (w.e4o[i] - w.lo[i] * ds[i]) / w.so[i];
+            }
+            for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
+                let m = lay.cone_offsets[j + 1] - o;
+                let vj = &w.v.as_slice()[o..o + m];
+                let t1 = &mut w.tmp1.as_mut_slice()[o..o + m];
+                cones::apply_winv(w.beta[j], vj, &dsc.as_slice()[o..o + m], t1);
+                for (a, d) in t1.iter_mut().zip(&w.e4c.as_slice()[o..o + m]) {
                     *a = d - *a;
                 }
-                cones::apply_winv(w.beta[j], vj, t1, &mut w.dlc.as_mut_slice()[o..o + m]);
+                cones::apply_winv(w.beta[j], vj, t1, &mut dlc.as_mut_slice()[o..o + m]);
             }
+        }
+    }
+
+    /// Residual of the full (unreduced) Newton system at the current direction, written as
+    /// the new right-hand side `q` into `err`, `e3*`, `e4*`; returns its ∞-norm.
+    fn full_residual(&mut self, qp: &OcpQp) -> f64 {
+        let n = self.n_stages();
+        let mut norm = 0.0_f64;
+        for k in 0..n {
+            let (head, tail) = self.ws.split_at_mut(k + 1);
+            let w = &mut head[k];
+            let lay = &self.layout.stages[k];
+            let (nx, nu) = (w.nx, w.nu);
+            let d = &self.dir;
+            // (1) −r_d − (HΔz + JᵀΔ(π,y) − TᵀΔλ)
+            let e1 = &mut self.err.z[k];
+            e1.copy_from(&w.rd);
+            e1.neg_mut();
+            e1.gemv(-1.0, &w.h, &d.z[k], 1.0);
+            if d.y[k].len() > 0 {
+                e1.gemv_tr(-1.0, &w.ceq, &d.y[k], 1.0);
+            }
+            add_t_transpose(&w.gmat, &w.tc, &mut w.coef, lay, 1.0, &w.dlo, &w.dlc, e1);
+            if k > 0 {
+                let mut ex = e1.rows_mut(0, nx);
+                ex += &d.p[k];
+            }
+            if let Some(next) = tail.first() {
+                let dy = qp.stages[k].dynamics.as_ref().expect("validated");
+                e1.rows_mut(0, nx).gemv_tr(-1.0, &dy.a, &d.p[k + 1], 1.0);
+                e1.rows_mut(nx, nu).gemv_tr(-1.0, &dy.b, &d.p[k + 1], 1.0);
+                // (2) dynamics rows.
+                let e2 = &mut self.err.p[k];
+                e2.copy_from(&w.rdyn);
+                e2.neg_mut();
+                e2.gemv(-1.0, &dy.a, &d.z[k].rows(0, nx), 1.0);
+                e2.gemv(-1.0, &dy.b, &d.z[k].rows(nx, nu), 1.0);
+                *e2 += &d.z[k + 1].rows(0, next.nx);
+                norm = norm.max(e2.amax());
+            }
+            if k == 0 {
+                e1.rows_mut(0, nx).fill(0.0);
+            }
+            norm = norm.max(e1.amax());
+            // (2) equality rows.
+            if d.y[k].len() > 0 {
+                let e = &mut self.err.y[k];
+                e.copy_from(&w.req);
+                e.neg_mut();
+                e.gemv(-1.0, &w.ceq, &d.z[k], 1.0);
+                norm = norm.max(e.amax());
+            }
+            // (3) −r_i − (TΔz − Δs)
+            apply_t(&w.gmat, &w.tc, &mut w.gz, lay, &d.z[k], &mut w.e3o, &mut w.e3c);
+            for i in 0..w.so.len() {
+                w.e3o[i] = -w.rio[i] - w.e3o[i] + w.dso[i];
+                // (4) orthant: rco − (λΔs + sΔλ)
+                w.e4o[i] = w.rco[i] - (w.lo[i] * w.dso[i] + w.so[i] * w.dlo[i]);
+            }
+            for i in 0..w.sc.len() {
+                w.e3c[i] = -w.ric[i] - w.e3c[i] + w.dsc[i];
+            }
+            // (4) cones: dc − (W⁻¹Δs + WΔλ)
+            for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
+                let m = lay.cone_offsets[j + 1] - o;
+                let rg = o..o + m;
+                let vj = &w.v.as_slice()[rg.clone()];
+                cones::apply_winv(w.beta[j], vj, &w.dsc.as_slice()[rg.clone()], &mut w.tmp1.as_mut_slice()[rg.clone()]);
+                cones::apply_w(w.beta[j], vj, &w.dlc.as_slice()[rg.clone()], &mut w.tmp2.as_mut_slice()[rg.clone()]);
+                for i in rg {
+                    w.e4c[i] = w.dc[i] - w.tmp1[i] - w.tmp2[i];
+                }
+            }
+            norm = norm.max(w.e3o.amax()).max(w.e3c.amax()).max(w.e4o.amax()).max(w.e4c.amax());
+        }
+        norm
+    }
+
+    fn add_correction(&mut self, sign: f64) {
+        for (a, c) in self.dir.z.iter_mut().zip(&self.cor.z) {
+            a.axpy(sign, c, 1.0);
+        }
+        for (a, c) in self.dir.p.iter_mut().zip(&self.cor.p) {
+            a.axpy(sign, c, 1.0);
+        }
+        for (a, c) in self.dir.y.iter_mut().zip(&self.cor.y) {
+            a.axpy(sign, c, 1.0);
+        }
+        for w in self.ws.iter_mut() {
+            w.dso.axpy(sign, &w.cso, 1.0);
+            w.dlo.axpy(sign, &w.clo, 1.0);
+            w.dsc.axpy(sign, &w.csc, 1.0);
+            w.dlc.axpy(sign, &w.clc, 1.0);
+        }
+    }
+
+    /// Solve the full Newton system (right-hand side from the iterate and `rco`/`dc`) into
+    /// `dir` and the slack/multiplier steps, with iterative refinement on the *full* system:
+    /// refining the reduced system alone leaves an error `(λ/s)·ε·|TΔz|` in `Δλ`, which
+    /// dominates the dual residual once `λ/s` is large.
+    fn solve_newton(&mut self, qp: &OcpQp, inexact: f64) {
+        self.primary_q();
+        let qnorm = self
+            .err
+            .amax()
+            .max(self.ws.iter().map(|w| w.e3o.amax().max(w.e3c.amax()).max(w.e4o.amax()).max(w.e4c.amax())).fold(0.0, f64::max));
+        self.reduce();
+        self.solve_reg(qp, false);
+        self.expand(false);
+        let tol = (self.settings.refine_abstol + self.settings.refine_reltol * qnorm).max(inexact);
+        let mut enorm = self.full_residual(qp);
+        for _ in 0..self.settings.refine_max_iter {
+            if !(enorm > tol) {
+                break;
+            }
+            self.reduce();
+            self.solve_reg(qp, true);
+            self.expand(true);
+            self.add_correction(1.0);
+            self.refine_steps += 1;
+            let new = self.full_residual(qp);
+            if !(new < enorm) {
+                self.add_correction(-1.0);
+                break;
+            }
+            let ratio = enorm / new;
+            enorm = new;
+            if ratio < self.settings.refine_stop_ratio {
+                break;
+            }
+        }
+        if self.settings.verbose {
+            eprintln!("    newton |q| {qnorm:.2e} residual -> {enorm:.2e}");
         }
     }
 
@@ -721,7 +916,7 @@ impl IpmSolver {
             self.rhs.y[k].copy_from(&w.req);
             self.rhs.y[k].neg_mut();
         }
-        self.solve_kkt(qp);
+        self.solve_kkt(qp, 0.0);
         for (k, w) in self.ws.iter_mut().enumerate() {
             w.z += &self.dir.z[k];
             w.pi.copy_from(&self.dir.p[k]);
@@ -894,9 +1089,9 @@ impl IpmSolver {
                 w.dc.copy_from(&w.nuc);
                 w.dc.neg_mut();
             }
-            self.newton_rhs();
-            self.solve_kkt(qp);
-            self.recover();
+            // Newton-system accuracy needed: well below the current residuals.
+            let inexact = 1e-3 * r.primal.min(r.dual).min(r.gap);
+            self.solve_newton(qp, inexact);
             let alpha_aff = self.max_step(1.0);
             let mu = if degree > 0.0 { r.gap / degree } else { 0.0 };
             let sigma = (1.0 - alpha_aff).clamp(0.0, 1.0).powi(3);
@@ -924,9 +1119,7 @@ impl IpmSolver {
                     cones::jordan_div(nuj, &w.tmp1.as_slice()[rg.clone()], &mut w.dc.as_mut_slice()[rg]);
                 }
             }
-            self.newton_rhs();
-            self.solve_kkt(qp);
-            self.recover();
+            self.solve_newton(qp, inexact);
             let alpha = (set.step_fraction * self.max_step(1e6)).min(1.0);
             for (k, w) in self.ws.iter_mut().enumerate() {
                 w.z.axpy(alpha, &self.dir.z[k], 1.0);
@@ -1023,5 +1216,39 @@ fn add_t_transpose(
     }
     if !vc.is_empty() {
         out.gemv_tr(alpha, tc, vc, 1.0);
+    }
+}
+
+/// The columns of `m` with a nonzero entry, into `out` (its capacity is kept).
+fn support(m: &DMatrix<f64>, out: &mut Vec<usize>) {
+    out.clear();
+    let nr = m.nrows();
+    let ms = m.as_slice();
+    for c in 0..m.ncols() {
+        if ms[c * nr..(c + 1) * nr].iter().any(|v| *v != 0.0) {
+            out.push(c);
+        }
+    }
+}
+
+/// `hw += mᵀ m`, where `m` is zero outside the columns `cols`: a dense product when the
+/// support is wide, pairwise column dots on the support otherwise.
+fn add_gram(hw: &mut DMatrix<f64>, m: &DMatrix<f64>, cols: &[usize]) {
+    if cols.len() * 2 > m.ncols() {
+        super::dense::gemm(1.0, m, super::dense::Op::T, m, super::dense::Op::N, 1.0, hw);
+        return;
+    }
+    let nr = m.nrows();
+    let ms = m.as_slice();
+    for (a, &ca) in cols.iter().enumerate() {
+        let col_a = &ms[ca * nr..(ca + 1) * nr];
+        for &cb in &cols[..=a] {
+            let colb = &ms[cb * nr..(cb + 1) * nr];
+            let v: f64 = col_a.iter().zip(colb).map(|(x, y)| x * y).sum();
+            hw[(ca, cb)] += v;
+            if ca != cb {
+                hw[(cb, ca)] += v;
+            }
+        }
     }
 }

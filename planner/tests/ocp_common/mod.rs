@@ -62,3 +62,54 @@ pub fn generic_point(model: &CentroidalModel) -> (DVector<f64>, DVector<f64>) {
     }
     (x, u)
 }
+
+use locoman_planner::ocp::{
+    Derivatives, OcpStructure, PeriodicGait, Phase, PhaseKind, Scheme, Se2, SwingProfile, Weights,
+};
+
+pub const MU: f64 = 0.6;
+
+/// The standing state: nominal posture with the feet on the ground at z = 0, zero momentum.
+pub fn standing_state(model: &CentroidalModel) -> DVector<f64> {
+    let qj = nominal_joints(model);
+    let x = model.state_at_rest(Vector3::zeros(), Vector3::zeros(), &qj).unwrap();
+    let mut ws = model.workspace();
+    let mut ev = model.node_eval();
+    let u = DVector::zeros(model.layout().nu());
+    model.evaluate(&mut ws, x.as_slice(), u.as_slice(), Derivatives::None, &mut ev).unwrap();
+    let lowest = (0..4).map(|e| ev.ee_pos[e].z).fold(f64::INFINITY, f64::min);
+    model.state_at_rest(Vector3::new(0.0, 0.0, -lowest), Vector3::zeros(), &qj).unwrap()
+}
+
+/// A segment structure: feet follow `feet` phases, the arm is free; target `target`.
+pub fn structure(model: &CentroidalModel, horizon: f64, dt: f64, feet: Vec<Vec<Phase>>, target: Se2) -> OcpStructure {
+    let x0 = standing_state(model);
+    let mut contacts = feet;
+    contacts.push(vec![Phase { t0: 0.0, t1: horizon, kind: PhaseKind::Free }]);
+    OcpStructure {
+        horizon,
+        dt,
+        scheme: Scheme::Rk2,
+        contacts,
+        weights: Weights::default(),
+        nominal_joints: nominal_joints(model),
+        nominal_height: x0[8],
+        target,
+        swing: SwingProfile::default(),
+        swing_gain: 10.0,
+        joint_limits: true,
+    }
+}
+
+/// All four feet in stance over the horizon.
+pub fn standing_structure(model: &CentroidalModel, horizon: f64, dt: f64) -> OcpStructure {
+    let stance = vec![Phase { t0: 0.0, t1: horizon, kind: PhaseKind::Stance { ground_height: 0.0, mu: MU } }];
+    structure(model, horizon, dt, vec![stance; 4], Se2::default())
+}
+
+/// A trot (period 0.7 s: LF+RH swing, then RF+LH) starting at `t_start`, towards `target`.
+pub fn trot_structure(model: &CentroidalModel, horizon: f64, dt: f64, t_start: f64, target: Se2) -> OcpStructure {
+    let gait = PeriodicGait::trot(0.7);
+    let feet = (0..4).map(|f| gait.phases(f, t_start, horizon, 0.0, MU)).collect();
+    structure(model, horizon, dt, feet, target)
+}

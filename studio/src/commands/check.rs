@@ -10,7 +10,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
-#[command(after_help = "Examples:\n  locoman check examples/door.loco\n  locoman check examples/*.loco --format json")]
+#[command(
+    after_help = "Examples:\n  locoman check examples/door.loco\n  locoman check examples/*.loco --format json"
+)]
 pub struct CheckArgs {
     /// Task files (`*.loco`) to check.
     #[arg(required = true)]
@@ -56,8 +58,14 @@ pub fn run(args: CheckArgs) -> ExitCode {
             }
         };
         let diags = doc.check(&FsLoader);
-        errors += diags.iter().filter(|d| d.severity == Severity::Error).count();
-        warnings += diags.iter().filter(|d| d.severity == Severity::Warning).count();
+        errors += diags
+            .iter()
+            .filter(|d| d.severity == Severity::Error)
+            .count();
+        warnings += diags
+            .iter()
+            .filter(|d| d.severity == Severity::Warning)
+            .count();
         match args.format {
             Format::Human => eprint!("{}", render(&doc.sources, &diags)),
             Format::Json => json_files.push(serde_json::json!({
@@ -70,12 +78,19 @@ pub fn run(args: CheckArgs) -> ExitCode {
     match args.format {
         Format::Human => {
             if errors + warnings > 0 {
-                eprintln!("{errors} error(s), {warnings} warning(s) in {} file(s)", args.files.len());
+                eprintln!(
+                    "{errors} error(s), {warnings} warning(s) in {} file(s)",
+                    args.files.len()
+                );
             }
         }
         Format::Json => {
-            let doc = serde_json::json!({ "files": json_files, "errors": errors, "warnings": warnings });
-            println!("{}", serde_json::to_string_pretty(&doc).expect("JSON values serialise"));
+            let doc =
+                serde_json::json!({ "files": json_files, "errors": errors, "warnings": warnings });
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&doc).expect("JSON values serialise")
+            );
         }
     }
     if io_failed {
@@ -115,7 +130,9 @@ impl miette::Diagnostic for Rendered {
         })
     }
     fn help<'a>(&'a self) -> Option<Box<dyn std::fmt::Display + 'a>> {
-        self.help.as_ref().map(|h| Box::new(h) as Box<dyn std::fmt::Display>)
+        self.help
+            .as_ref()
+            .map(|h| Box::new(h) as Box<dyn std::fmt::Display>)
     }
     fn source_code(&self) -> Option<&dyn miette::SourceCode> {
         Some(&self.source)
@@ -127,12 +144,22 @@ impl miette::Diagnostic for Rendered {
 
 fn rendered(sources: &SourceMap, d: &Diagnostic) -> Rendered {
     let file = sources.get(d.span.file);
-    let primary_text = if d.span_label.is_empty() { None } else { Some(d.span_label.clone()) };
-    let mut labels = vec![LabeledSpan::new_primary_with_span(primary_text, (d.span.start as usize, d.span.len()))];
+    let primary_text = if d.span_label.is_empty() {
+        None
+    } else {
+        Some(d.span_label.clone())
+    };
+    let mut labels = vec![LabeledSpan::new_primary_with_span(
+        primary_text,
+        (d.span.start as usize, d.span.len()),
+    )];
     let mut notes = Vec::new();
     for l in &d.labels {
         if l.span.file == d.span.file {
-            labels.push(LabeledSpan::new_with_span(Some(l.message.clone()), (l.span.start as usize, l.span.len())));
+            labels.push(LabeledSpan::new_with_span(
+                Some(l.message.clone()),
+                (l.span.start as usize, l.span.len()),
+            ));
         } else {
             notes.push(format!("{}: {}", sources.location(l.span), l.message));
         }
@@ -150,19 +177,34 @@ fn rendered(sources: &SourceMap, d: &Diagnostic) -> Rendered {
             None => n,
         });
     }
-    Rendered { diag: d.clone(), source: NamedSource::new(file.path.clone(), file.text.clone()), labels, help }
+    Rendered {
+        diag: d.clone(),
+        source: NamedSource::new(file.path.clone(), file.text.clone()),
+        labels,
+        help,
+    }
 }
 
 /// Render diagnostics for a terminal (colour only when stderr is one and `NO_COLOR` is unset).
 pub fn render(sources: &SourceMap, diags: &[Diagnostic]) -> String {
     let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
-    let theme = if color { GraphicalTheme::unicode() } else { GraphicalTheme::unicode_nocolor() };
+    let theme = if color {
+        GraphicalTheme::unicode()
+    } else {
+        GraphicalTheme::unicode_nocolor()
+    };
     let handler = GraphicalReportHandler::new_themed(theme).with_width(100);
     let mut out = String::new();
     for d in diags {
         let r = rendered(sources, d);
         if handler.render_report(&mut out, &r).is_err() {
-            out.push_str(&format!("{}: {}[{}]: {}\n", sources.location(d.span), if d.is_error() { "error" } else { "warning" }, d.code, d.message));
+            out.push_str(&format!(
+                "{}: {}[{}]: {}\n",
+                sources.location(d.span),
+                if d.is_error() { "error" } else { "warning" },
+                d.code,
+                d.message
+            ));
         }
         out.push('\n');
     }

@@ -13,7 +13,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
-#[command(after_help = "Examples:\n  locoman fmt examples/*.loco\n  locoman fmt --check examples/*.loco")]
+#[command(
+    after_help = "Examples:\n  locoman fmt examples/*.loco\n  locoman fmt --check examples/*.loco"
+)]
 pub struct FmtArgs {
     /// Task files (`*.loco`) to format.
     #[arg(required = true)]
@@ -37,7 +39,10 @@ pub fn run(args: FmtArgs) -> ExitCode {
             }
         };
         let Ok(text) = String::from_utf8(bytes) else {
-            eprintln!("error: `{}` is not valid UTF-8; not formatted", file.display());
+            eprintln!(
+                "error: `{}` is not valid UTF-8; not formatted",
+                file.display()
+            );
             failed = true;
             continue;
         };
@@ -47,7 +52,10 @@ pub fn run(args: FmtArgs) -> ExitCode {
                 let mut sources = SourceMap::default();
                 sources.add(file.to_string_lossy().into_owned(), text);
                 eprint!("{}", render(&sources, &diags));
-                eprintln!("error: `{}` has syntax errors; not formatted", file.display());
+                eprintln!(
+                    "error: `{}` has syntax errors; not formatted",
+                    file.display()
+                );
                 failed = true;
                 continue;
             }
@@ -77,8 +85,14 @@ pub fn run(args: FmtArgs) -> ExitCode {
 /// Replace `path` with `text` so that readers see either the old or the new file, never a
 /// partial one; the file's permissions are kept.
 fn write_atomically(path: &Path, text: &str) -> std::io::Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.{}.fmt-tmp", std::process::id()));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;

@@ -1,0 +1,166 @@
+//! The problem IR: one typed, validated planning problem per task variant, in SI units with
+//! every name resolved (paper: the inputs of the bilevel search and of its OCPs).
+//!
+//! [`lower`](lower::lower) turns a dsl [`Problem`](locoman_dsl::ast::Problem) plus its URDF
+//! (read through the dsl's [`SourceLoader`](locoman_dsl::SourceLoader): the compiler does no IO)
+//! into a [`ProblemIr`], reporting semantic errors as dsl [`Diagnostic`](locoman_dsl::Diagnostic)s
+//! that point into the task file.
+//!
+//! A [`ProblemIr`] is two things kept consistent: [`IrData`], plain serialisable data (the URDF
+//! and SRDF *text* included, so a pack needs no sources), and the models built from it — the
+//! [`RobotModel`], one [`ObjectModel`] per object and the resolved [`RuleSet`]. Invariant: the
+//! models are exactly what [`ProblemIr::from_data`] builds from the data; deserialising goes
+//! through it, so a loaded IR is re-validated (frames, joint counts, object parameters, rules).
+//!
+//! Frames: robot configuration `q` follows the model crate (base position, quaternion x y z w,
+//! joints in model order). Object shapes and affordances are stored in the object's *body
+//! frame*: for an articulated object the world-aligned frame at its joint anchor at q = 0, for a
+//! planar body the frame at its `(x, y)` on the ground (z = 0), yawing with it.
+
+pub mod data;
+mod geometry;
+pub mod lower;
+mod models;
+mod robot;
+mod start;
+
+pub use data::*;
+pub use lower::{CompiledDocument, Lowering, VariantLowering, compile_document, lower};
+
+use locoman_model::RobotModel;
+use locoman_model::object::ObjectModel;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use crate::contact::{AffordanceId, EndEffectorId, StateIndex};
+use crate::rules::{GateContext, RuleSet};
+
+/// Why IR data does not make a valid problem (a corrupted or hand-edited pack).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum IrError {
+    /// The embedded URDF does not load.
+    #[error("the embedded URDF does not load: {0}")]
+    Urdf(String),
+    /// The data contradicts the robot model it embeds.
+    #[error("inconsistent robot data: {0}")]
+    Robot(String),
+    /// An object's parameters are invalid.
+    #[error("invalid object: {0}")]
+    Object(String),
+    /// The contact catalog or rule configuration is invalid.
+    #[error("invalid rules: {0}")]
+    Rules(String),
+}
+
+/// A validated planning problem: [`IrData`] plus the models built from it.
+#[derive(Clone, Debug)]
+pub struct ProblemIr {
+    data: IrData,
+    robot: RobotModel,
+    objects: Vec<ObjectModel>,
+    rules: RuleSet,
+}
+
+impl ProblemIr {
+    /// Builds and cross-checks the models of `data` (no IO: the URDF is embedded).
+    pub fn from_data(data: IrData) -> Result<Self, IrError> {
+        let robot = models::robot_model(&data.robot.urdf_text, data.robot.srdf_text.as_deref())
+            .map_err(IrError::Urdf)?;
+        models::check_robot_data(&data, &robot).map_err(IrError::Robot)?;
+        let objects = data
+            .objects
+            .iter()
+            .map(models::object_model)
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| IrError::Object(e.to_string()))?;
+        let rules = RuleSet::new(data.rules.catalog.clone(), data.rules.config.clone())
+            .map_err(|e| IrError::Rules(e.to_string()))?;
+        let n = rules.space().n_states();
+        if data.start.state >= n {
+            return Err(IrError::Rules(format!(
+                "start state index {} is outside the {n} states",
+                data.start.state
+            )));
+        }
+        Ok(ProblemIr {
+            data,
+            robot,
+            objects,
+            rules,
+        })
+    }
+
+    /// The plain data.
+    pub fn data(&self) -> &IrData {
+        &self.data
+    }
+
+    /// The robot model built from the embedded URDF (and SRDF).
+    pub fn robot_model(&self) -> &RobotModel {
+        &self.robot
+    }
+
+    /// One object model per [`IrData::objects`] entry, same order.
+    pub fn object_models(&self) -> &[ObjectModel] {
+        &self.objects
+    }
+
+    /// The resolved rules (catalog, state space, rule list).
+    pub fn rules(&self) -> &RuleSet {
+        &self.rules
+    }
+
+    /// The start contact state's index.
+    pub fn start_state(&self) -> StateIndex {
+        StateIndex(self.data.start.state)
+    }
+
+    /// Positions for the reach gate at the start state x₀ (limb roots from forward kinematics
+    /// at the start configuration, affordances at the objects' start coordinates).
+    pub fn start_gate(&self) -> StartGate {
+        start::gate_at_start(self)
+    }
+}
+
+impl PartialEq for ProblemIr {
+    /// The models are functions of the data, so comparing the data compares everything.
+    fn eq(&self, other: &Self) -> bool {
+        self.data == other.data
+    }
+}
+
+impl Serialize for ProblemIr {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        self.data.serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for ProblemIr {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let data = IrData::deserialize(deserializer)?;
+        ProblemIr::from_data(data).map_err(serde::de::Error::custom)
+    }
+}
+
+/// World positions at the start state, for [`crate::RuleTable::admitted`]'s reach gate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StartGate {
+    /// Limb root (hip or shoulder) per end effector.
+    pub limb_roots: Vec<[f64; 3]>,
+    /// Position per catalog affordance.
+    pub affordances: Vec<[f64; 3]>,
+}
+
+impl GateContext for StartGate {
+    fn limb_root(&self, e: EndEffectorId) -> [f64; 3] {
+        self.limb_roots
+            .get(e.index())
+            .copied()
+            .unwrap_or([f64::NAN; 3])
+    }
+    fn affordance_position(&self, c: AffordanceId) -> [f64; 3] {
+        self.affordances
+            .get(c.index())
+            .copied()
+            .unwrap_or([f64::NAN; 3])
+    }
+}
