@@ -54,6 +54,7 @@
 pub mod contact;
 pub mod error;
 pub mod ir;
+pub mod pack;
 pub mod rules;
 
 pub use contact::{

@@ -188,6 +188,15 @@ impl Document {
             .collect()
     }
 
+    /// Like [`Document::merged_entries`], borrowed.
+    pub fn merged_refs(&self) -> Vec<&Entry> {
+        self.order
+            .iter()
+            .flat_map(|id| self.syntax[id.0 as usize].entries.iter())
+            .filter(|e| !matches!(e, Entry::Use(_)))
+            .collect()
+    }
+
     /// Names of the variants, in order of definition.
     pub fn variants(&self) -> Vec<Spanned<String>> {
         self.order

@@ -61,7 +61,11 @@ pub fn parse(file: FileId, text: &str) -> (SyntaxFile, Vec<Diagnostic>) {
             return (SyntaxFile::default(), diags);
         }
     };
-    let mut b = Builder { file, len: text.len(), diags };
+    let mut b = Builder {
+        file,
+        len: text.len(),
+        diags,
+    };
     let mut entries = Vec::new();
     for p in pairs
         .into_iter()
@@ -132,7 +136,11 @@ impl Builder {
         let text = p.as_str();
         // Skipped trivia always ends in whitespace (a comment's newline) unless it runs to the
         // end of the file, so most pairs need no scan.
-        let clean = text.as_bytes().last().is_none_or(|b| !b.is_ascii_whitespace()) && s.end() < self.len;
+        let clean = text
+            .as_bytes()
+            .last()
+            .is_none_or(|b| !b.is_ascii_whitespace())
+            && s.end() < self.len;
         let len = if clean { text.len() } else { trimmed_len(text) };
         Span::new(self.file, s.start(), s.start() + len)
     }
@@ -439,10 +447,20 @@ impl Builder {
                 let name = self.spanned(&it.next().expect("name"));
                 match it.next() {
                     Some(args) if args.as_rule() == Rule::call_args => {
-                        let args = args.into_inner().filter(|q| q.as_rule() == Rule::expr).map(|q| self.expr(q)).collect();
-                        Expr { kind: ExprKind::Call { name, args }, span }
+                        let args = args
+                            .into_inner()
+                            .filter(|q| q.as_rule() == Rule::expr)
+                            .map(|q| self.expr(q))
+                            .collect();
+                        Expr {
+                            kind: ExprKind::Call { name, args },
+                            span,
+                        }
                     }
-                    _ => Expr { kind: self.reference(p), span },
+                    _ => Expr {
+                        kind: self.reference(p),
+                        span,
+                    },
                 }
             }
             Rule::list => {
@@ -660,6 +678,26 @@ mod tests {
         assert!(
             matches!(p.value.kind, ExprKind::Neg(ref e) if matches!(e.kind, ExprKind::Number { .. }))
         );
+    }
+
+    #[test]
+    fn the_deepest_allowed_nesting_fits_a_small_stack() {
+        let t = std::thread::Builder::new().stack_size(1 << 20).spawn(|| {
+            let half = MAX_NESTING / 2;
+            let src = format!(
+                "{}x = {}1{}\n{}",
+                "a {\n".repeat(half),
+                "(".repeat(half),
+                ")".repeat(half),
+                "}\n".repeat(half)
+            );
+            let (f, d) = parse(FileId(0), &src);
+            assert!(d.is_empty(), "{d:#?}");
+            let doc = crate::Document::from_text("t.loco", &src, &crate::MemoryLoader::new());
+            let _ = doc.check(&crate::MemoryLoader::new());
+            let _ = crate::format::format_file(&f, &src);
+        });
+        t.expect("spawn").join().expect("no stack overflow");
     }
 
     #[test]

@@ -124,13 +124,18 @@ pub struct Reader<'e> {
 }
 
 impl<'e> Reader<'e> {
-    pub fn new(cx: &mut Cx<'_>, entries: &'e [Entry], what: &str, at: Span) -> Reader<'e> {
+    pub fn new(
+        cx: &mut Cx<'_>,
+        entries: impl IntoIterator<Item = &'e Entry>,
+        what: &str,
+        at: Span,
+    ) -> Reader<'e> {
         Self::with_binds(cx, entries, Rc::new(Vec::new()), what, at)
     }
 
     fn with_binds(
         cx: &mut Cx<'_>,
-        entries: &'e [Entry],
+        entries: impl IntoIterator<Item = &'e Entry>,
         binds: Binds,
         what: &str,
         at: Span,
@@ -635,7 +640,12 @@ fn unknown(name: &str, span: Span, known: &[&'static str], what: &str) -> Diagno
 }
 
 /// Flatten generators: each `repeat` contributes its body once per index.
-fn expand<'e>(cx: &mut Cx<'_>, entries: &'e [Entry], binds: Binds, out: &mut Vec<Item<'e>>) {
+fn expand<'e>(
+    cx: &mut Cx<'_>,
+    entries: impl IntoIterator<Item = &'e Entry>,
+    binds: Binds,
+    out: &mut Vec<Item<'e>>,
+) {
     for e in entries {
         let Entry::Repeat(r) = e else {
             out.push(Item {

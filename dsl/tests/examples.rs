@@ -174,6 +174,7 @@ fn obstacle_and_door_variants() {
     );
     let arm = problem("obstacle.loco", Some("arm"));
     assert!(arm.rules.disabled.is_empty());
+    assert_eq!(arm.rules.forbid[0].affordance.value, "far_side");
     let small = problem("obstacle.loco", Some("small_box"));
     let size = |p: &Problem| match &p.objects[0].shapes[0].geometry {
         Geometry::Box { size } => size.value,

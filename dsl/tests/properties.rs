@@ -217,3 +217,20 @@ fn examples_are_formatted() {
         );
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// Any indentation and spacing around `=` formats back to the canonical example.
+    #[test]
+    fn reindented_examples_format_back(which in 0usize..6, indents in proptest::collection::vec(0usize..6, 400)) {
+        let texts = example_texts();
+        let text = &texts[which % texts.len()];
+        let messy: String = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| format!("{}{}\n", " ".repeat(indents[i % indents.len()]), l.trim_start().replacen(" = ", "   =  ", 1)))
+            .collect();
+        prop_assert_eq!(format_source(&messy).expect("formats"), text.clone());
+    }
+}

@@ -129,9 +129,23 @@ impl RobotModel {
             .matrix()
     }
 
-    /// Poses of every body and frame for configuration `q` (length [`RobotModel::nq`]).
+    /// Poses of every body and frame for configuration `q` (length [`RobotModel::nq`]). The
+    /// quaternion is normalised before use.
+    ///
+    /// # Panics
+    /// If `q.len() != self.nq()` or `data` was made for another model.
     pub fn forward_kinematics(&self, data: &mut KinematicsData, q: &[f64]) {
         assert_eq!(q.len(), self.nq(), "configuration length must be nq");
+        assert_eq!(
+            data.rot.len(),
+            self.bodies.len(),
+            "workspace made for another model"
+        );
+        assert_eq!(
+            data.frame_pos.len(),
+            self.frames.len(),
+            "workspace made for another model"
+        );
         data.rot[0] = Self::base_rotation(q);
         data.pos[0] = Vector3::new(q[0], q[1], q[2]);
         for b in 1..data.rot.len() {

@@ -192,7 +192,7 @@ fn locobot_has_the_agreed_names_and_mass() {
 }
 
 #[test]
-fn third_party_robots_have_eighteen_or_twelve_joints() {
+fn conformance_robots_have_their_joint_counts() {
     for (name, path) in common::robots() {
         let m = common::load(&path);
         let n = m.joints.len();
@@ -206,4 +206,60 @@ fn third_party_robots_have_eighteen_or_twelve_joints() {
         };
         assert_eq!(n, want, "{name}");
     }
+}
+
+#[test]
+fn a_given_srdf_is_applied_and_unknown_links_warn() {
+    let dir = std::env::temp_dir().join(format!("locoman-model-srdf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let srdf = dir.join("t.srdf");
+    std::fs::write(
+        &srdf,
+        "<robot name=\"t\">\n  <disable_collisions link1=\"weight\" link2=\"base\" reason=\"Adjacent\"/>\n  <disable_collisions link1=\"base\" link2=\"nosuchlink\"/>\n</robot>\n",
+    )
+    .unwrap();
+    let options = LoadOptions {
+        srdf: Some(srdf.clone()),
+        ..Default::default()
+    };
+    let m = load_urdf_str(TWO_BODY, None, &options).unwrap();
+    assert_eq!(
+        m.disabled_collisions,
+        vec![("base".to_string(), "weight".to_string())]
+    );
+    assert!(m.collision_disabled("weight", "base") && m.collision_disabled("base", "weight"));
+    assert!(!m.collision_disabled("base", "arm"));
+    let w = m
+        .warnings
+        .iter()
+        .find(|w| w.message.contains("nosuchlink"))
+        .expect("warning");
+    assert_eq!(w.line, Some(3));
+    // A malformed SRDF is an error naming the SRDF file.
+    std::fs::write(&srdf, "<robot><disable_collisions link1=\"a\"/></robot>").unwrap();
+    let e = load_urdf_str(TWO_BODY, None, &options).unwrap_err();
+    assert!(
+        e.to_string().contains("t.srdf") && e.to_string().contains("link1 and link2"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn integrate_moves_the_base_in_its_own_frame_and_keeps_the_quaternion_unit() {
+    let m = load_urdf_str(TWO_BODY, None, &LoadOptions::default()).unwrap();
+    let mut q = m.neutral();
+    // Base yawed by 90°: a base-frame step along x moves the base along world y.
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    q[5] = s;
+    q[6] = s;
+    let mut out = vec![0.0; m.nq()];
+    m.integrate(&q, &[0.5, 0.0, 0.0, 0.0, 0.0, 0.3, 0.2], &mut out);
+    assert!(out[0].abs() < 1e-15 && (out[1] - 0.5).abs() < 1e-15 && out[2].abs() < 1e-15);
+    let n: f64 = out[3..7].iter().map(|x| x * x).sum();
+    assert!((n - 1.0).abs() < 1e-15);
+    // Yaw adds up: 90° + 0.3 rad about z.
+    let yaw = 2.0 * out[5].atan2(out[6]);
+    assert!((yaw - (std::f64::consts::FRAC_PI_2 + 0.3)).abs() < 1e-14);
+    assert!((out[7] - 0.2).abs() < 1e-15);
 }

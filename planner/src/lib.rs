@@ -1,7 +1,9 @@
 //! The planner: the contact-driven OCP, its solvers, and the bilevel contact-mode search.
 //!
 //! [`qp`]: the QP layer (stage-wise OCP QP, structured interior-point solver, Clarabel reference).
+//! [`search`]: the outer level of the bilevel planner (contact-mode tree search, ANA*).
 
 pub mod plan;
 pub mod qp;
 pub mod ocp;
+pub mod search;

@@ -1,8 +1,8 @@
-//! Physical consistency of a converged standing solution.
+//! Physical consistency of a converged standing solution, and an infeasible mode.
 
 mod ocp_common;
 
-use locoman_planner::ocp::{SegmentSolver, SqpSettings, SqpStatus, TermKind};
+use locoman_planner::ocp::{GRAVITY, SegmentSolver, SqpSettings, SqpStatus};
 use ocp_common::*;
 
 #[test]
@@ -10,9 +10,40 @@ fn standing_still_carries_the_weight() {
     let model = locobot();
     let x0 = standing_state(&model);
     let s = standing_structure(&model, 1.4, 0.05);
+    let mut solver = SegmentSolver::new(&model, s.clone(), SqpSettings::default()).unwrap();
+    let r = solver.solve(&x0, None).unwrap();
+    assert_eq!(r.status, SqpStatus::Converged, "{:?}", r.message);
+    let p = check_physics(&model, &s, &r);
+    eprintln!("{p:?}");
+    let lay = model.layout();
+    let mg = model.mass() * GRAVITY;
+    for (k, u) in r.trajectory.u.iter().enumerate() {
+        let fz: f64 = (0..4).map(|e| u[lay.wrench(e) + 2]).sum();
+        assert!((fz - mg).abs() <= 1e-6, "node {k}: feet carry {fz} N, m g = {mg} N");
+    }
+    assert!(p.max_defect <= 1e-6, "{p:?}");
+    assert!(p.max_linear_balance <= 1e-6 * mg.max(1.0) / 0.05, "{p:?}");
+    assert!(p.max_angular_balance <= 1e-4, "{p:?}");
+    assert!(p.max_cone_violation <= 1e-9 && p.min_normal_force > 0.0, "{p:?}");
+    assert!(p.max_stance_speed <= 1e-3, "{p:?}");
+    assert!(p.max_momentum_mismatch <= 1e-4, "{p:?}");
+    assert!(p.max_swing_force <= 1e-9, "{p:?}");
+    // Standing still: the base does not drift.
+    let xn = r.trajectory.x.last().unwrap();
+    assert!((xn - &x0).rows(6, 6).amax() < 1e-3, "base moved to {:?}", xn.rows(6, 6));
+}
+
+/// A start state whose knee is 1 rad beyond its limit cannot get back within one step at the
+/// velocity limit: the mode is infeasible, reported as such (no panic, no NaN).
+#[test]
+fn unreachable_joint_limits_report_infeasible() {
+    let model = locobot();
+    let mut x0 = standing_state(&model);
+    let knee = model.robot().joint_id("LF_KFE").unwrap();
+    x0[12 + knee] = model.robot().joints[knee].limits.lower - 1.0;
+    let s = standing_structure(&model, 1.4, 0.05);
     let mut solver = SegmentSolver::new(&model, s, SqpSettings::default()).unwrap();
     let r = solver.solve(&x0, None).unwrap();
-    eprintln!("{:?} it {} qp {} cost {} viol {:?} time {:?} msg {:?}", r.status, r.iterations, r.qp_iterations, r.cost, r.violation, r.time, r.message);
-    assert_eq!(r.status, SqpStatus::Converged, "{:?}", r.message);
-    assert!(r.violation_of(TermKind::Dynamics) <= 1e-6);
+    assert_eq!(r.status, SqpStatus::Infeasible, "{:?}", r.message);
+    assert!(r.cost.is_finite() && r.trajectory.x.iter().all(|x| x.iter().all(|v| v.is_finite())));
 }

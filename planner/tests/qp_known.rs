@@ -239,3 +239,21 @@ fn settings_are_validated() {
     let qp = OcpQp::new(&plain(1, 1, 1)).unwrap();
     assert!(IpmSolver::new(&qp, IpmSettings { max_iter: 0, ..Default::default() }).is_err());
 }
+
+/// A free input with a linear cost and no effect on anything: unbounded below.
+#[test]
+fn unbounded_qp_is_dual_infeasible() {
+    let mut qp = OcpQp::new(&plain(1, 2, 2)).unwrap();
+    for k in 0..2 {
+        qp.stages[k].r = dmatrix![1.0, 0.0; 0.0, 0.0];
+        qp.stages[k].rv = dvector![0.0, -1.0];
+        qp.stages[k].q = dmatrix![1.0];
+        let d = qp.stages[k].dynamics.as_mut().unwrap();
+        d.a = dmatrix![0.5];
+        d.b = dmatrix![1.0, 0.0];
+    }
+    qp.stages[2].q = dmatrix![1.0];
+    let (ipm, cl) = solve_both(&qp);
+    assert_eq!(cl.status, QpStatus::DualInfeasible);
+    assert_eq!(ipm.status, QpStatus::DualInfeasible, "after {} iterations", ipm.info.iterations);
+}

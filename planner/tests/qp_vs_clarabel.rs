@@ -8,13 +8,14 @@ use qp_common::{GenOptions, robot_qp, robot_qp_with};
 
 /// Tight settings: the random QPs have weakly active constraints, so a primal agreement of
 /// 1e-6 needs both solvers well past their default 1e-8 tolerances (at 1e-8 the primal of
-/// either solver is only good to ~1e-4, the objective to ~1e-9 relative).
+/// either solver is only good to ~1e-4, the objective to ~1e-9 relative). Clarabel does not
+/// get much past 1e-11 on these; the structured IPM reaches 1e-12.
 fn tight_reference() -> ReferenceSettings {
-    ReferenceSettings { tol_feas: 1e-12, tol_gap_abs: 1e-12, tol_gap_rel: 1e-12, ..Default::default() }
+    ReferenceSettings { tol_feas: 1e-11, tol_gap_abs: 1e-11, tol_gap_rel: 1e-11, ..Default::default() }
 }
 
 fn tight_ipm() -> IpmSettings {
-    IpmSettings { tol_feas: 1e-11, tol_gap_abs: 1e-11, tol_gap_rel: 1e-11, ..Default::default() }
+    IpmSettings { tol_feas: 1e-12, tol_gap_abs: 1e-12, tol_gap_rel: 1e-12, ..Default::default() }
 }
 
 fn converged(s: QpStatus) -> bool {
@@ -56,13 +57,18 @@ fn compare(qp: &OcpQp, label: &str, check_primal: bool) {
         let mut ipm = IpmSolver::new(qp, tight_ipm()).unwrap();
         let at = ipm.solve(qp).unwrap().clone();
         let bt = clarabel_ref::solve(qp, &tight_reference()).unwrap();
-        assert!(converged(at.status), "{label}: tight ipm {:?}", at.status);
+        assert_eq!(at.status, QpStatus::Solved, "{label}: tight ipm");
         assert!(converged(bt.status), "{label}: tight clarabel {:?}", bt.status);
         assert!((at.objective - bt.objective).abs() <= 1e-6 * scale, "{label}: tight objective");
+        // 1e-6 relative to the trajectory's magnitude (forces reach ~20 N here).
         let d = at.primal_distance(&bt);
-        assert!(d <= 1e-6, "{label}: primal distance {d}");
+        assert!(d <= 1e-6 * bt.primal_norm().max(1.0), "{label}: primal distance {d}");
     }
-    // Independent feasibility check of the IPM's primal on the original data.
+    check_feasible(qp, &a, label);
+}
+
+/// Independent feasibility check of a primal on the original data.
+fn check_feasible(qp: &OcpQp, a: &QpSolution, label: &str) {
     for (k, st) in qp.stages.iter().enumerate() {
         if let Some(dy) = &st.dynamics {
             let defect = &dy.a * &a.x[k] + &dy.b * &a.u[k] + &dy.c - &a.x[k + 1];
@@ -74,12 +80,24 @@ fn compare(qp: &OcpQp, label: &str, check_primal: bool) {
         for i in 0..gz.len() {
             assert!(gz[i] >= st.ineq.lb[i] - 1e-7 && gz[i] <= st.ineq.ub[i] + 1e-7, "{label}: ineq {k}/{i}");
         }
+        for (j, &i) in st.u_bounds.idx.iter().enumerate() {
+            assert!(a.u[k][i] >= st.u_bounds.lb[j] - 1e-7 && a.u[k][i] <= st.u_bounds.ub[j] + 1e-7, "{label}: u bound");
+        }
+        if k > 0 {
+            for (j, &i) in st.x_bounds.idx.iter().enumerate() {
+                assert!(a.x[k][i] >= st.x_bounds.lb[j] - 1e-7 && a.x[k][i] <= st.x_bounds.ub[j] + 1e-7, "{label}: x bound");
+            }
+        }
+        for c in &st.cones {
+            let w = &c.tx * &a.x[k] + &c.tu * &a.u[k] + &c.t;
+            assert!(w[0] >= w.rows(1, w.len() - 1).norm() - 1e-7, "{label}: cone at {k}");
+        }
     }
 }
 
 #[test]
 fn random_robot_qps_agree_with_clarabel() {
-    for seed in 0..4 {
+    for seed in 0..5 {
         let qp = robot_qp(10, seed);
         compare(&qp, &format!("seed {seed}"), true);
     }
@@ -95,12 +113,26 @@ fn random_robot_qps_have_active_constraints() {
 }
 
 #[test]
-fn psd_only_hessian_agrees_in_objective() {
-    // Zero cost on the arm wrench: H is only PSD; the optimum value is unique, the wrench may
-    // not be, so only the objective and feasibility are compared.
+fn psd_only_hessian_is_solved_and_brackets_the_regularised_optimum() {
+    // Zero cost on the arm wrench: H is only PSD. Clarabel 0.11 stops with NumericalError on
+    // these after one iteration, so the reference is the same QP with a 1e-6 weight put back
+    // on the wrench, which Clarabel solves: the PSD optimum f0 and the regularised one f1
+    // satisfy f0 ≤ f1 ≤ f0 + ½·1e-6·Σ‖w_k‖² (w from the PSD solution).
     for seed in 10..12 {
-        let qp = robot_qp_with(10, seed, GenOptions { psd_only: true, ..Default::default() });
-        compare(&qp, &format!("psd seed {seed}"), false);
+        let opt = GenOptions { psd_only: true, ..Default::default() };
+        let qp0 = robot_qp_with(10, seed, opt);
+        let qp1 = robot_qp_with(10, seed, GenOptions { wrench_reg: 1e-6, ..opt });
+        compare(&qp1, &format!("regularised seed {seed}"), true);
+        let mut ipm = IpmSolver::new(&qp0, IpmSettings::default()).unwrap();
+        let s0 = ipm.solve(&qp0).unwrap().clone();
+        assert_eq!(s0.status, QpStatus::Solved, "psd seed {seed}");
+        let s1 = clarabel_ref::solve(&qp1, &ReferenceSettings::default()).unwrap();
+        assert_eq!(s1.status, QpStatus::Solved);
+        let wsq: f64 = s0.u.iter().filter(|u| u.len() > 0).map(|u| u.rows(12, 6).norm_squared()).sum();
+        let tol = 1e-7 * s1.objective.abs();
+        assert!(s0.objective <= s1.objective + tol, "psd seed {seed}: {} > {}", s0.objective, s1.objective);
+        assert!(s1.objective <= s0.objective + 0.5e-6 * wsq + tol, "psd seed {seed}");
+        check_feasible(&qp0, &s0, "psd");
     }
 }
 

@@ -97,7 +97,8 @@ pub struct EndEffectorIr {
     pub reach_radius: Option<f64>,
 }
 
-/// A named posture: base height and every actuated joint (model order; unnamed joints 0).
+/// A named posture: base height and every actuated joint (model order; joints it does not
+/// name keep their value in `nominal`, or 0 in `nominal` itself).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PostureIr {
     pub name: String,

@@ -19,7 +19,7 @@ use locoman_dsl::{Code, Diagnostic, Document, SourceLoader, Span};
 use super::data::*;
 use super::geometry::{centroid, signed_distance};
 use super::models::{object_model, rpy_rotation};
-use super::robot::lower_robot;
+use super::robot::{RobotCache, lower_robot};
 use super::start::{check_collisions, check_joints, configuration, object_coordinates};
 use super::ProblemIr;
 use crate::contact::{Affordance, AffordanceKind, Catalog, ContactState, EndEffector};
@@ -34,7 +34,9 @@ pub const HANDLE_STANDOFF: f64 = 0.08;
 /// One problem's lowering: the IR when there were no errors, and the diagnostics.
 #[derive(Debug)]
 pub struct Lowering {
+    /// The IR, when no error was found.
     pub ir: Option<ProblemIr>,
+    /// Semantic diagnostics (the dsl's are not repeated here).
     pub diagnostics: Vec<Diagnostic>,
 }
 
@@ -43,7 +45,9 @@ pub struct Lowering {
 pub struct VariantLowering {
     /// `None` for the base task.
     pub variant: Option<String>,
+    /// The IR, when neither the dsl nor the compiler found an error.
     pub ir: Option<ProblemIr>,
+    /// The dsl's and the compiler's diagnostics for this variant.
     pub diagnostics: Vec<Diagnostic>,
 }
 
@@ -79,12 +83,13 @@ pub fn compile_document(doc: &Document, loader: &dyn SourceLoader) -> CompiledDo
     let mut all = doc.diagnostics.clone();
     let parse_errors = doc.diagnostics.iter().any(Diagnostic::is_error);
     let mut variants = Vec::new();
+    let mut cache = RobotCache::default();
     for name in names {
         let lowered = doc.lower(name.as_deref(), loader);
         let mut diagnostics = lowered.diagnostics;
         let mut ir = None;
         if !parse_errors && !diagnostics.iter().any(Diagnostic::is_error) {
-            let l = lower(&lowered.problem, loader);
+            let l = lower_cached(&lowered.problem, loader, &mut cache);
             diagnostics.extend(l.diagnostics);
             ir = l.ir;
         }
@@ -96,17 +101,21 @@ pub fn compile_document(doc: &Document, loader: &dyn SourceLoader) -> CompiledDo
 
 /// Lowers one problem (as built by [`Document::lower`] without errors).
 pub fn lower(problem: &Problem, loader: &dyn SourceLoader) -> Lowering {
+    lower_cached(problem, loader, &mut RobotCache::default())
+}
+
+fn lower_cached(problem: &Problem, loader: &dyn SourceLoader, cache: &mut RobotCache) -> Lowering {
     let mut diags = Vec::new();
-    let ir = build(problem, loader, &mut diags);
+    let ir = build(problem, loader, cache, &mut diags);
     let ir = if diags.iter().any(Diagnostic::is_error) { None } else { ir };
     Lowering { ir, diagnostics: diags }
 }
 
-fn build(problem: &Problem, loader: &dyn SourceLoader, diags: &mut Vec<Diagnostic>) -> Option<ProblemIr> {
+fn build(problem: &Problem, loader: &dyn SourceLoader, cache: &mut RobotCache, diags: &mut Vec<Diagnostic>) -> Option<ProblemIr> {
     let (Some(robot), Some(task)) = (&problem.robot, &problem.task) else {
         return None; // the dsl has reported the missing block
     };
-    let (robot_ir, model) = lower_robot(robot, task, &problem.rules.reach, loader, diags)?;
+    let (robot_ir, model) = lower_robot(robot, task, &problem.rules.reach, loader, cache, diags)?;
     let mut objects: Vec<ObjectIr> = problem.objects.iter().map(|o| lower_object(o, diags)).collect();
     qualify_affordance_names(&mut objects);
     let environment = EnvironmentIr {
@@ -156,7 +165,7 @@ fn build(problem: &Problem, loader: &dyn SourceLoader, diags: &mut Vec<Diagnosti
     if diags.iter().any(Diagnostic::is_error) {
         return None;
     }
-    let ir = match ProblemIr::from_data(data) {
+    let ir = match ProblemIr::with_robot(data, model) {
         Ok(ir) => ir,
         Err(e) => {
             diags.push(Diagnostic::error(Code::Inconsistent, problem_span(problem, robot), format!("the problem does not validate: {e}")));
@@ -379,7 +388,7 @@ fn interval(i: &ast::Interval, what: &str, diags: &mut Vec<Diagnostic>) -> [f64;
     if i.hi <= i.lo {
         diags.push(
             Diagnostic::error(Code::OutOfRange, i.span, format!("the goal interval for {what} is empty: it has zero width"))
-                .with_span_label(format!("{}..{}", i.lo, i.hi))
+                .with_span_label("zero width")
                 .with_help("give a tolerance, e.g. `around(x, 0.1 m)` or `lo..hi` with lo < hi"),
         );
     }

@@ -65,6 +65,12 @@ impl ProblemIr {
     pub fn from_data(data: IrData) -> Result<Self, IrError> {
         let robot = models::robot_model(&data.robot.urdf_text, data.robot.srdf_text.as_deref())
             .map_err(IrError::Urdf)?;
+        Self::with_robot(data, robot)
+    }
+
+    /// [`Self::from_data`] with the robot model already built from the data's URDF text
+    /// (lowering loads each URDF once per document).
+    pub(crate) fn with_robot(data: IrData, robot: RobotModel) -> Result<Self, IrError> {
         models::check_robot_data(&data, &robot).map_err(IrError::Robot)?;
         let objects = data
             .objects

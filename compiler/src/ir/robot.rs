@@ -12,6 +12,13 @@ use super::data::*;
 use super::models::{limb_root_frame, robot_model};
 use crate::contact::{ContactType, LimbCategory};
 
+/// Robot models already built from a URDF (and SRDF) text, so the variants of one document
+/// load their URDF once.
+#[derive(Default)]
+pub(crate) struct RobotCache {
+    models: Vec<(String, Option<String>, RobotModel)>,
+}
+
 /// "`typed` is not a {what} of the URDF" with a did-you-mean suggestion.
 pub(crate) fn unknown(span: Span, typed: &str, what: &str, candidates: &[&str], context: &str) -> Diagnostic {
     let (best, help) = help_for(typed, candidates, what);
@@ -58,11 +65,22 @@ pub(crate) fn lower_robot(
     task: &ast::Task,
     reach: &ast::ReachGate,
     loader: &dyn SourceLoader,
+    cache: &mut RobotCache,
     diags: &mut Vec<Diagnostic>,
 ) -> Option<(RobotIr, RobotModel)> {
     let (urdf_text, srdf_text) = read_sources(r, loader, diags)?;
-    let model = match robot_model(&urdf_text, srdf_text.as_deref()) {
-        Ok(m) => m,
+    let cached = cache.models.iter().find(|(u, s, _)| *u == urdf_text && *s == srdf_text).map(|(_, _, m)| m.clone());
+    let built = match cached {
+        Some(m) => Ok(m),
+        None => robot_model(&urdf_text, srdf_text.as_deref()),
+    };
+    let model = match built {
+        Ok(m) => {
+            if !cache.models.iter().any(|(u, s, _)| *u == urdf_text && *s == srdf_text) {
+                cache.models.push((urdf_text.clone(), srdf_text.clone(), m.clone()));
+            }
+            m
+        }
         Err(e) => {
             diags.push(
                 Diagnostic::error(Code::Inconsistent, r.urdf.span, format!("the URDF `{}` does not load: {e}", r.urdf.value))
@@ -76,7 +94,10 @@ pub(crate) fn lower_robot(
     }
     check_base_link(r, &model, diags);
     let end_effectors = end_effectors(r, task, reach, &model, diags);
-    let postures = r.postures.iter().map(|p| posture(p, &model, diags)).collect();
+    // Joints a posture does not name keep their `nominal` value (then 0).
+    let nominal = r.postures.iter().find(|p| p.name.value == "nominal").map(|p| posture(p, &model, vec![0.0; model.joints.len()], &mut Vec::new()).joints);
+    let base = nominal.unwrap_or_else(|| vec![0.0; model.joints.len()]);
+    let postures = r.postures.iter().map(|p| posture(p, &model, base.clone(), diags)).collect();
     let gaits = r.gaits.iter().map(|g| gait(g, r)).collect();
     let joint_limits = joint_limits(&r.joint_limits, &model, diags);
     let self_collision = self_collision(&r.self_collision, &model, diags);
@@ -177,8 +198,7 @@ fn unknown_joint(model: &RobotModel, name: &str, span: Span) -> Diagnostic {
     unknown(span, name, "joint", &joints, "of the URDF (actuated joints)")
 }
 
-fn posture(p: &ast::Posture, model: &RobotModel, diags: &mut Vec<Diagnostic>) -> PostureIr {
-    let mut joints = vec![0.0; model.joints.len()];
+fn posture(p: &ast::Posture, model: &RobotModel, mut joints: Vec<f64>, diags: &mut Vec<Diagnostic>) -> PostureIr {
     for (name, value) in &p.joints {
         match model.joint_id(&name.value) {
             Some(j) => joints[j] = value.value,

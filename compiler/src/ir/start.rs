@@ -37,8 +37,8 @@ pub(crate) fn check_joints(p: &ast::Posture, ir: &PostureIr, limits: &JointLimit
         }
         let name = &model.joints[j].name;
         let at = p.joints.iter().find(|(n, _)| &n.value == name);
-        let span = at.map_or(p.span, |(_, v)| v.span);
-        let written = if at.is_some() { "" } else { " (not set, so 0)" };
+        let span = at.map_or(p.name.span, |(_, v)| v.span);
+        let written = if at.is_some() { "" } else { " (not set here: the `nominal` value, or 0)" };
         diags.push(
             Diagnostic::error(Code::OutOfRange, span, format!("joint `{name}` starts at {v:.4}{written}, outside its limits [{lo:.4}, {hi:.4}]"))
                 .with_span_label("outside the joint range")
@@ -162,7 +162,7 @@ pub(crate) fn check_collisions(ir: &ProblemIr, start_span: Span, obstacle_spans:
         let mut d = Diagnostic::error(
             Code::Inconsistent,
             start_span,
-            format!("at the start, {} and {} overlap by {:.3} m", scene.names[p.body_a], scene.names[p.body_b], -r.distance.distance),
+            format!("{}at the start, {} and {} overlap by {:.3} m", variant_prefix(ir), scene.names[p.body_a], scene.names[p.body_b], -r.distance.distance),
         )
         .with_span_label("the start state is in collision")
         .with_help("move the robot's start base pose, change the start posture, or move the object or obstacle");
@@ -173,6 +173,11 @@ pub(crate) fn check_collisions(ir: &ProblemIr, start_span: Span, obstacle_spans:
         }
         diags.push(d);
     }
+}
+
+/// `in variant `v`, ` (diagnostics of several variants share the span of the base task).
+fn variant_prefix(ir: &ProblemIr) -> String {
+    ir.data().variant.as_ref().map_or(String::new(), |v| format!("in variant `{v}`, "))
 }
 
 /// Limb roots and affordance positions at the start.

@@ -28,15 +28,18 @@ pub fn lower(doc: &Document, variant: Option<&str>, loader: &dyn SourceLoader) -
         constants: Default::default(),
         diags: Vec::new(),
     };
-    let mut entries = doc.merged_entries();
-    let variants: Vec<Block> = entries
+    // The base task borrows the syntax trees; only a variant clones them to patch.
+    let all = doc.merged_refs();
+    let is_variant = |e: &&Entry| matches!(e, Entry::Block(b) if b.kind.value == "variant");
+    let variants: Vec<&Block> = all
         .iter()
         .filter_map(|e| match e {
-            Entry::Block(b) if b.kind.value == "variant" => Some(b.clone()),
+            Entry::Block(b) if b.kind.value == "variant" => Some(b),
             _ => None,
         })
         .collect();
-    entries.retain(|e| !matches!(e, Entry::Block(b) if b.kind.value == "variant"));
+    let mut owned: Vec<Entry> = Vec::new();
+    let mut patched = false;
     let mut seen: Vec<&Spanned<String>> = Vec::new();
     for v in &variants {
         match &v.label {
@@ -67,7 +70,13 @@ pub fn lower(doc: &Document, variant: Option<&str>, loader: &dyn SourceLoader) -
             .find(|v| v.label.as_ref().is_some_and(|l| l.name.value == name))
         {
             Some(v) => {
-                patch::apply(&mut entries, v, &mut cx.diags);
+                owned = all
+                    .iter()
+                    .filter(|e| !is_variant(e))
+                    .map(|e| (*e).clone())
+                    .collect();
+                patch::apply(&mut owned, v, &mut cx.diags);
+                patched = true;
                 variant_name = v.label.as_ref().map(|l| l.name.clone());
             }
             None => {
@@ -84,9 +93,14 @@ pub fn lower(doc: &Document, variant: Option<&str>, loader: &dyn SourceLoader) -
             }
         }
     }
+    let entries: Vec<&Entry> = if patched {
+        owned.iter().collect()
+    } else {
+        all.iter().filter(|e| !is_variant(e)).copied().collect()
+    };
     constants(&mut cx, &entries);
     let root_span = Span::new(doc.root, 0, 0);
-    let mut top = Reader::new(&mut cx, &entries, "the file", root_span);
+    let mut top = Reader::new(&mut cx, entries.iter().copied(), "the file", root_span);
     top.accept_lets();
     let robots = top.named_blocks(&mut cx, "robot");
     if robots.len() > 1 {
@@ -151,7 +165,7 @@ pub fn lower(doc: &Document, variant: Option<&str>, loader: &dyn SourceLoader) -
 }
 
 /// Evaluate top-level `let`s in order; later ones may use earlier ones.
-fn constants(cx: &mut Cx<'_>, entries: &[Entry]) {
+fn constants(cx: &mut Cx<'_>, entries: &[&Entry]) {
     let mut first: std::collections::HashMap<String, Span> = Default::default();
     for e in entries {
         let Entry::Let(l) = e else { continue };

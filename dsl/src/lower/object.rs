@@ -69,6 +69,7 @@ pub fn lower(cx: &mut Cx<'_>, name: Spanned<String>, b: &BlockRef<'_>) -> Object
     let dynamics = dynamics(cx, &mut r, &kind);
     let shapes = shapes(cx, &mut r);
     let affordances = affordances(cx, &mut r);
+    check_faces(cx, &shapes, &affordances);
     r.finish(cx);
     Object {
         name,
@@ -473,4 +474,25 @@ fn default_width_axis(n: Vec3) -> Vec3 {
     };
     let len = (a * a + b * b + c * c).sqrt();
     vec3([a / len, b / len, c / len], n.span)
+}
+
+/// A surface given as a face must name one of the object's box shapes.
+fn check_faces(cx: &mut Cx<'_>, shapes: &[Shape], affordances: &[Affordance]) {
+    for a in affordances {
+        let AffordanceKind::NonprehensileSurface(Surface::Face { shape, .. }) = &a.kind else {
+            continue;
+        };
+        match shapes.iter().find(|s| s.name.value == shape.value) {
+            Some(s) if matches!(s.geometry, Geometry::Box { .. }) => {}
+            Some(s) => cx.error(
+                Diagnostic::error(Code::Inconsistent, shape.span, format!("`{}` is not a box, so it has no faces", shape.value))
+                    .with_label(s.name.span, "shape defined here")
+                    .with_help("use a box shape, or give the surface as a rectangle (`center`, `normal`, `size`)"),
+            ),
+            None => {
+                let names: Vec<&str> = shapes.iter().map(|s| s.name.value.as_str()).collect();
+                super::refs::unknown_name(cx, "shape", shape, &names);
+            }
+        }
+    }
 }

@@ -24,19 +24,16 @@ pub fn lower(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: 
     let at = r.span();
     let start = match r.block(cx, "start") {
         Some(sb) => start(cx, &sb, robot, objects),
-        None => {
-            r.missing(cx, "start", "a `start { ... }` block");
-            Start {
-                base: BasePose {
-                    x: param(0.0, at),
-                    y: param(0.0, at),
-                    yaw: param(0.0, at),
-                },
-                posture: Spanned::new("nominal".into(), at),
-                objects: Vec::new(),
-                contacts: Vec::new(),
-            }
-        }
+        None => Start {
+            base: BasePose {
+                x: param(0.0, at),
+                y: param(0.0, at),
+                yaw: param(0.0, at),
+            },
+            posture: Spanned::new("nominal".into(), at),
+            objects: Vec::new(),
+            contacts: Vec::new(),
+        },
     };
     let goal = match r.block(cx, "goal") {
         Some(gb) => goal(cx, &gb, objects),

@@ -39,6 +39,71 @@ fn attr(e: &BytesStart<'_>, key: &str) -> Option<String> {
 
 const JOINT_TYPES: [&str; 4] = ["revolute", "continuous", "prismatic", "fixed"];
 
+/// Numeric attributes of URDF elements and how many numbers each holds.
+fn numeric_arity(attribute: &str) -> Option<usize> {
+    match attribute {
+        "xyz" | "rpy" | "size" | "scale" => Some(3),
+        "value" | "ixx" | "ixy" | "ixz" | "iyy" | "iyz" | "izz" | "radius" | "length" | "lower"
+        | "upper" | "effort" | "velocity" | "damping" | "friction" => Some(1),
+        _ => None,
+    }
+}
+
+/// The `<link>` or `<joint>` being read, and which sub-elements it has (as paths such as
+/// `inertial/mass`).
+struct Owner {
+    element: String,
+    line: usize,
+    is_joint: bool,
+    seen: HashSet<String>,
+}
+
+impl Owner {
+    /// Sub-elements urdf-rs requires, checked here so the error names the element.
+    fn check_complete(&self) -> Result<(), ModelError> {
+        let required: &[&str] = if self.is_joint {
+            &["parent", "child"]
+        } else if self.seen.contains("inertial") {
+            &["inertial/mass", "inertial/inertia"]
+        } else {
+            &[]
+        };
+        for r in required {
+            if !self.seen.contains(*r) {
+                let tag = r.rsplit('/').next().unwrap_or(r);
+                return Err(ModelError::new(
+                    ModelErrorKind::MalformedXml,
+                    &self.element,
+                    format!("missing required <{tag}> element"),
+                )
+                .at_line(Some(self.line)));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Checks that every numeric attribute of `e` parses (NaN and inf parse; they are rejected later
+/// with the element named).
+fn check_numbers(e: &BytesStart<'_>, tag: &str, owner: &str, line: usize) -> Result<(), ModelError> {
+    for a in e.attributes().flatten() {
+        let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
+        let Some(n) = numeric_arity(&key) else { continue };
+        let value = a.unescape_value().map(|v| v.into_owned()).unwrap_or_default();
+        let parts: Vec<&str> = value.split_whitespace().collect();
+        if parts.len() != n || parts.iter().any(|p| p.parse::<f64>().is_err()) {
+            let want = if n == 1 { "a number".to_string() } else { format!("{n} numbers") };
+            return Err(ModelError::new(
+                ModelErrorKind::InvalidValue,
+                owner,
+                format!("<{tag} {key}=\"{value}\">: expected {want}"),
+            )
+            .at_line(Some(line)));
+        }
+    }
+    Ok(())
+}
+
 pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
     let mut reader = Reader::from_str(text);
     reader.config_mut().check_end_names = true;
@@ -46,6 +111,7 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
     // Stack of open element names; the link name of the enclosing <link>, if any.
     let mut stack: Vec<String> = Vec::new();
     let mut current_link: Option<String> = None;
+    let mut owner: Option<Owner> = None;
     let mut saw_root = false;
     loop {
         let pos = reader.buffer_position() as usize;
@@ -62,8 +128,12 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
             Event::Start(e) => (Some(e.clone()), false),
             Event::Empty(e) => (Some(e.clone()), true),
             Event::End(_) => {
-                if stack.pop().as_deref() == Some("link") {
+                stack.pop();
+                if stack.len() == 1 {
                     current_link = None;
+                    if let Some(o) = owner.take() {
+                        o.check_complete()?;
+                    }
                 }
                 continue;
             }
@@ -73,6 +143,22 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
         let Some(e) = start else { continue };
         let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
         let line = line_of(text, pos);
+        if stack.len() >= 2
+            && let Some(o) = &mut owner
+        {
+            let mut path: Vec<&str> = stack[2..].iter().map(String::as_str).collect();
+            path.push(&name);
+            o.seen.insert(path.join("/"));
+            check_numbers(&e, &name, &o.element, line)?;
+        }
+        if stack.len() == 1 && (name == "link" || name == "joint") && attr(&e, "name").is_none() {
+            return Err(ModelError::new(
+                ModelErrorKind::MalformedXml,
+                format!("<{name}>"),
+                "missing the name attribute",
+            )
+            .at_line(Some(line)));
+        }
         if stack.is_empty() {
             if saw_root || name != "robot" {
                 return Err(ModelError::new(
@@ -90,9 +176,21 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
             } else {
                 out.link_lines.insert(link.clone(), line);
             }
+            owner = Some(Owner {
+                element: format!("link \"{link}\""),
+                line,
+                is_joint: false,
+                seen: HashSet::new(),
+            });
             current_link = Some(link);
         } else if stack.len() == 1 && name == "joint" {
             let joint = attr(&e, "name").unwrap_or_default();
+            owner = Some(Owner {
+                element: format!("joint \"{joint}\""),
+                line,
+                is_joint: true,
+                seen: HashSet::new(),
+            });
             out.joint_lines.entry(joint.clone()).or_insert(line);
             let kind = attr(&e, "type").unwrap_or_default();
             if !JOINT_TYPES.contains(&kind.as_str()) {
@@ -116,7 +214,14 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
         {
             out.explicit_inertial.insert(link.clone());
         }
-        if !empty {
+        if empty {
+            if stack.len() == 1
+                && let Some(o) = owner.take()
+            {
+                current_link = None;
+                o.check_complete()?;
+            }
+        } else {
             stack.push(name);
         }
     }

@@ -1,7 +1,7 @@
 <!--
-kind: MalformedXml
-line: 0
-contains: not a valid URDF
+kind: InvalidValue
+line: 7
+contains: link "base": <mass value="heavy">: expected a number
 -->
 <robot name="r">
   <link name="base"><inertial><mass value="heavy"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>

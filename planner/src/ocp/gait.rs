@@ -10,7 +10,7 @@
 use super::structure::{Phase, PhaseKind};
 
 /// Shape parameters of the swing-height profile.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SwingProfile {
     /// Apex height above the higher of liftoff and touchdown, m. Default 0.1.
     pub clearance: f64,
@@ -53,7 +53,7 @@ impl SwingProfile {
 
 /// A periodic gait: the cycle period, each foot's liftoff phase offset (fraction of the cycle)
 /// and its swing duty (fraction of the cycle spent swinging).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PeriodicGait {
     /// Cycle period, s.
     pub period: f64,

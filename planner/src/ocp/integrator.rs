@@ -13,7 +13,7 @@ use super::OcpError;
 use super::centroidal::{CentroidalModel, Derivatives, ModelWorkspace, NodeEval};
 
 /// The integration scheme of each shooting interval.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Scheme {
     /// Heun's method (2 model evaluations per interval).
     #[default]

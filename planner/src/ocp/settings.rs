@@ -8,11 +8,12 @@ use crate::qp::IpmSettings;
 pub struct SqpSettings {
     /// SQP iteration limit. Default 30.
     pub max_iter: usize,
-    /// Largest constraint violation (∞-norm over every kind) of a converged point. Default 1e-7.
+    /// Largest constraint violation (∞-norm over every kind) of a converged point. Default 1e-6
+    /// (the physical-consistency bound on dynamics defects).
     pub tol_feasibility: f64,
-    /// Converged when the accepted step is below `tol_step · (1 + ‖z‖∞)`. Default 1e-5.
+    /// Converged when the accepted step is below `tol_step · (1 + ‖z‖∞)`. Default 1e-4.
     pub tol_step: f64,
-    /// … or when a full step changes the cost by less than `tol_cost · (1 + |J|)`. Default 1e-7.
+    /// … or when a full step changes the cost by less than `tol_cost · (1 + |J|)`. Default 1e-6.
     pub tol_cost: f64,
     /// Smallest line-search step. Default 1e-4.
     pub alpha_min: f64,
@@ -37,9 +38,9 @@ impl Default for SqpSettings {
     fn default() -> Self {
         SqpSettings {
             max_iter: 30,
-            tol_feasibility: 1e-7,
-            tol_step: 1e-5,
-            tol_cost: 1e-7,
+            tol_feasibility: 1e-6,
+            tol_step: 1e-4,
+            tol_cost: 1e-6,
             alpha_min: 1e-4,
             g_max: 1e-2,
             g_min: 1e-6,

@@ -1,7 +1,8 @@
 //! The structure of one contact-driven OCP as plain data: time grid, which contact terms are
 //! active in which time phase, weights, nominal posture and the base reference.
 //!
-//! This is what the compiler (issue 4, item 4) hands to the planner for a mode `(s_k, a_k)`.
+//! This is what the compiler (issue 4, item 4) hands to the planner for a mode `(s_k, a_k)`;
+//! it is serialisable (serde) so it can be written out, cached and diffed.
 //! It lives here for now, in the planner crate, because the compiler crate is being written
 //! concurrently; it depends on nothing but `std`, so moving it is a rename.
 //!
@@ -16,7 +17,7 @@ use super::integrator::Scheme;
 use super::layout::{ContactKind, Layout};
 
 /// What an end effector does during a phase.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum PhaseKind {
     /// On flat ground at `ground_height` (normal +z): zero velocity, force in the friction
     /// cone `‖f_t‖ ≤ μ f_n`.
@@ -43,7 +44,7 @@ pub enum PhaseKind {
 }
 
 /// One phase `[t0, t1)` of an end effector.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Phase {
     /// Start, s (segment time, 0 at the segment start).
     pub t0: f64,
@@ -54,7 +55,7 @@ pub struct Phase {
 }
 
 /// Cost weights (diagonal). Stage costs are integrated (`dt ·`), the terminal cost is not.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Weights {
     /// On `h̄ = (v_com, L/m)`, towards zero.
     pub momentum: [f64; 6],
@@ -103,7 +104,7 @@ impl Default for Weights {
 }
 
 /// An SE(2) base pose `(x, y, yaw)`.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Se2 {
     /// x, m.
     pub x: f64,
@@ -114,7 +115,7 @@ pub struct Se2 {
 }
 
 /// The structure of one segment OCP.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OcpStructure {
     /// Horizon `T`, s (the paper: 1.4 s).
     pub horizon: f64,

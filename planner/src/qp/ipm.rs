@@ -88,6 +88,9 @@ struct Ws {
     tmp2: DVector<f64>,
     psi_c: DVector<f64>,
     psi_o: DVector<f64>,
+    tmp_z: DVector<f64>,
+    tmp_x1: DVector<f64>,
+    req_tmp: DVector<f64>,
 }
 
 impl Ws {
@@ -262,6 +265,9 @@ impl IpmSolver {
                 tmp2: v(nc),
                 psi_c: v(nc),
                 psi_o: v(no),
+                tmp_z: v(nz),
+                tmp_x1: v(nx1),
+                req_tmp: v(ne),
             });
         }
         let nzs: Vec<usize> = ws.iter().map(|w| w.nx + w.nu).collect();
@@ -872,6 +878,51 @@ impl IpmSolver {
         alpha
     }
 
+    /// Whether the current step `Δz` is (to `√tol_infeas`, after normalisation) a certificate
+    /// of dual infeasibility: `HΔz = 0`, `JΔz = 0`, `TΔz ∈ K`, `gᵀΔz < 0`. Only steps much
+    /// longer than the iterate are tested: on an unbounded QP the regularised Newton step
+    /// along the recession direction has length ~1/static_reg.
+    fn unbounded_direction(&mut self, qp: &OcpQp, scale_p: f64) -> bool {
+        let n = self.n_stages();
+        let nd = self.dir.z.iter().map(|v| v.amax()).fold(0.0, f64::max);
+        if !(nd > 1e3 * scale_p) {
+            return false;
+        }
+        let eps = self.settings.tol_infeas.sqrt();
+        let (mut gd, mut hd, mut jd, mut td) = (0.0, 0.0_f64, 0.0_f64, 0.0_f64);
+        for k in 0..n {
+            let (head, tail) = self.ws.split_at_mut(k + 1);
+            let w = &mut head[k];
+            let lay = &self.layout.stages[k];
+            let dz = &self.dir.z[k];
+            let (nx, nu) = (w.nx, w.nu);
+            let zs = if k == 0 { nx } else { 0 };
+            gd += w.g.rows(zs, nx + nu - zs).dot(&dz.rows(zs, nx + nu - zs));
+            w.tmp_z.gemv(1.0, &w.h, dz, 0.0);
+            hd = hd.max(w.tmp_z.rows(zs, nx + nu - zs).amax());
+            if let Some(next) = tail.first() {
+                let d = qp.stages[k].dynamics.as_ref().expect("validated");
+                let e = &mut w.tmp_x1;
+                e.gemv(1.0, &d.a, &dz.rows(0, nx), 0.0);
+                e.gemv(1.0, &d.b, &dz.rows(nx, nu), 1.0);
+                *e -= &self.dir.z[k + 1].rows(0, next.nx);
+                jd = jd.max(e.amax());
+            }
+            if w.y.len() > 0 {
+                w.req_tmp.gemv(1.0, &w.ceq, dz, 0.0);
+                jd = jd.max(w.req_tmp.amax());
+            }
+            apply_t(&w.gmat, &w.tc, &mut w.gz, lay, dz, &mut w.e3o, &mut w.e3c);
+            td = td.max(-w.e3o.min());
+            for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
+                let m = lay.cone_offsets[j + 1] - o;
+                td = td.max(-cones::min_eig(&w.e3c.as_slice()[o..o + m]));
+            }
+        }
+        let g = -gd / nd;
+        g > 0.0 && hd / nd <= eps * g && jd / nd <= eps * g && td / nd <= eps * g
+    }
+
     fn degree(&self) -> usize {
         self.layout.stages.iter().map(|l| l.n_orth() + l.cones.len()).sum()
     }
@@ -1120,6 +1171,10 @@ impl IpmSolver {
                 }
             }
             self.solve_newton(qp, inexact);
+            if self.unbounded_direction(qp, r.scale_p) {
+                status = QpStatus::DualInfeasible;
+                break;
+            }
             let alpha = (set.step_fraction * self.max_step(1e6)).min(1.0);
             for (k, w) in self.ws.iter_mut().enumerate() {
                 w.z.axpy(alpha, &self.dir.z[k], 1.0);

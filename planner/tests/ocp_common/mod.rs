@@ -113,3 +113,115 @@ pub fn trot_structure(model: &CentroidalModel, horizon: f64, dt: f64, t_start: f
     let feet = (0..4).map(|f| gait.phases(f, t_start, horizon, 0.0, MU)).collect();
     structure(model, horizon, dt, feet, target)
 }
+
+use locoman_planner::ocp::{SegmentResult, Shooting};
+use nalgebra::UnitQuaternion;
+
+/// Model configuration of an OCP state, built here independently of the OCP code
+/// (nalgebra's roll-pitch-yaw constructor is the ZYX convention `Rz(ψ) Ry(θ) Rx(φ)`).
+pub fn configuration(model: &CentroidalModel, x: &DVector<f64>) -> Vec<f64> {
+    let nj = model.layout().nj;
+    let r = UnitQuaternion::from_euler_angles(x[11], x[10], x[9]);
+    let mut q = vec![x[6], x[7], x[8], r.i, r.j, r.k, r.w];
+    q.extend_from_slice(&x.as_slice()[12..12 + nj]);
+    q
+}
+
+/// CoM and end-effector positions of a state through locoman-model directly.
+pub fn kinematics(model: &CentroidalModel, x: &DVector<f64>) -> (Vector3<f64>, Vec<Vector3<f64>>) {
+    let robot = model.robot();
+    let mut data = locoman_model::KinematicsData::new(robot);
+    robot.forward_kinematics(&mut data, &configuration(model, x));
+    robot.centroidal_momentum_matrix(&mut data);
+    let feet = model.end_effectors().iter().map(|e| *data.frame_position(e.frame)).collect();
+    (*data.com(), feet)
+}
+
+/// What the physical checks measured.
+#[derive(Debug, Default)]
+pub struct Physics {
+    pub max_defect: f64,
+    pub max_linear_balance: f64,
+    pub max_angular_balance: f64,
+    pub max_cone_violation: f64,
+    pub min_normal_force: f64,
+    pub max_swing_force: f64,
+    pub max_stance_speed: f64,
+    pub max_momentum_mismatch: f64,
+    pub max_joint_limit_violation: f64,
+    pub max_swing_height: f64,
+}
+
+/// The physical-consistency checks of issue 5 on a solved segment, each by an evaluation
+/// separate from the solver's residuals:
+/// - defects re-integrated with a fresh [`Shooting`];
+/// - Newton–Euler: `m Δv_com / dt = Σ f + m g` and `ΔL / dt = Σ (p_i − c) × f_i` (trapezoid over
+///   the node configurations, from locoman-model's FK), whose residual is O(dt²);
+/// - cones and unilaterality on the stance forces; zero force in swing;
+/// - stance-foot speed from finite differences of locoman-model foot positions between nodes;
+/// - the momentum state against `A_G`'s linear part: `m v_com = m · dc/dt` by central differences
+///   of the CoM (O(dt²));
+/// - joint limits.
+pub fn check_physics(model: &CentroidalModel, s: &OcpStructure, r: &SegmentResult) -> Physics {
+    let tr = &r.trajectory;
+    let n = tr.u.len();
+    let m = model.mass();
+    let lay = model.layout();
+    let mut p = Physics { min_normal_force: f64::INFINITY, ..Default::default() };
+    let mut ws = model.workspace();
+    let mut sh = Shooting::new(model);
+    let kin: Vec<_> = tr.x.iter().map(|x| kinematics(model, x)).collect();
+    for k in 0..n {
+        let (x, u) = (&tr.x[k], &tr.u[k]);
+        sh.step(model, &mut ws, s.scheme, x, u, s.dt, Derivatives::None).unwrap();
+        p.max_defect = p.max_defect.max((&sh.x_next - &tr.x[k + 1]).amax());
+        let mut f_sum = Vector3::zeros();
+        let mut tau0 = Vector3::zeros();
+        let mut tau1 = Vector3::zeros();
+        for e in 0..lay.n_ee() {
+            let o = lay.wrench(e);
+            let f = Vector3::new(u[o], u[o + 1], u[o + 2]);
+            f_sum += f;
+            tau0 += (kin[k].1[e] - kin[k].0).cross(&f);
+            tau1 += (kin[k + 1].1[e] - kin[k + 1].0).cross(&f);
+            match s.phase(e, k).kind {
+                PhaseKind::Stance { mu, .. } => {
+                    p.max_cone_violation = p.max_cone_violation.max(f.x.hypot(f.y) - mu * f.z);
+                    p.min_normal_force = p.min_normal_force.min(f.z);
+                    if matches!(s.phase(e, k + 1).kind, PhaseKind::Stance { .. }) {
+                        let v = (kin[k + 1].1[e] - kin[k].1[e]).norm() / s.dt;
+                        p.max_stance_speed = p.max_stance_speed.max(v);
+                    }
+                }
+                PhaseKind::Swing { .. } => {
+                    p.max_swing_force = p.max_swing_force.max(f.amax());
+                    p.max_swing_height = p.max_swing_height.max(kin[k].1[e].z);
+                }
+                PhaseKind::Free => p.max_swing_force = p.max_swing_force.max(u.rows(o, lay.contacts[e].dim()).amax()),
+            }
+        }
+        let x1 = &tr.x[k + 1];
+        let dv = Vector3::new(x1[0] - x[0], x1[1] - x[1], x1[2] - x[2]) * (m / s.dt);
+        let lin = dv - f_sum - model.gravity() * m;
+        p.max_linear_balance = p.max_linear_balance.max(lin.amax());
+        let dl = Vector3::new(x1[3] - x[3], x1[4] - x[4], x1[5] - x[5]) * (m / s.dt);
+        let ang = dl - (tau0 + tau1) * 0.5;
+        p.max_angular_balance = p.max_angular_balance.max(ang.amax());
+        if k > 0 {
+            let vc = (kin[k + 1].0 - kin[k - 1].0) / (2.0 * s.dt);
+            let mismatch = (vc - Vector3::new(x[0], x[1], x[2])).amax();
+            p.max_momentum_mismatch = p.max_momentum_mismatch.max(mismatch);
+        }
+    }
+    let robot = model.robot();
+    for x in &tr.x {
+        for (j, joint) in robot.joints.iter().enumerate() {
+            let q = x[12 + j];
+            let v = (joint.limits.lower - q).max(q - joint.limits.upper).max(0.0);
+            if joint.limits.lower.is_finite() && joint.limits.upper.is_finite() {
+                p.max_joint_limit_violation = p.max_joint_limit_violation.max(v);
+            }
+        }
+    }
+    p
+}

@@ -35,11 +35,13 @@ pub struct GenOptions {
     pub psd_only: bool,
     /// How far the cost's target lies from the feasible reference (activity of constraints).
     pub pull: f64,
+    /// With `psd_only`: a diagonal weight put back on the arm wrench (0 = truly PSD).
+    pub wrench_reg: f64,
 }
 
 impl Default for GenOptions {
     fn default() -> Self {
-        GenOptions { psd_only: false, pull: 3.0 }
+        GenOptions { psd_only: false, pull: 3.0, wrench_reg: 0.0 }
     }
 }
 
@@ -101,6 +103,9 @@ pub fn robot_qp_with(n: usize, seed: u64, opt: GenOptions) -> OcpQp {
             }
             for i in 0..NX {
                 h[(i, i)] += 0.1;
+            }
+            for i in 12..18 {
+                h[(NX + i, NX + i)] += opt.wrench_reg;
             }
         } else {
             for i in 0..nz {

@@ -2,8 +2,11 @@
 //! 2 usage or I/O errors.
 
 pub mod check;
+pub mod compile;
+pub mod explain;
 pub mod fmt;
 pub mod model;
+pub mod pack;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -26,6 +29,13 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Format task files in the canonical style (`--check`: exit 1 if any would change).
     Fmt(fmt::FmtArgs),
+    /// Compile a task file into a self-contained task pack (`-o NAME.lpk`).
+    Compile(compile::CompileArgs),
+    /// Say which rule admits or prunes a contact switch, or list a state's admitted actions.
+    Explain(explain::ExplainArgs),
+    /// Inspect task packs.
+    #[command(subcommand)]
+    Pack(pack::PackCommand),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
@@ -33,5 +43,8 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Model(cmd) => model::run(cmd),
         Command::Check(args) => check::run(args),
         Command::Fmt(args) => fmt::run(args),
+        Command::Compile(args) => compile::run(args),
+        Command::Explain(args) => explain::run(args),
+        Command::Pack(cmd) => pack::run(cmd),
     }
 }

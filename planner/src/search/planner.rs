@@ -1,0 +1,528 @@
+//! The search loop: Algorithm 1 (alternating goal-directed and uniformly random extensions)
+//! with ANA* node selection, and Algorithm 2 (GenerateSuccessors), solved in parallel.
+//!
+//! Determinism: every random draw happens on the calling thread, in loop order; the
+//! successors of a node are solved in parallel but collected and inserted in action-index
+//! order; no decision reads a clock except the time budget. So a seed fixes the tree, whatever
+//! the thread count, as long as the budget is not what stops the search.
+//!
+//! Choices where the paper is silent:
+//! - Algorithm 1's goal-directed loop takes "the node last appended to T"; the text selects
+//!   by ANA*, which is what is done here (before the first solution ANA* is greedy
+//!   best-first, close to the pseudo-code's depth-first descent).
+//! - A node is a goal when the solver's [`ModeSolver::in_goal`] says so; goal nodes have h = 0
+//!   and are popped first, which records the solution (ANA*'s goal test on pop).
+//! - H = N_segments · E_average with N_segments = ⌈continuous count⌉ ≥ 1 off the goal (a
+//!   node outside the goal needs at least one more segment) and E_average floored at
+//!   `min_edge_cost`.
+//! - Random extension grows from the nearest *extendable* node with g < G (not a goal, not
+//!   pruned, superseded or dominated).
+
+use std::collections::HashMap;
+use std::time::{Duration, Instant};
+
+use locoman_compiler::{Action, GateContext, RuleTable, StateIndex, Step};
+use rayon::prelude::*;
+
+use super::SearchError;
+use super::anastar::{AnaOpen, OpenEntry};
+use super::control::{Progress, ProgressEvent, SearchControl};
+use super::reference::reference;
+use super::result::{SearchResult, SearchStats, Solution, StopReason};
+use super::sampling::{Sampler, Target};
+use super::settings::{SearchSettings, StopRule};
+use super::solver::{Mode, ModeSolver, SegmentFailure, SegmentOutcome, SegmentRequest};
+use super::space::{GoalRegion, Metric, ReferenceSpace};
+use super::tree::{Edge, Node, NodeId, NodeStatus, Tree};
+
+/// One planning problem as the search sees it.
+#[derive(Clone, Debug)]
+pub struct SearchProblem<'a, S> {
+    /// The compiled rule table (catalog, state space, rules).
+    pub rules: &'a RuleTable,
+    /// s_init.
+    pub start_contacts: StateIndex,
+    /// x_init.
+    pub start: S,
+    /// Bounds, speed limits and drivers of the reference space.
+    pub space: ReferenceSpace,
+    /// X_goal.
+    pub goal: GoalRegion,
+}
+
+/// A configured search over one problem with one segment solver.
+pub struct Planner<'a, M: ModeSolver> {
+    problem: SearchProblem<'a, M::State>,
+    solver: &'a M,
+    settings: SearchSettings,
+    metric: Metric,
+    reach: Vec<f64>,
+    pool: Option<rayon::ThreadPool>,
+}
+
+impl<'a, M: ModeSolver> Planner<'a, M> {
+    /// Validates the settings, the reference space, the goal and the start, and builds the
+    /// thread pool.
+    pub fn new(problem: SearchProblem<'a, M::State>, solver: &'a M, settings: SearchSettings) -> Result<Self, SearchError> {
+        settings.validate()?;
+        let catalog = problem.rules.rules().catalog();
+        problem.space.validate(catalog.n_affordances())?;
+        problem.goal.validate(&problem.space)?;
+        let start_state = problem.rules.space().state(problem.start_contacts).map_err(SearchError::Rules)?;
+        if let Some(v) = problem.rules.rules().check_state(&start_state).map_err(SearchError::Rules)? {
+            return Err(SearchError::Start(problem.rules.rules().describe_violation(&v)));
+        }
+        let point = solver.reference_point(&problem.start);
+        if point.dim() != problem.space.dim() || !point.is_finite() {
+            return Err(SearchError::Start(format!(
+                "the start state's reference point {point:?} does not fit the {}-dimensional reference space",
+                problem.space.dim()
+            )));
+        }
+        let pool = match settings.threads {
+            0 => None,
+            n => Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|e| SearchError::ThreadPool(e.to_string()))?,
+            ),
+        };
+        Ok(Planner {
+            metric: Metric::new(&problem.space, settings.horizon, settings.metric),
+            reach: problem.space.reach(settings.horizon),
+            problem,
+            solver,
+            settings,
+            pool,
+        })
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &SearchSettings {
+        &self.settings
+    }
+
+    /// The metric used for nearest nodes and pruning.
+    pub fn metric(&self) -> &Metric {
+        &self.metric
+    }
+
+    /// Runs the search until a stop condition (see [`StopReason`]). Errors only when the
+    /// solver breaks its contract or the rule table rejects a query (both bugs, not search
+    /// outcomes); a search without a plan is an `Ok` result whose
+    /// [`failure`](SearchResult::failure) says why.
+    pub fn run(&self, mut control: SearchControl<'_>) -> Result<SearchResult<M::State, M::Segment>, SearchError> {
+        let mut run = Run::new(self);
+        let stop = run.search(&mut control)?;
+        run.stats.elapsed = run.started.elapsed();
+        let progress = run.progress(ProgressEvent::Finished, Duration::ZERO);
+        control.report(&progress);
+        Ok(SearchResult { stop, tree: run.tree, solutions: run.solutions, stats: run.stats })
+    }
+}
+
+/// The mutable state of one run.
+struct Run<'p, 'a, M: ModeSolver> {
+    planner: &'p Planner<'a, M>,
+    tree: Tree<M::State, M::Segment>,
+    open: AnaOpen,
+    by_contacts: HashMap<StateIndex, Vec<NodeId>>,
+    sampler: Sampler,
+    g_best: f64,
+    bound: f64,
+    solutions: Vec<Solution>,
+    stats: SearchStats,
+    started: Instant,
+}
+
+/// One successor to solve.
+struct Job {
+    mode: Mode,
+    reference: super::space::RefPoint,
+}
+
+/// What pruning decides about a new node.
+enum Verdict {
+    /// Drop it (duplicate or dominated).
+    Drop { duplicate: bool },
+    /// Keep it; these nodes are superseded, these open ones dominated.
+    Keep { superseded: Vec<NodeId>, dominated: Vec<NodeId> },
+}
+
+impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
+    fn new(planner: &'p Planner<'a, M>) -> Self {
+        let p = &planner.problem;
+        let solver = planner.solver;
+        let point = solver.reference_point(&p.start);
+        let in_goal = solver.in_goal(&p.start, &p.goal);
+        let root = Node {
+            parent: None,
+            contacts: p.start_contacts,
+            prev: None,
+            to_goal: p.goal.segments_to_goal(&point, &planner.reach),
+            point,
+            state: p.start.clone(),
+            g: 0.0,
+            depth: 0,
+            in_goal,
+            status: NodeStatus::Open,
+        };
+        let mut run = Run {
+            planner,
+            tree: Tree::new(root),
+            open: AnaOpen::new(),
+            by_contacts: HashMap::new(),
+            sampler: Sampler::new(planner.settings.seed),
+            g_best: f64::INFINITY,
+            bound: f64::INFINITY,
+            solutions: Vec::new(),
+            stats: SearchStats::default(),
+            started: Instant::now(),
+        };
+        let root = run.tree.root();
+        run.by_contacts.entry(p.start_contacts).or_default().push(root);
+        let entry = run.entry(root);
+        run.open.insert(entry);
+        run
+    }
+
+    /// Algorithm 1.
+    fn search(&mut self, control: &mut SearchControl<'_>) -> Result<StopReason, SearchError> {
+        let settings = &self.planner.settings;
+        let mut stalled = 0usize;
+        loop {
+            if let Some(stop) = self.should_stop(control) {
+                return Ok(stop);
+            }
+            let mut added = 0usize;
+            // Goal-directed extension.
+            let target = self.sampler.goal_directed(&self.planner.problem.goal, &self.planner.problem.space, settings.goal_sigma);
+            self.stats.goal_samples += 1;
+            for _ in 0..settings.goal_expansions {
+                if let Some(stop) = self.should_stop(control) {
+                    return Ok(stop);
+                }
+                let Some(n) = self.pop_open() else {
+                    break;
+                };
+                if self.tree.node(n).in_goal {
+                    self.record_solution(n, control);
+                    break;
+                }
+                self.tree.node_mut(n).status = NodeStatus::Expanded;
+                added += self.extend(n, &target, control)?;
+            }
+            // Uniformly random extension, until a node is added.
+            for _ in 0..settings.random_attempts {
+                if let Some(stop) = self.should_stop(control) {
+                    return Ok(stop);
+                }
+                let target = self.sampler.uniform(&self.planner.problem.space);
+                self.stats.uniform_samples += 1;
+                let Some(n) = self.tree.nearest(&target.point, &self.planner.metric, None, self.g_best) else {
+                    break;
+                };
+                let k = self.extend(n, &target, control)?;
+                added += k;
+                if k > 0 {
+                    break;
+                }
+            }
+            if added == 0 && self.open.is_empty() {
+                stalled += 1;
+                if stalled >= settings.max_stalled_rounds {
+                    return Ok(StopReason::Exhausted);
+                }
+            } else {
+                stalled = 0;
+            }
+        }
+    }
+
+    fn should_stop(&self, control: &SearchControl<'_>) -> Option<StopReason> {
+        let s = &self.planner.settings;
+        if control.cancel.is_cancelled() {
+            return Some(StopReason::Cancelled);
+        }
+        if let Some(first) = self.solutions.first() {
+            match s.stop {
+                StopRule::FirstSolution => return Some(StopReason::FirstSolution),
+                StopRule::Bound(b) if self.bound <= b => return Some(StopReason::BoundReached),
+                StopRule::Improvement { relative } if self.g_best <= (1.0 - relative) * first.cost => {
+                    return Some(StopReason::ImprovementReached);
+                }
+                _ => {}
+            }
+        }
+        if self.stats.extensions >= s.max_extensions {
+            return Some(StopReason::ExtensionLimit);
+        }
+        if self.started.elapsed() >= s.time_budget {
+            return Some(StopReason::TimeBudget);
+        }
+        None
+    }
+
+    /// The common scale of h: E_average, floored.
+    fn h_scale(&self) -> f64 {
+        let floor = self.planner.settings.min_edge_cost;
+        self.tree.mean_edge_cost().map_or(floor, |e| e.max(floor))
+    }
+
+    /// N_segments of a node: 0 in the goal, else ⌈count⌉ ≥ 1.
+    fn h_units(node: &Node<M::State>) -> f64 {
+        if node.in_goal { 0.0 } else { node.to_goal.ceil().max(1.0) }
+    }
+
+    fn entry(&self, id: NodeId) -> OpenEntry {
+        let n = self.tree.node(id);
+        OpenEntry { id: id.0, g: n.g, h_units: Self::h_units(n), tie: n.to_goal }
+    }
+
+    /// ANA*'s selection; updates the bound and marks nodes pruned on the way.
+    fn pop_open(&mut self) -> Option<NodeId> {
+        let mut pruned = Vec::new();
+        let popped = self.open.pop_best(self.g_best, self.h_scale(), &mut pruned);
+        self.mark_pruned(&pruned);
+        let p = popped?;
+        self.bound = self.bound.min(p.key);
+        Some(NodeId(p.entry.id))
+    }
+
+    fn mark_pruned(&mut self, pruned: &[OpenEntry]) {
+        for e in pruned {
+            self.tree.node_mut(NodeId(e.id)).status = NodeStatus::Pruned;
+            self.stats.pruned_by_bound += 1;
+        }
+    }
+
+    fn record_solution(&mut self, n: NodeId, control: &mut SearchControl<'_>) {
+        let node = self.tree.node_mut(n);
+        node.status = NodeStatus::Goal;
+        self.g_best = node.g;
+        self.solutions.push(Solution {
+            goal: n,
+            cost: self.g_best,
+            edges: self.tree.path_to(n),
+            bound: self.bound,
+            found_at: self.started.elapsed(),
+            extensions: self.stats.extensions,
+        });
+        let pruned = self.open.prune(self.g_best, self.h_scale());
+        self.mark_pruned(&pruned);
+        let progress = self.progress(ProgressEvent::Solution, Duration::ZERO);
+        control.report(&progress);
+    }
+
+    /// Algorithm 2 for node `n` toward `target`; returns the number of nodes added.
+    fn extend(&mut self, n: NodeId, target: &Target, control: &mut SearchControl<'_>) -> Result<usize, SearchError> {
+        let t0 = Instant::now();
+        let planner = self.planner;
+        let (problem, solver) = (&planner.problem, planner.solver);
+        let node = self.tree.node(n);
+        let gate = solver.gate(&node.state);
+        let space = problem.rules.space();
+        let actions: Vec<Action> = problem
+            .rules
+            .admitted_actions(node.contacts, node.prev, gate.as_ref().map(|g| g as &dyn GateContext))
+            .map_err(SearchError::Rules)?
+            .collect();
+        let from_contacts = space.state(node.contacts).map_err(SearchError::Rules)?;
+        let mut jobs = Vec::with_capacity(actions.len());
+        for action in actions {
+            let next = space.apply_index(node.contacts, action).map_err(SearchError::Rules)?;
+            let to_contacts = space.state(next).map_err(SearchError::Rules)?;
+            let driven = problem.space.driven(&from_contacts, &to_contacts);
+            let reference = reference(&problem.space, &planner.reach, &node.point, target, &driven);
+            jobs.push(Job {
+                mode: Mode { state: node.contacts, action, next, from_contacts: from_contacts.clone(), to_contacts },
+                reference,
+            });
+        }
+        let warm = node.parent.map(|e| &self.tree.edge(e).segment);
+        let horizon = planner.settings.horizon;
+        let from = &node.state;
+        let solve = |job: &Job| {
+            let t = Instant::now();
+            let r = solver.solve(SegmentRequest { from, mode: &job.mode, reference: &job.reference, horizon, warm_start: warm });
+            (r, t.elapsed())
+        };
+        let results: Vec<_> = match &planner.pool {
+            Some(pool) => pool.install(|| jobs.par_iter().map(solve).collect()),
+            None => jobs.par_iter().map(solve).collect(),
+        };
+        let (parent_g, parent_depth, parent_contacts) = (node.g, node.depth, node.contacts);
+        let mut added = 0;
+        for (job, (result, dt)) in jobs.into_iter().zip(results) {
+            self.stats.segment_solves += 1;
+            self.stats.solve_time += dt;
+            match result {
+                Err(SegmentFailure { reason }) => self.stats.count_failure(&reason),
+                Ok(outcome) => {
+                    let parent = Parent { id: n, g: parent_g, depth: parent_depth, contacts: parent_contacts };
+                    added += usize::from(self.insert(parent, job, outcome, dt)?);
+                }
+            }
+        }
+        let dt = t0.elapsed();
+        self.stats.extensions += 1;
+        self.stats.extension_time += dt;
+        let progress = self.progress(ProgressEvent::Extension, dt);
+        control.report(&progress);
+        Ok(added)
+    }
+
+    /// Adds one solved successor unless the cost bound or pruning drops it.
+    fn insert(
+        &mut self,
+        parent: Parent,
+        job: Job,
+        outcome: SegmentOutcome<M::State, M::Segment>,
+        dt: Duration,
+    ) -> Result<bool, SearchError> {
+        let planner = self.planner;
+        let (problem, solver, settings) = (&planner.problem, planner.solver, &planner.settings);
+        let SegmentOutcome { terminal, merit, violation, segment } = outcome;
+        if !(merit.is_finite() && merit >= 0.0) || !(violation.is_finite() && violation >= 0.0) {
+            return Err(SearchError::Solver(format!(
+                "mode {:?} returned merit {merit} and violation {violation}; both must be finite and ≥ 0",
+                job.mode.action
+            )));
+        }
+        let point = solver.reference_point(&terminal);
+        if point.dim() != problem.space.dim() || !point.is_finite() {
+            return Err(SearchError::Solver(format!(
+                "a terminal state's reference point {point:?} does not fit the {}-dimensional reference space",
+                problem.space.dim()
+            )));
+        }
+        let switch = if job.mode.action == Action::Keep { 0.0 } else { settings.switch_penalty };
+        let cost = switch + merit;
+        let g = parent.g + cost;
+        if g >= self.g_best {
+            self.stats.rejected_by_cost += 1;
+            return Ok(false);
+        }
+        let in_goal = solver.in_goal(&terminal, &problem.goal);
+        let to_goal = problem.goal.segments_to_goal(&point, &planner.reach);
+        let contacts = job.mode.next;
+        let (superseded, dominated) = match self.pruning(contacts, &point, g, to_goal) {
+            Verdict::Drop { duplicate } => {
+                if duplicate {
+                    self.stats.duplicates += 1;
+                } else {
+                    self.stats.dominated += 1;
+                }
+                return Ok(false);
+            }
+            Verdict::Keep { superseded, dominated } => (superseded, dominated),
+        };
+        for m in superseded {
+            self.open.remove(m.0);
+            self.tree.node_mut(m).status = NodeStatus::Superseded;
+            self.stats.superseded += 1;
+        }
+        for m in dominated {
+            self.open.remove(m.0);
+            self.tree.node_mut(m).status = NodeStatus::Dominated;
+            self.stats.dominated_open += 1;
+        }
+        let node = Node {
+            parent: None,
+            contacts,
+            prev: Some(Step { from: parent.contacts, action: job.mode.action }),
+            state: terminal,
+            point,
+            g,
+            depth: parent.depth + 1,
+            to_goal,
+            in_goal,
+            status: NodeStatus::Open,
+        };
+        let edge = Edge {
+            from: parent.id,
+            to: parent.id,
+            mode: job.mode,
+            reference: job.reference,
+            cost,
+            merit,
+            violation,
+            segment,
+            solve_time: dt,
+        };
+        let id = self.tree.add_child(node, edge);
+        self.by_contacts.entry(contacts).or_default().push(id);
+        let entry = self.entry(id);
+        if entry.g + entry.h_units * self.h_scale() < self.g_best {
+            self.open.insert(entry);
+        } else {
+            self.tree.node_mut(id).status = NodeStatus::Pruned;
+            self.stats.pruned_by_bound += 1;
+        }
+        Ok(true)
+    }
+
+    /// Duplicate and dominance tests against the nodes with the same contact state.
+    fn pruning(&self, contacts: StateIndex, point: &super::space::RefPoint, g: f64, to_goal: f64) -> Verdict {
+        let s = &self.planner.settings;
+        let Some(same) = self.by_contacts.get(&contacts) else {
+            return Verdict::Keep { superseded: Vec::new(), dominated: Vec::new() };
+        };
+        let live = || {
+            same.iter().filter_map(|&m| {
+                let node = self.tree.node(m);
+                (!matches!(node.status, NodeStatus::Superseded | NodeStatus::Dominated))
+                    .then(|| (m, node, self.planner.metric.distance(&node.point, point)))
+            })
+        };
+        for (_, m, d) in live() {
+            if d <= s.duplicate_radius && m.g <= g {
+                return Verdict::Drop { duplicate: true };
+            }
+            if d <= s.dominance_radius && m.g <= g && m.to_goal <= to_goal {
+                return Verdict::Drop { duplicate: false };
+            }
+        }
+        let mut superseded = Vec::new();
+        let mut dominated = Vec::new();
+        for (id, m, d) in live() {
+            if id == self.tree.root() {
+                continue;
+            }
+            if d <= s.duplicate_radius {
+                // Here m.g > g: the new node replaces it.
+                superseded.push(id);
+            } else if d <= s.dominance_radius && m.status == NodeStatus::Open && g <= m.g && to_goal <= m.to_goal {
+                dominated.push(id);
+            }
+        }
+        Verdict::Keep { superseded, dominated }
+    }
+
+    fn progress(&self, event: ProgressEvent, last: Duration) -> Progress {
+        Progress {
+            event,
+            extensions: self.stats.extensions,
+            segment_solves: self.stats.segment_solves,
+            nodes: self.tree.nodes().len(),
+            edges: self.tree.edges().len(),
+            open: self.open.len(),
+            solutions: self.solutions.len(),
+            best_cost: self.g_best,
+            bound: self.bound,
+            elapsed: self.started.elapsed(),
+            last_extension: last,
+            mean_extension: self.stats.mean_extension_time(),
+        }
+    }
+}
+
+/// What [`Run::insert`] needs of the parent.
+#[derive(Clone, Copy)]
+struct Parent {
+    id: NodeId,
+    g: f64,
+    depth: u32,
+    contacts: StateIndex,
+}

@@ -1,0 +1,133 @@
+//! The samples ŷ that steer tree extensions: goal-directed ones from a normal distribution
+//! around the goal region, exploratory ones uniform over the reference-space bounds.
+//!
+//! Every draw comes from one ChaCha8 stream seeded by the settings and is made on the
+//! search's main thread in a fixed order (components in flat order, one draw per sampled
+//! component), so a seed fixes the whole sequence of samples.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+use super::space::{BASE_YAW, GoalRegion, RefPoint, ReferenceSpace, wrap_angle};
+
+/// A sample ŷ. Components marked `free` carry no pull: the reference keeps the node's own
+/// value there (a goal-directed sample leaves components the goal does not constrain free).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Target {
+    /// The sampled point (free components hold the goal-free placeholder 0).
+    pub point: RefPoint,
+    /// Per component, whether it is free.
+    pub free: Vec<bool>,
+}
+
+/// Which distribution a sample came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SampleKind {
+    /// ŷ ~ N around the goal region.
+    GoalDirected,
+    /// ŷ ~ U over the reference-space bounds.
+    Uniform,
+}
+
+/// The seeded source of samples.
+#[derive(Clone, Debug)]
+pub struct Sampler {
+    rng: ChaCha8Rng,
+}
+
+impl Sampler {
+    /// A sampler for a seed.
+    pub fn new(seed: u64) -> Self {
+        Sampler {
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        }
+    }
+
+    /// ŷ ~ N: per constrained component, mean = interval centre and standard deviation =
+    /// `sigma_scale` × half-width (a degenerate interval gives its point); free components stay
+    /// free. Samples are clamped into the bounds (yaw wrapped).
+    pub fn goal_directed(&mut self, goal: &GoalRegion, space: &ReferenceSpace, sigma_scale: f64) -> Target {
+        let dim = space.dim();
+        let mut point = RefPoint::new([0.0; 3], vec![0.0; space.n_objects()]);
+        let mut free = vec![true; dim];
+        for (i, is_free) in free.iter_mut().enumerate() {
+            let Some([lo, hi]) = goal.interval(i) else {
+                continue;
+            };
+            *is_free = false;
+            let mean = 0.5 * (lo + hi);
+            let sigma = sigma_scale * 0.5 * (hi - lo);
+            let v = match Normal::new(mean, sigma) {
+                Ok(n) if sigma > 0.0 => n.sample(&mut self.rng),
+                _ => mean,
+            };
+            point.set(i, v);
+        }
+        space.clamp(&mut point);
+        Target { point, free }
+    }
+
+    /// ŷ ~ U over the bounds, every component drawn (yaw over its bounds, then wrapped).
+    pub fn uniform(&mut self, space: &ReferenceSpace) -> Target {
+        let dim = space.dim();
+        let mut point = RefPoint::new([0.0; 3], vec![0.0; space.n_objects()]);
+        for i in 0..dim {
+            let [lo, hi] = space.bounds(i);
+            let v = self.rng.random_range(lo..hi);
+            point.set(i, if i == BASE_YAW { wrap_angle(v) } else { v });
+        }
+        Target { point, free: vec![false; dim] }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use locoman_compiler::AffordanceId;
+    use std::f64::consts::PI;
+
+    fn space() -> ReferenceSpace {
+        ReferenceSpace {
+            base_bounds: [[-5.0, 5.0], [-2.0, 2.0], [-PI, PI]],
+            object_bounds: vec![[0.0, 2.0]],
+            max_base_speed: 0.5,
+            max_yaw_rate: 1.0,
+            max_object_rates: vec![0.25],
+            object_drivers: vec![vec![AffordanceId(0)]],
+        }
+    }
+
+    #[test]
+    fn same_seed_same_samples_and_bounds_hold() {
+        let goal = GoalRegion { base: [Some([4.0, 4.5]), None, None], objects: vec![Some([1.0, 1.2])] };
+        let (mut a, mut b) = (Sampler::new(7), Sampler::new(7));
+        let mut c = Sampler::new(8);
+        let mut differs = false;
+        for _ in 0..200 {
+            let (ta, tb, tc) = (a.goal_directed(&goal, &space(), 1.0), b.goal_directed(&goal, &space(), 1.0), c.goal_directed(&goal, &space(), 1.0));
+            assert_eq!(ta, tb);
+            differs |= ta != tc;
+            assert_eq!(ta.free, vec![false, true, true, false]);
+            assert!((-5.0..=5.0).contains(&ta.point.base[0]));
+            let u = a.uniform(&space());
+            assert_eq!(u, b.uniform(&space()));
+            c.uniform(&space());
+            assert!((-2.0..=2.0).contains(&u.point.base[1]) && (0.0..=2.0).contains(&u.point.objects[0]));
+        }
+        assert!(differs);
+    }
+
+    #[test]
+    fn goal_samples_centre_on_the_goal() {
+        let goal = GoalRegion { base: [Some([1.0, 3.0]), None, None], objects: vec![None] };
+        let mut s = Sampler::new(1);
+        let n = 4000;
+        let xs: Vec<f64> = (0..n).map(|_| s.goal_directed(&goal, &space(), 1.0).point.base[0]).collect();
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        // N(2, 1): the standard error of the mean is 1/√4000 ≈ 0.016.
+        assert!((mean - 2.0).abs() < 0.08, "mean {mean}");
+        assert!((var.sqrt() - 1.0).abs() < 0.08, "std {}", var.sqrt());
+    }
+}
