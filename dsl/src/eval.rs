@@ -149,6 +149,15 @@ pub fn eval(e: &Expr, scope: &Scope<'_>) -> R {
 }
 
 fn reference(segs: &[RefSeg], span: Span, scope: &Scope<'_>) -> R {
+    // Fast path: a single name that is a constant needs no allocation.
+    if let [RefSeg::Name(n)] = segs
+        && let Some(v) = scope.lookup(&n.value)
+    {
+        return Ok(Val {
+            v: v.v.clone(),
+            span,
+        });
+    }
     let mut names = Vec::with_capacity(segs.len());
     for seg in segs {
         match seg {

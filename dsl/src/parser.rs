@@ -185,6 +185,7 @@ impl Builder {
                 let range = self.expr(it.nth(1).expect("repeat range"));
                 let open_brace = self.span(&it.next().expect("repeat brace"));
                 let (entries, closed) = self.body(it);
+                let entries = std::sync::Arc::new(entries);
                 if !closed {
                     self.unclosed(open_brace, "generator");
                 }
@@ -213,6 +214,7 @@ impl Builder {
                 };
                 let open_brace = self.span(&it.next().expect("brace"));
                 let (entries, closed) = self.body(it);
+                let entries = std::sync::Arc::new(entries);
                 if !closed {
                     self.unclosed(open_brace, &format!("`{}` block", kind.value));
                 }

@@ -13,10 +13,11 @@ use crate::diagnostic::{Code, Diagnostic};
 use crate::span::{Span, Spanned};
 use crate::suggest;
 use crate::syntax::{Block, Entry, Path, Property};
+use std::sync::Arc;
 
 /// Apply the entries of a `variant` block to the top-level entries.
 pub fn apply(top: &mut Vec<Entry>, patch: &Block, diags: &mut Vec<Diagnostic>) {
-    for e in &patch.entries {
+    for e in patch.entries.iter() {
         match e {
             Entry::Let(l) => match top
                 .iter_mut()
@@ -70,8 +71,8 @@ fn merge_block(container: &mut Vec<Entry>, b: &Block, diags: &mut Vec<Diagnostic
     });
     match found {
         Some(target) => {
-            for inner in &b.entries {
-                apply_entry(&mut target.entries, inner, diags);
+            for inner in b.entries.iter() {
+                apply_entry(Arc::make_mut(&mut target.entries), inner, diags);
             }
         }
         None => container.push(Entry::Block(b.clone())),
@@ -167,7 +168,7 @@ fn walk<'c>(
         let Entry::Block(b) = &mut container[i] else {
             unreachable!("find_block returns blocks")
         };
-        container = &mut b.entries;
+        container = Arc::make_mut(&mut b.entries);
     }
     Some(container)
 }

@@ -85,7 +85,7 @@ impl<'e> BlockRef<'e> {
     pub fn reader(&self, cx: &mut Cx<'_>, what: &str) -> Reader<'e> {
         Reader::with_binds(
             cx,
-            &self.block.entries,
+            self.block.entries.iter(),
             self.binds.clone(),
             what,
             self.block.kind.span,
@@ -700,7 +700,7 @@ fn expand<'e>(
                     span: r.var.span,
                 },
             ));
-            expand(cx, &r.entries, Rc::new(b), out);
+            expand(cx, r.entries.iter(), Rc::new(b), out);
         }
     }
 }

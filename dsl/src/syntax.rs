@@ -6,6 +6,7 @@
 //! is bounded by [`crate::parser::MAX_NESTING`].
 
 use crate::span::{Span, Spanned};
+use std::sync::Arc;
 
 /// A parsed file.
 #[derive(Clone, Debug, Default)]
@@ -71,7 +72,8 @@ pub struct ForbidStmt {
 pub struct Repeat {
     pub var: Spanned<String>,
     pub range: Expr,
-    pub entries: Vec<Entry>,
+    /// Shared so that variants copy a block only when they change it (`Arc::make_mut`).
+    pub entries: Arc<Vec<Entry>>,
     /// False when the closing `}` is missing.
     pub closed: bool,
     pub open_brace: Span,
@@ -106,7 +108,8 @@ pub struct Property {
 pub struct Block {
     pub kind: Spanned<String>,
     pub label: Option<Label>,
-    pub entries: Vec<Entry>,
+    /// Shared so that variants copy a block only when they change it (`Arc::make_mut`).
+    pub entries: Arc<Vec<Entry>>,
     pub closed: bool,
     pub open_brace: Span,
     pub span: Span,

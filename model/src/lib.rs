@@ -5,6 +5,7 @@ pub mod object;
 
 pub mod configuration;
 pub mod derivatives;
+pub mod dynamics;
 pub mod error;
 pub mod geometry;
 pub mod kinematics;

@@ -16,7 +16,10 @@ use locoman_planner::qp::{IpmSettings, IpmSolver, QpStatus};
 
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("qp");
-    group.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3));
     for n in [28usize, 47] {
         let qp = qp_common::robot_qp(n, 2026);
         let mut ipm = IpmSolver::new(&qp, IpmSettings::default()).expect("valid QP");
@@ -38,7 +41,11 @@ fn bench(c: &mut Criterion) {
             bch.iter(|| ipm.solve(qp).expect("valid QP").status)
         });
         group.bench_with_input(BenchmarkId::new("clarabel", n), &qp, |bch, qp| {
-            bch.iter(|| clarabel_ref::solve(qp, &ReferenceSettings::default()).expect("valid QP").status)
+            bch.iter(|| {
+                clarabel_ref::solve(qp, &ReferenceSettings::default())
+                    .expect("valid QP")
+                    .status
+            })
         });
     }
     group.finish();

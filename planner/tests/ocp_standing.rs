@@ -11,11 +11,27 @@ fn standing_still_carries_the_weight() {
     let x0 = standing_state(&model);
     let s = standing_structure(&model, 1.4, 0.05);
     let mut solver = SegmentSolver::new(&model, s.clone(), SqpSettings::default()).unwrap();
-    let r = solver.solve(&x0, None).unwrap();
+    // A poor initial guess: the weight split evenly (not balancing the arm's moment), joints
+    // and momentum perturbed at every node.
+    let mut guess = solver.default_guess(&x0);
+    let lay = model.layout().clone();
+    for (k, (x, u)) in guess.x.iter_mut().zip(guess.u.iter_mut()).enumerate() {
+        for e in 0..4 {
+            u[lay.wrench(e) + 2] = model.mass() * GRAVITY / 4.0;
+        }
+        if k > 0 {
+            for i in 0..x.len() {
+                if i < 6 || i >= 12 {
+                    x[i] += 0.05 * ((k * 7 + i * 3) as f64).sin();
+                }
+            }
+        }
+    }
+    let r = solver.solve(&x0, Some(&guess)).unwrap();
     assert_eq!(r.status, SqpStatus::Converged, "{:?}", r.message);
+    assert!(r.iterations >= 2, "the guess needed work: {} iterations", r.iterations);
     let p = check_physics(&model, &s, &r);
     eprintln!("{p:?}");
-    let lay = model.layout();
     let mg = model.mass() * GRAVITY;
     for (k, u) in r.trajectory.u.iter().enumerate() {
         let fz: f64 = (0..4).map(|e| u[lay.wrench(e) + 2]).sum();

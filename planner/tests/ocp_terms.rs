@@ -5,7 +5,7 @@ mod ocp_common;
 use locoman_planner::ocp::cost::{Quadratic, base_tracking, force_reference, input_penalty, posture};
 use locoman_planner::ocp::terms::swing::Swing;
 use locoman_planner::ocp::terms::{friction_cone, joint_limits, stance, swing};
-use locoman_planner::ocp::{CentroidalModel, Derivatives, GRAVITY, Layout, Se2, SwingProfile, Weights};
+use locoman_planner::ocp::{CentroidalModel, Derivatives, GRAVITY, Layout, Scheme, Se2, Shooting, SwingProfile, Weights};
 use nalgebra::{DMatrix, DVector};
 use ocp_common::*;
 
@@ -43,13 +43,48 @@ fn check_term(model: &CentroidalModel, rows: usize, term: Term<'_>) {
     assert!(jx.amax() + ju.amax() > 0.0, "the Jacobian is not trivially zero");
 }
 
+/// The stance term `(p(F(x, u)) − p(x)) / dt` against finite differences through a fresh
+/// Runge–Kutta interval.
 #[test]
-fn stance_velocity_matches_finite_differences() {
+fn stance_displacement_matches_finite_differences() {
     let model = locobot();
-    check_term(&model, 3, Box::new(|ev, _u, v, jac| match jac {
-        Some((jx, ju)) => stance::evaluate(ev, 1, v, Some((jx.as_view_mut(), ju.as_view_mut()))),
-        None => stance::evaluate(ev, 1, v, None),
-    }));
+    let (x, u) = generic_point(&model);
+    let nx = x.len();
+    let dt = 0.05;
+    let n_ee = model.layout().n_ee();
+    let eval = |x: &DVector<f64>, u: &DVector<f64>, deriv: Derivatives| {
+        let mut ws = model.workspace();
+        let mut sh = Shooting::new(&model);
+        sh.step(&model, &mut ws, Scheme::Rk2, x, u, dt, deriv).unwrap();
+        let mut pn = vec![nalgebra::Vector3::zeros(); n_ee];
+        let mut jn = vec![DMatrix::zeros(3, nx); n_ee];
+        model.end_effector_positions(&mut ws, sh.x_next.as_slice(), &mut pn, Some(&mut jn));
+        let ev = &sh.stages[0];
+        let d = stance::Displacement { p: &ev.ee_pos[1], p_next: &pn[1], jac: &ev.ee_pos_x[1], jac_next: &jn[1], a: &sh.a, b: &sh.b, dt };
+        let mut v = vec![0.0; 3];
+        let (mut jx, mut ju) = (DMatrix::zeros(3, nx), DMatrix::zeros(3, u.len()));
+        stance::evaluate(&d, &mut v, Some((jx.as_view_mut(), ju.as_view_mut())));
+        let mut v2 = vec![0.0; 3];
+        stance::value(&ev.ee_pos[1], &pn[1], dt, &mut v2);
+        assert_eq!(v, v2);
+        (DVector::from_vec(v), jx, ju)
+    };
+    let (_, jx, ju) = eval(&x, &u, Derivatives::First);
+    let h = 1e-6;
+    for (z, j, is_x) in [(&x, &jx, true), (&u, &ju, false)] {
+        for c in 0..z.len() {
+            let (mut p, mut m) = (z.clone(), z.clone());
+            p[c] += h;
+            m[c] -= h;
+            let (vp, vm) = if is_x {
+                (eval(&p, &u, Derivatives::None).0, eval(&m, &u, Derivatives::None).0)
+            } else {
+                (eval(&x, &p, Derivatives::None).0, eval(&x, &m, Derivatives::None).0)
+            };
+            let err = ((vp - vm) / (2.0 * h) - j.column(c)).amax();
+            assert!(err <= 1e-5 * j.amax().max(1.0), "column {c}: error {err:e}");
+        }
+    }
 }
 
 #[test]
@@ -152,9 +187,22 @@ fn cost_terms_match_finite_differences() {
     assert!((r.yaw - (3.0 + std::f64::consts::PI - 3.0)).abs() < 1e-12, "yaw interpolates the short way: {}", r.yaw);
     check_cost(nx, nu, &x, &u, &|x, _u, q| base_tracking::add(x.as_slice(), &r, 10.0, 5.0, q));
     let mut u_ref = DVector::zeros(nu);
-    force_reference::write(&lay, model.mass(), GRAVITY, &[true, false, true, true, false], u_ref.as_mut_slice());
-    let fz: f64 = (0..5).map(|e| u_ref[lay.wrench(e) + 2]).sum();
-    assert!((fz - model.mass() * GRAVITY).abs() < 1e-9 && u_ref[lay.wrench(1) + 2] == 0.0);
+    let com = nalgebra::Vector3::new(0.05, 0.02, 0.5);
+    let feet: Vec<_> = [(0.35, 0.18), (0.35, -0.18), (-0.35, 0.18), (-0.35, -0.18), (0.5, 0.0)]
+        .iter()
+        .map(|(x, y)| nalgebra::Vector3::new(*x, *y, 0.0))
+        .collect();
+    force_reference::write(&lay, model.mass(), GRAVITY, &[true, true, true, true, false], &com, &feet, u_ref.as_mut_slice());
+    let (mut fz, mut mx, mut my) = (0.0, 0.0, 0.0);
+    for e in 0..4 {
+        let f = u_ref[lay.wrench(e) + 2];
+        fz += f;
+        mx += f * (feet[e].y - com.y);
+        my += f * (feet[e].x - com.x);
+    }
+    assert!((fz - model.mass() * GRAVITY).abs() < 1e-9, "carries the weight: {fz}");
+    assert!(mx.abs() < 1e-9 && my.abs() < 1e-9, "balances the moment about the CoM: {mx}, {my}");
+    assert!(u_ref[lay.wrench(4) + 2] == 0.0);
     check_cost(nx, nu, &x, &u, &|_x, u, q| input_penalty::add(&lay, u.as_slice(), u_ref.as_slice(), (1e-3, 1e-2, 0.5), 0.05, q));
     let _ = Layout::JOINTS;
 }

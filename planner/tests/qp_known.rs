@@ -1,7 +1,9 @@
 //! Tiny hand-built QPs with known optima, solved by the structured IPM and by Clarabel.
 
 use locoman_planner::qp::clarabel_ref::{self, ReferenceSettings};
-use locoman_planner::qp::{IpmSettings, IpmSolver, OcpQp, QpError, QpSolution, QpStatus, StageDims};
+use locoman_planner::qp::{
+    IpmSettings, IpmSolver, OcpQp, QpError, QpSolution, QpStatus, StageDims,
+};
 use nalgebra::{DMatrix, DVector, dmatrix, dvector};
 
 fn solve_both(qp: &OcpQp) -> (QpSolution, QpSolution) {
@@ -13,7 +15,11 @@ fn solve_both(qp: &OcpQp) -> (QpSolution, QpSolution) {
 
 fn plain(nx: usize, nu: usize, n: usize) -> Vec<StageDims> {
     (0..=n)
-        .map(|k| StageDims { nx, nu: if k == n { 0 } else { nu }, ..Default::default() })
+        .map(|k| StageDims {
+            nx,
+            nu: if k == n { 0 } else { nu },
+            ..Default::default()
+        })
         .collect()
 }
 
@@ -61,9 +67,18 @@ fn unconstrained_lqr_matches_the_riccati_closed_form() {
     let (ipm, cl) = solve_both(&qp);
     for s in [&ipm, &cl] {
         assert_eq!(s.status, QpStatus::Solved);
-        assert!((s.objective - cost).abs() < 1e-8 * cost.max(1.0), "{} vs {cost}", s.objective);
+        assert!(
+            (s.objective - cost).abs() < 1e-8 * cost.max(1.0),
+            "{} vs {cost}",
+            s.objective
+        );
         for (k, u) in us.iter().enumerate() {
-            assert!((&s.u[k] - u).amax() < 1e-6, "stage {k}: {} vs {}", s.u[k], u);
+            assert!(
+                (&s.u[k] - u).amax() < 1e-6,
+                "stage {k}: {} vs {}",
+                s.u[k],
+                u
+            );
         }
         assert!((&s.x[n] - &x).amax() < 1e-6);
     }
@@ -110,7 +125,11 @@ fn soc_projection_has_the_closed_form_optimum() {
     // ½‖u − p‖² = ½‖u‖² − pᵀu + ½‖p‖²; the constant ½‖p‖² = 5 is not in the QP.
     for s in [&ipm, &cl] {
         assert_eq!(s.status, QpStatus::Solved);
-        assert!((&s.u[0] - dvector![2.0, 2.0, 0.0]).amax() < 1e-6, "{}", s.u[0]);
+        assert!(
+            (&s.u[0] - dvector![2.0, 2.0, 0.0]).amax() < 1e-6,
+            "{}",
+            s.u[0]
+        );
         assert!((s.objective - (1.0 - 5.0)).abs() < 1e-7, "{}", s.objective);
     }
 }
@@ -132,7 +151,11 @@ fn friction_cone_is_active_on_a_sideways_push() {
     // on f_x = 0.5 f_z → f_z = (2·4·0.5 + 2·2)/(2(1 + 0.25)) … solved: f_z = 3.2, f_x = 1.6.
     for s in [&ipm, &cl] {
         assert_eq!(s.status, QpStatus::Solved);
-        assert!((&s.u[0] - dvector![1.6, 0.0, 3.2]).amax() < 1e-6, "{}", s.u[0]);
+        assert!(
+            (&s.u[0] - dvector![1.6, 0.0, 3.2]).amax() < 1e-6,
+            "{}",
+            s.u[0]
+        );
     }
 }
 
@@ -160,7 +183,10 @@ fn terminal_state_equality_is_met_exactly() {
     assert!(ipm.primal_distance(&cl) < 1e-6);
     assert!((&ipm.eq_multipliers[n] - &cl.eq_multipliers[n]).amax() < 1e-5);
     for k in 0..n {
-        assert!((&ipm.costates[k] - &cl.costates[k]).amax() < 1e-5, "stage {k}");
+        assert!(
+            (&ipm.costates[k] - &cl.costates[k]).amax() < 1e-5,
+            "stage {k}"
+        );
     }
 }
 
@@ -183,7 +209,12 @@ fn conflicting_equality_and_bound_are_primal_infeasible() {
     qp.stages[1].u_bounds.ub = vec![1.0];
     let (ipm, cl) = solve_both(&qp);
     assert_eq!(cl.status, QpStatus::PrimalInfeasible);
-    assert_eq!(ipm.status, QpStatus::PrimalInfeasible, "after {} iterations", ipm.info.iterations);
+    assert_eq!(
+        ipm.status,
+        QpStatus::PrimalInfeasible,
+        "after {} iterations",
+        ipm.info.iterations
+    );
 }
 
 /// A bound on the fixed x0 that x0 violates: infeasible before any iteration.
@@ -208,17 +239,31 @@ fn bad_input_is_an_error_naming_the_stage() {
     let mut solver = IpmSolver::new(&qp, IpmSettings::default()).unwrap();
     qp.stages[2].r[(0, 0)] = f64::NAN;
     match solver.solve(&qp) {
-        Err(QpError::NonFinite { stage: 2, field: "r", .. }) => {}
+        Err(QpError::NonFinite {
+            stage: 2,
+            field: "r",
+            ..
+        }) => {}
         other => panic!("{other:?}"),
     }
     qp.stages[2].r[(0, 0)] = 1.0;
     qp.stages[1].dynamics.as_mut().unwrap().b = DMatrix::zeros(3, 1);
-    assert!(matches!(solver.solve(&qp), Err(QpError::Dimension { stage: 1, field: "dynamics.b", .. })));
+    assert!(matches!(
+        solver.solve(&qp),
+        Err(QpError::Dimension {
+            stage: 1,
+            field: "dynamics.b",
+            ..
+        })
+    ));
     let other = OcpQp::new(&plain(2, 2, 3)).unwrap();
     assert!(matches!(solver.solve(&other), Err(QpError::Structure(_))));
     let mut dims = plain(2, 1, 1);
     dims[0].u_bounded = vec![4];
-    assert!(matches!(OcpQp::new(&dims), Err(QpError::IndexOutOfRange { stage: 0, .. })));
+    assert!(matches!(
+        OcpQp::new(&dims),
+        Err(QpError::IndexOutOfRange { stage: 0, .. })
+    ));
     let mut qp = OcpQp::new(&plain(1, 1, 1)).unwrap();
     qp.stages[0].ineq = locoman_planner::qp::Inequalities {
         gx: DMatrix::zeros(1, 1),
@@ -226,18 +271,48 @@ fn bad_input_is_an_error_naming_the_stage() {
         lb: DVector::from_element(1, 2.0),
         ub: DVector::from_element(1, 1.0),
     };
-    assert!(matches!(qp.validate(), Err(QpError::BoundOrder { stage: 0, .. })));
+    assert!(matches!(
+        qp.validate(),
+        Err(QpError::BoundOrder { stage: 0, .. })
+    ));
 }
 
 #[test]
 fn settings_are_validated() {
     assert!(IpmSettings::default().validate().is_ok());
-    let bad = IpmSettings { step_fraction: 1.0, ..Default::default() };
-    assert!(matches!(bad.validate(), Err(QpError::Settings { field: "step_fraction", .. })));
-    let bad = IpmSettings { tol_feas: f64::NAN, ..Default::default() };
-    assert!(matches!(bad.validate(), Err(QpError::Settings { field: "tol_feas", .. })));
+    let bad = IpmSettings {
+        step_fraction: 1.0,
+        ..Default::default()
+    };
+    assert!(matches!(
+        bad.validate(),
+        Err(QpError::Settings {
+            field: "step_fraction",
+            ..
+        })
+    ));
+    let bad = IpmSettings {
+        tol_feas: f64::NAN,
+        ..Default::default()
+    };
+    assert!(matches!(
+        bad.validate(),
+        Err(QpError::Settings {
+            field: "tol_feas",
+            ..
+        })
+    ));
     let qp = OcpQp::new(&plain(1, 1, 1)).unwrap();
-    assert!(IpmSolver::new(&qp, IpmSettings { max_iter: 0, ..Default::default() }).is_err());
+    assert!(
+        IpmSolver::new(
+            &qp,
+            IpmSettings {
+                max_iter: 0,
+                ..Default::default()
+            }
+        )
+        .is_err()
+    );
 }
 
 /// A free input with a linear cost and no effect on anything: unbounded below.
@@ -255,5 +330,10 @@ fn unbounded_qp_is_dual_infeasible() {
     qp.stages[2].q = dmatrix![1.0];
     let (ipm, cl) = solve_both(&qp);
     assert_eq!(cl.status, QpStatus::DualInfeasible);
-    assert_eq!(ipm.status, QpStatus::DualInfeasible, "after {} iterations", ipm.info.iterations);
+    assert_eq!(
+        ipm.status,
+        QpStatus::DualInfeasible,
+        "after {} iterations",
+        ipm.info.iterations
+    );
 }

@@ -126,7 +126,8 @@ fn scene(ir: &ProblemIr) -> Result<Scene, String> {
             disabled.push((x, y));
         }
     }
-    let filter = PairFilter { robot_self: sc.enabled, disabled, ..PairFilter::default() };
+    // Only overlaps matter here: pairs certainly apart are skipped before GJK.
+    let filter = PairFilter { robot_self: sc.enabled, disabled, activation_distance: 0.0, ..PairFilter::default() };
     let model = CollisionModel::new(bodies, &filter).map_err(|e| e.to_string())?;
     Ok(Scene { model, names, poses })
 }

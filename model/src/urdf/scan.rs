@@ -85,14 +85,28 @@ impl Owner {
 
 /// Checks that every numeric attribute of `e` parses (NaN and inf parse; they are rejected later
 /// with the element named).
-fn check_numbers(e: &BytesStart<'_>, tag: &str, owner: &str, line: usize) -> Result<(), ModelError> {
+fn check_numbers(
+    e: &BytesStart<'_>,
+    tag: &str,
+    owner: &str,
+    line: usize,
+) -> Result<(), ModelError> {
     for a in e.attributes().flatten() {
         let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
-        let Some(n) = numeric_arity(&key) else { continue };
-        let value = a.unescape_value().map(|v| v.into_owned()).unwrap_or_default();
+        let Some(n) = numeric_arity(&key) else {
+            continue;
+        };
+        let value = a
+            .unescape_value()
+            .map(|v| v.into_owned())
+            .unwrap_or_default();
         let parts: Vec<&str> = value.split_whitespace().collect();
         if parts.len() != n || parts.iter().any(|p| p.parse::<f64>().is_err()) {
-            let want = if n == 1 { "a number".to_string() } else { format!("{n} numbers") };
+            let want = if n == 1 {
+                "a number".to_string()
+            } else {
+                format!("{n} numbers")
+            };
             return Err(ModelError::new(
                 ModelErrorKind::InvalidValue,
                 owner,

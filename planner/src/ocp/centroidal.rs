@@ -219,6 +219,47 @@ impl CentroidalModel {
         *ws.data.com()
     }
 
+    /// End-effector positions of state `x` and, if `jac` is given, `∂p_i/∂x` (3 × nx each):
+    /// forward kinematics and frame Jacobians only, for terms evaluated at a node's successor.
+    pub fn end_effector_positions(
+        &self,
+        ws: &mut ModelWorkspace,
+        x: &[f64],
+        pos: &mut [Vector3<f64>],
+        jac: Option<&mut [DMatrix<f64>]>,
+    ) {
+        self.write_configuration(x, &mut ws.q);
+        self.robot.forward_kinematics(&mut ws.data, &ws.q);
+        for (i, ee) in self.ees.iter().enumerate() {
+            pos[i] = *ws.data.frame_position(ee.frame);
+        }
+        let Some(jac) = jac else { return };
+        let e = Vector3::new(x[Layout::BASE_EULER], x[Layout::BASE_EULER + 1], x[Layout::BASE_EULER + 2]);
+        let rot = euler::rotation(&e);
+        let eb = rot.transpose() * euler::rate_to_world(&e);
+        let (cq, nj) = (self.layout.configuration(), self.layout.nj);
+        for (i, ee) in self.ees.iter().enumerate() {
+            self.robot.frame_jacobian(&ws.data, ee.frame, &mut ws.jac);
+            let out = &mut jac[i];
+            out.fill(0.0);
+            for r in 0..3 {
+                for c in 0..3 {
+                    let mut a = 0.0;
+                    let mut b = 0.0;
+                    for k in 0..3 {
+                        a += ws.jac[(r, k)] * rot[(c, k)];
+                        b += ws.jac[(r, 3 + k)] * eb[(k, c)];
+                    }
+                    out[(r, cq + c)] = a;
+                    out[(r, cq + 3 + c)] = b;
+                }
+                for j in 0..nj {
+                    out[(r, cq + 6 + j)] = ws.jac[(r, 6 + j)];
+                }
+            }
+        }
+    }
+
     /// Evaluate `f(x, u)`, kinematic quantities and, if asked, all first derivatives.
     ///
     /// Fails (without panicking) on a non-finite state or a singular base map

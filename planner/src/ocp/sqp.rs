@@ -20,7 +20,7 @@
 
 use std::time::Instant;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Vector3};
 
 use super::centroidal::{CentroidalModel, Derivatives, GRAVITY, ModelWorkspace};
 use super::cost::{Quadratic, base_tracking, force_reference, input_penalty, posture};
@@ -96,6 +96,8 @@ pub struct SegmentSolver<'m> {
     eq_val: DVector<f64>,
     cu_full: DMatrix<f64>,
     tu_full: DMatrix<f64>,
+    next_pos: Vec<Vector3<f64>>,
+    next_jac: Vec<DMatrix<f64>>,
     ground: f64,
 }
 
@@ -143,12 +145,7 @@ impl<'m> SegmentSolver<'m> {
         if !ground.is_finite() {
             ground = 0.0;
         }
-        let mut u_ref = Vec::with_capacity(n);
-        for p in &plans {
-            let mut r = DVector::zeros(nu);
-            force_reference::write(lay, model.mass(), GRAVITY, &p.stance, r.as_mut_slice());
-            u_ref.push(r);
-        }
+        let u_ref = vec![DVector::zeros(nu); n];
         let robot = model.robot();
         let (pos_limits, vel_limits) = if structure.joint_limits {
             (joint_limits::position_limits(robot), joint_limits::velocity_limits(robot))
@@ -204,6 +201,8 @@ impl<'m> SegmentSolver<'m> {
             eq_val: DVector::zeros(max_eq.max(6)),
             cu_full: DMatrix::zeros(max_eq, nu),
             tu_full: DMatrix::zeros(friction_cone::DIM, nu),
+            next_pos: vec![Vector3::zeros(); lay.n_ee()],
+            next_jac: vec![DMatrix::zeros(3, nx); lay.n_ee()],
             ground,
         })
     }
@@ -223,9 +222,21 @@ impl<'m> SegmentSolver<'m> {
         self.n
     }
 
+    /// Set the force reference of every node from the CoM and foot positions at `x_init`.
+    fn update_force_reference(&mut self, x_init: &DVector<f64>) {
+        let model = self.model;
+        let com = model.com(&mut self.ws, x_init.as_slice());
+        model.end_effector_positions(&mut self.ws, x_init.as_slice(), &mut self.next_pos, None);
+        for (k, p) in self.plans.iter().enumerate() {
+            let lay = model.layout();
+            force_reference::write(lay, model.mass(), GRAVITY, &p.stance, &com, &self.next_pos, self.u_ref[k].as_mut_slice());
+        }
+    }
+
     /// The default initial guess: every state at `x_init`, inputs at the weight-compensating
     /// reference.
-    pub fn default_guess(&self, x_init: &DVector<f64>) -> Trajectory {
+    pub fn default_guess(&mut self, x_init: &DVector<f64>) -> Trajectory {
+        self.update_force_reference(x_init);
         Trajectory {
             t: (0..=self.n).map(|k| self.structure.time(k)).collect(),
             x: vec![x_init.clone(); self.n + 1],
@@ -274,6 +285,7 @@ impl<'m> SegmentSolver<'m> {
         if x_init.iter().any(|v| !v.is_finite()) {
             return Err(OcpError::Numerical("the initial state is not finite".into()));
         }
+        self.update_force_reference(x_init);
         let mut traj = match guess {
             Some(g) => {
                 if g.x.len() != n + 1 || g.u.len() != n {
@@ -469,6 +481,8 @@ impl<'m> SegmentSolver<'m> {
         for k in 0..n {
             let (x, u) = (&traj.x[k], &traj.u[k]);
             self.shoot.step(model, &mut self.ws, self.structure.scheme, x, u, dt, Derivatives::First)?;
+            let xn = self.shoot.x_next.as_slice();
+            model.end_effector_positions(&mut self.ws, xn, &mut self.next_pos, Some(&mut self.next_jac));
             self.cost(start, k, x, Some(u), true);
             let plan = &self.plans[k];
             let act = &plan.active;
@@ -501,7 +515,19 @@ impl<'m> SegmentSolver<'m> {
                 let jx = st.eq.cx.rows_mut(r, m);
                 let ju = self.cu_full.rows_mut(r, m);
                 match item.kind {
-                    TermKind::StanceVelocity => stance::evaluate(ev, item.ee, value, Some((jx, ju))),
+                    TermKind::StanceVelocity => {
+                        let e = item.ee;
+                        let d = stance::Displacement {
+                            p: &ev.ee_pos[e],
+                            p_next: &self.next_pos[e],
+                            jac: &ev.ee_pos_x[e],
+                            jac_next: &self.next_jac[e],
+                            a: &self.shoot.a,
+                            b: &self.shoot.b,
+                            dt,
+                        };
+                        stance::evaluate(&d, value, Some((jx, ju)));
+                    }
                     TermKind::SwingHeight => {
                         let sw = item.swing.as_ref().expect("swing rows carry their swing");
                         let (prof, gain) = (&self.structure.swing, self.structure.swing_gain);
@@ -577,6 +603,7 @@ impl<'m> SegmentSolver<'m> {
         for k in 0..n {
             let (x, u) = (&traj.x[k], &traj.u[k]);
             self.shoot.step(model, &mut self.ws, self.structure.scheme, x, u, dt, Derivatives::None)?;
+            model.end_effector_positions(&mut self.ws, self.shoot.x_next.as_slice(), &mut self.next_pos, None);
             self.cost(start, k, x, Some(u), false);
             cost += self.quad.value;
             for i in 0..lay.nx() {
@@ -590,7 +617,7 @@ impl<'m> SegmentSolver<'m> {
                 let (r, m) = (item.row, item.rows);
                 let value = &mut self.eq_val.as_mut_slice()[r..r + m];
                 match item.kind {
-                    TermKind::StanceVelocity => stance::evaluate(ev, item.ee, value, None),
+                    TermKind::StanceVelocity => stance::value(&ev.ee_pos[item.ee], &self.next_pos[item.ee], dt, value),
                     TermKind::SwingHeight => {
                         let sw = item.swing.as_ref().expect("swing rows carry their swing");
                         let (prof, gain) = (&self.structure.swing, self.structure.swing_gain);

@@ -36,7 +36,13 @@ pub struct ReferenceSettings {
 
 impl Default for ReferenceSettings {
     fn default() -> Self {
-        ReferenceSettings { tol_feas: 1e-8, tol_gap_abs: 1e-8, tol_gap_rel: 1e-8, max_iter: 200, constant_row_tol: 1e-9 }
+        ReferenceSettings {
+            tol_feas: 1e-8,
+            tol_gap_abs: 1e-8,
+            tol_gap_rel: 1e-8,
+            max_iter: 200,
+            constant_row_tol: 1e-9,
+        }
     }
 }
 
@@ -103,7 +109,11 @@ pub fn convert(qp: &OcpQp, constant_row_tol: f64) -> Result<Option<ClarabelForm>
         }
     };
     // Cost.
-    let mut p = Triplets { i: vec![], j: vec![], v: vec![] };
+    let mut p = Triplets {
+        i: vec![],
+        j: vec![],
+        v: vec![],
+    };
     let mut q = vec![0.0; nvar];
     let mut constant = 0.0;
     for (k, st) in qp.stages.iter().enumerate() {
@@ -143,13 +153,22 @@ pub fn convert(qp: &OcpQp, constant_row_tol: f64) -> Result<Option<ClarabelForm>
         }
     }
     // Constraints: zero cone rows first, then orthant rows, then cones.
-    let mut a = Triplets { i: vec![], j: vec![], v: vec![] };
+    let mut a = Triplets {
+        i: vec![],
+        j: vec![],
+        v: vec![],
+    };
     let mut b = Vec::new();
     let mut row = 0;
     let mut dyn_rows = vec![0; n];
     let mut eq_rows = vec![0; n];
     // Adds −coef·z_k to row `row`, returns the constant coef·z_k part from x_0.
-    let add_row = |a: &mut Triplets, row: usize, k: usize, coef: &mut dyn FnMut(usize) -> f64, nz: usize| -> f64 {
+    let add_row = |a: &mut Triplets,
+                   row: usize,
+                   k: usize,
+                   coef: &mut dyn FnMut(usize) -> f64,
+                   nz: usize|
+     -> f64 {
         let mut c0 = 0.0;
         for c in 0..nz {
             let v = coef(c);
@@ -165,7 +184,13 @@ pub fn convert(qp: &OcpQp, constant_row_tol: f64) -> Result<Option<ClarabelForm>
         dyn_rows[k] = row;
         if let Some(d) = &st.dynamics {
             for i in 0..d.c.len() {
-                let mut coef = |c: usize| if c < nx { d.a[(i, c)] } else { d.b[(i, c - nx)] };
+                let mut coef = |c: usize| {
+                    if c < nx {
+                        d.a[(i, c)]
+                    } else {
+                        d.b[(i, c - nx)]
+                    }
+                };
                 let c0 = add_row(&mut a, row, k, &mut coef, nx + nu);
                 a.push(row, col(k + 1, i).expect("x_{k+1} is a variable"), 1.0);
                 b.push(d.c[i] + c0);
@@ -174,7 +199,13 @@ pub fn convert(qp: &OcpQp, constant_row_tol: f64) -> Result<Option<ClarabelForm>
         }
         eq_rows[k] = row;
         for &i in &layout.stages[k].eq_rows {
-            let mut coef = |c: usize| if c < nx { -st.eq.cx[(i, c)] } else { -st.eq.cu[(i, c - nx)] };
+            let mut coef = |c: usize| {
+                if c < nx {
+                    -st.eq.cx[(i, c)]
+                } else {
+                    -st.eq.cu[(i, c - nx)]
+                }
+            };
             let c0 = add_row(&mut a, row, k, &mut coef, nx + nu);
             b.push(st.eq.rhs[i] + c0);
             row += 1;
@@ -191,7 +222,14 @@ pub fn convert(qp: &OcpQp, constant_row_tol: f64) -> Result<Option<ClarabelForm>
             row += 1;
         }
         for lr in &lay.lin_rows {
-            let mut coef = |c: usize| lr.sign * if c < nx { st.ineq.gx[(lr.row, c)] } else { st.ineq.gu[(lr.row, c - nx)] };
+            let mut coef = |c: usize| {
+                lr.sign
+                    * if c < nx {
+                        st.ineq.gx[(lr.row, c)]
+                    } else {
+                        st.ineq.gu[(lr.row, c - nx)]
+                    }
+            };
             let c0 = add_row(&mut a, row, k, &mut coef, nx + nu);
             b.push(lr.t + c0);
             row += 1;
@@ -210,7 +248,13 @@ pub fn convert(qp: &OcpQp, constant_row_tol: f64) -> Result<Option<ClarabelForm>
         for &j in &layout.stages[k].cones {
             let cone = &st.cones[j];
             for r in 0..cone.dim() {
-                let mut coef = |c: usize| if c < nx { cone.tx[(r, c)] } else { cone.tu[(r, c - nx)] };
+                let mut coef = |c: usize| {
+                    if c < nx {
+                        cone.tx[(r, c)]
+                    } else {
+                        cone.tu[(r, c - nx)]
+                    }
+                };
                 let c0 = add_row(&mut a, row, k, &mut coef, nx + nu);
                 b.push(cone.t[r] + c0);
                 row += 1;
@@ -220,7 +264,18 @@ pub fn convert(qp: &OcpQp, constant_row_tol: f64) -> Result<Option<ClarabelForm>
     }
     let p = CscMatrix::new_from_triplets(nvar, nvar, p.i, p.j, p.v);
     let a = CscMatrix::new_from_triplets(row, nvar, a.i, a.j, a.v);
-    Ok(Some(ClarabelForm { p, q, a, b, cones, constant, offsets, dyn_rows, eq_rows, layout }))
+    Ok(Some(ClarabelForm {
+        p,
+        q,
+        a,
+        b,
+        cones,
+        constant,
+        offsets,
+        dyn_rows,
+        eq_rows,
+        layout,
+    }))
 }
 
 /// Solve `qp` with Clarabel.
@@ -228,10 +283,27 @@ pub fn solve(qp: &OcpQp, settings: &ReferenceSettings) -> Result<QpSolution, QpE
     let start = Instant::now();
     let n = qp.stages.len();
     let mut sol = QpSolution {
-        x: qp.stages.iter().map(|s| nalgebra::DVector::zeros(s.nx())).collect(),
-        u: qp.stages.iter().map(|s| nalgebra::DVector::zeros(s.nu())).collect(),
-        costates: qp.stages.iter().skip(1).map(|s| nalgebra::DVector::zeros(s.nx())).collect(),
-        eq_multipliers: qp.stages.iter().map(|s| nalgebra::DVector::zeros(s.eq.rhs.len())).collect(),
+        x: qp
+            .stages
+            .iter()
+            .map(|s| nalgebra::DVector::zeros(s.nx()))
+            .collect(),
+        u: qp
+            .stages
+            .iter()
+            .map(|s| nalgebra::DVector::zeros(s.nu()))
+            .collect(),
+        costates: qp
+            .stages
+            .iter()
+            .skip(1)
+            .map(|s| nalgebra::DVector::zeros(s.nx()))
+            .collect(),
+        eq_multipliers: qp
+            .stages
+            .iter()
+            .map(|s| nalgebra::DVector::zeros(s.eq.rhs.len()))
+            .collect(),
         ..Default::default()
     };
     sol.x[0].copy_from(&qp.x0);
@@ -254,8 +326,12 @@ pub fn solve(qp: &OcpQp, settings: &ReferenceSettings) -> Result<QpSolution, QpE
     let cl = &solver.solution;
     sol.status = match cl.status {
         SolverStatus::Solved => QpStatus::Solved,
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => QpStatus::PrimalInfeasible,
-        SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => QpStatus::DualInfeasible,
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            QpStatus::PrimalInfeasible
+        }
+        SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
+            QpStatus::DualInfeasible
+        }
         SolverStatus::AlmostSolved => QpStatus::AlmostSolved,
         SolverStatus::MaxIterations | SolverStatus::MaxTime => QpStatus::MaxIterations,
         _ => QpStatus::NumericalError,

@@ -32,7 +32,15 @@ fn shape(m: &DMatrix<f64>, op: Op) -> (usize, usize, isize, isize) {
 ///
 /// Panics only on a dimension mismatch, which is a programming error inside this crate
 /// (all shapes are fixed when the workspace is built).
-pub fn gemm(alpha: f64, a: &DMatrix<f64>, opa: Op, b: &DMatrix<f64>, opb: Op, beta: f64, c: &mut DMatrix<f64>) {
+pub fn gemm(
+    alpha: f64,
+    a: &DMatrix<f64>,
+    opa: Op,
+    b: &DMatrix<f64>,
+    opb: Op,
+    beta: f64,
+    c: &mut DMatrix<f64>,
+) {
     let (m, k, rsa, csa) = shape(a, opa);
     let (k2, n, rsb, csb) = shape(b, opb);
     assert_eq!(k, k2, "gemm: inner dimensions differ");

@@ -112,10 +112,19 @@ struct Sys {
 impl Sys {
     fn new(z: &[usize], p: &[usize], y: &[usize]) -> Sys {
         let mk = |d: &[usize]| d.iter().map(|&n| DVector::zeros(n)).collect();
-        Sys { z: mk(z), p: mk(p), y: mk(y) }
+        Sys {
+            z: mk(z),
+            p: mk(p),
+            y: mk(y),
+        }
     }
     fn amax(&self) -> f64 {
-        self.z.iter().chain(&self.p).chain(&self.y).map(|v| v.amax()).fold(0.0, f64::max)
+        self.z
+            .iter()
+            .chain(&self.p)
+            .chain(&self.y)
+            .map(|v| v.amax())
+            .fold(0.0, f64::max)
     }
     fn add(&mut self, other: &Sys) {
         for (a, b) in self.z.iter_mut().zip(&other.z) {
@@ -172,7 +181,8 @@ impl IpmSolver {
         qp.validate()?;
         // The layout depends on which constant rows exist; a violated constant row is reported
         // by `solve`, here any layout of the same structure sizes the workspace.
-        let layout = Layout::build(qp, f64::INFINITY).expect("infinite tolerance accepts every constant");
+        let layout =
+            Layout::build(qp, f64::INFINITY).expect("infinite tolerance accepts every constant");
         let mut s = IpmSolver {
             settings,
             dims: qp.dims(),
@@ -272,7 +282,9 @@ impl IpmSolver {
         }
         let nzs: Vec<usize> = ws.iter().map(|w| w.nx + w.nu).collect();
         let nxs: Vec<usize> = ws.iter().map(|w| w.nx).collect();
-        let nx1s: Vec<usize> = (0..n).map(|k| nxs.get(k + 1).copied().unwrap_or(0)).collect();
+        let nx1s: Vec<usize> = (0..n)
+            .map(|k| nxs.get(k + 1).copied().unwrap_or(0))
+            .collect();
         let nes: Vec<usize> = layout.stages.iter().map(|l| l.eq_rows.len()).collect();
         self.hw = nzs.iter().map(|&m| DMatrix::zeros(m, m)).collect();
         self.peq = nzs.iter().map(|&m| DMatrix::zeros(m, m)).collect();
@@ -285,8 +297,16 @@ impl IpmSolver {
         self.solution = QpSolution {
             x: nxs.iter().map(|&m| DVector::zeros(m)).collect(),
             u: ws.iter().map(|w| DVector::zeros(w.nu)).collect(),
-            costates: nx1s.iter().take(n.saturating_sub(1)).map(|&m| DVector::zeros(m)).collect(),
-            eq_multipliers: qp.stages.iter().map(|s| DVector::zeros(s.eq.rhs.len())).collect(),
+            costates: nx1s
+                .iter()
+                .take(n.saturating_sub(1))
+                .map(|&m| DVector::zeros(m))
+                .collect(),
+            eq_multipliers: qp
+                .stages
+                .iter()
+                .map(|s| DVector::zeros(s.eq.rhs.len()))
+                .collect(),
             ..Default::default()
         };
         self.ws = ws;
@@ -359,7 +379,15 @@ impl IpmSolver {
             w.gsc.fill(0.0);
             w.tsc.fill(0.0);
             let pe = &mut self.peq[k];
-            super::dense::gemm(1.0 / delta, &w.ceq, super::dense::Op::T, &w.ceq, super::dense::Op::N, 0.0, pe);
+            super::dense::gemm(
+                1.0 / delta,
+                &w.ceq,
+                super::dense::Op::T,
+                &w.ceq,
+                super::dense::Op::N,
+                0.0,
+                pe,
+            );
         }
     }
 
@@ -406,10 +434,19 @@ impl IpmSolver {
             w.ric -= &w.sc;
             // Lagrangian gradient: grad + Jᵀ(π, y) − Tᵀλ.
             w.rd.fill(0.0);
-            add_t_transpose(&w.gmat, &w.tc, &mut w.coef, lay, -1.0, &w.lo, &w.lc, &mut w.rd);
+            add_t_transpose(
+                &w.gmat,
+                &w.tc,
+                &mut w.coef,
+                lay,
+                -1.0,
+                &w.lo,
+                &w.lc,
+                &mut w.rd,
+            );
             let zs = if k == 0 { nx } else { 0 };
             r.scale_d = r.scale_d.max(w.rd.rows(zs, nx + nu - zs).amax());
-            if w.y.len() > 0 {
+            if !w.y.is_empty() {
                 w.rd.gemv_tr(1.0, &w.ceq, &w.y, 1.0);
             }
             if k > 0 {
@@ -441,13 +478,18 @@ impl IpmSolver {
                 w.rd[i] += w.grad[i];
             }
             // Equalities.
-            if w.y.len() > 0 {
+            if !w.y.is_empty() {
                 w.req.copy_from(&w.erhs);
                 w.req.gemv(1.0, &w.ceq, &w.z, -1.0);
                 farkas_value += w.y.dot(&w.req);
             }
             dual_norm = dual_norm.max(w.y.amax()).max(w.lo.amax()).max(w.lc.amax());
-            r.primal = r.primal.max(w.rdyn.amax()).max(w.req.amax()).max(w.rio.amax()).max(w.ric.amax());
+            r.primal = r
+                .primal
+                .max(w.rdyn.amax())
+                .max(w.req.amax())
+                .max(w.rio.amax())
+                .max(w.ric.amax());
             r.dual = r.dual.max(w.rd.amax());
             r.gap += w.so.dot(&w.lo) + w.sc.dot(&w.lc);
             for i in zstart..nx + nu {
@@ -515,7 +557,11 @@ impl IpmSolver {
     fn scaling(&mut self) -> bool {
         for (k, w) in self.ws.iter_mut().enumerate() {
             let lay = &self.layout.stages[k];
-            if w.so.iter().chain(w.lo.iter()).any(|v| !(*v > 0.0)) {
+            if w.so
+                .iter()
+                .chain(w.lo.iter())
+                .any(|v| v.is_nan() || *v <= 0.0)
+            {
                 return false;
             }
             for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
@@ -543,7 +589,7 @@ impl IpmSolver {
             let w = &self.ws[k];
             let rho = &mut self.rho[k];
             rho.copy_from(&b.z[k]);
-            if b.y[k].len() > 0 {
+            if !b.y[k].is_empty() {
                 rho.gemv_tr(1.0 / delta, &w.ceq, &b.y[k], 1.0);
             }
             rho.neg_mut();
@@ -551,9 +597,10 @@ impl IpmSolver {
             self.dvec[k].neg_mut();
         }
         let out = if to_cor { &mut self.cor } else { &mut self.dir };
-        self.riccati.solve(qp, &mut self.rho, &self.dvec, &mut out.z, &mut out.p);
+        self.riccati
+            .solve(qp, &mut self.rho, &self.dvec, &mut out.z, &mut out.p);
         for k in 0..n {
-            if out.y[k].len() > 0 {
+            if !out.y[k].is_empty() {
                 out.y[k].copy_from(&b.y[k]);
                 out.y[k].gemv(1.0 / delta, &self.ws[k].ceq, &out.z[k], -1.0 / delta);
             }
@@ -570,7 +617,7 @@ impl IpmSolver {
             let e1 = &mut e.z[k];
             e1.copy_from(&b.z[k]);
             e1.gemv(-1.0, &self.hw[k], &d.z[k], 1.0);
-            if d.y[k].len() > 0 {
+            if !d.y[k].is_empty() {
                 e1.gemv_tr(-1.0, &w.ceq, &d.y[k], 1.0);
             }
             if k > 0 {
@@ -591,7 +638,7 @@ impl IpmSolver {
             if k == 0 {
                 e1.rows_mut(0, nx).fill(0.0);
             }
-            if d.y[k].len() > 0 {
+            if !d.y[k].is_empty() {
                 e.y[k].copy_from(&b.y[k]);
                 e.y[k].gemv(-1.0, &w.ceq, &d.z[k], 1.0);
             }
@@ -610,7 +657,7 @@ impl IpmSolver {
         let mut enorm = self.kkt_residual(qp);
         let e0 = enorm;
         for _ in 0..self.settings.refine_max_iter {
-            if !(enorm > tol) {
+            if enorm.is_nan() || enorm <= tol {
                 break;
             }
             std::mem::swap(&mut self.rhs, &mut self.err);
@@ -620,7 +667,7 @@ impl IpmSolver {
             self.dir.add(&self.cor);
             let new = self.kkt_residual(qp);
             self.refine_steps += 1;
-            if !(new < enorm) {
+            if new.is_nan() || new >= enorm {
                 // Undo.
                 for (a, c) in self.dir.z.iter_mut().zip(&self.cor.z) {
                     *a -= c;
@@ -683,7 +730,16 @@ impl IpmSolver {
             }
             let b1 = &mut self.rhs.z[k];
             b1.copy_from(&self.err.z[k]);
-            add_t_transpose(&w.gmat, &w.tc, &mut w.coef, lay, 1.0, &w.psi_o, &w.psi_c, b1);
+            add_t_transpose(
+                &w.gmat,
+                &w.tc,
+                &mut w.coef,
+                lay,
+                1.0,
+                &w.psi_o,
+                &w.psi_c,
+                b1,
+            );
             if k == 0 {
                 b1.rows_mut(0, w.nx).fill(0.0);
             }
@@ -697,7 +753,11 @@ impl IpmSolver {
     fn expand(&mut self, to_cor: bool) {
         for (k, w) in self.ws.iter_mut().enumerate() {
             let lay = &self.layout.stages[k];
-            let dz = if to_cor { &self.cor.z[k] } else { &self.dir.z[k] };
+            let dz = if to_cor {
+                &self.cor.z[k]
+            } else {
+                &self.dir.z[k]
+            };
             let (ds, dl, dsc, dlc) = if to_cor {
                 (&mut w.cso, &mut w.clo, &mut w.csc, &mut w.clc)
             } else {
@@ -738,7 +798,7 @@ impl IpmSolver {
             e1.copy_from(&w.rd);
             e1.neg_mut();
             e1.gemv(-1.0, &w.h, &d.z[k], 1.0);
-            if d.y[k].len() > 0 {
+            if !d.y[k].is_empty() {
                 e1.gemv_tr(-1.0, &w.ceq, &d.y[k], 1.0);
             }
             add_t_transpose(&w.gmat, &w.tc, &mut w.coef, lay, 1.0, &w.dlo, &w.dlc, e1);
@@ -764,7 +824,7 @@ impl IpmSolver {
             }
             norm = norm.max(e1.amax());
             // (2) equality rows.
-            if d.y[k].len() > 0 {
+            if !d.y[k].is_empty() {
                 let e = &mut self.err.y[k];
                 e.copy_from(&w.req);
                 e.neg_mut();
@@ -772,7 +832,9 @@ impl IpmSolver {
                 norm = norm.max(e.amax());
             }
             // (3) −r_i − (TΔz − Δs)
-            apply_t(&w.gmat, &w.tc, &mut w.gz, lay, &d.z[k], &mut w.e3o, &mut w.e3c);
+            apply_t(
+                &w.gmat, &w.tc, &mut w.gz, lay, &d.z[k], &mut w.e3o, &mut w.e3c,
+            );
             for i in 0..w.so.len() {
                 w.e3o[i] = -w.rio[i] - w.e3o[i] + w.dso[i];
                 // (4) orthant: rco − (λΔs + sΔλ)
@@ -786,13 +848,27 @@ impl IpmSolver {
                 let m = lay.cone_offsets[j + 1] - o;
                 let rg = o..o + m;
                 let vj = &w.v.as_slice()[rg.clone()];
-                cones::apply_winv(w.beta[j], vj, &w.dsc.as_slice()[rg.clone()], &mut w.tmp1.as_mut_slice()[rg.clone()]);
-                cones::apply_w(w.beta[j], vj, &w.dlc.as_slice()[rg.clone()], &mut w.tmp2.as_mut_slice()[rg.clone()]);
+                cones::apply_winv(
+                    w.beta[j],
+                    vj,
+                    &w.dsc.as_slice()[rg.clone()],
+                    &mut w.tmp1.as_mut_slice()[rg.clone()],
+                );
+                cones::apply_w(
+                    w.beta[j],
+                    vj,
+                    &w.dlc.as_slice()[rg.clone()],
+                    &mut w.tmp2.as_mut_slice()[rg.clone()],
+                );
                 for i in rg {
                     w.e4c[i] = w.dc[i] - w.tmp1[i] - w.tmp2[i];
                 }
             }
-            norm = norm.max(w.e3o.amax()).max(w.e3c.amax()).max(w.e4o.amax()).max(w.e4c.amax());
+            norm = norm
+                .max(w.e3o.amax())
+                .max(w.e3c.amax())
+                .max(w.e4o.amax())
+                .max(w.e4c.amax());
         }
         norm
     }
@@ -821,17 +897,31 @@ impl IpmSolver {
     /// dominates the dual residual once `λ/s` is large.
     fn solve_newton(&mut self, qp: &OcpQp, inexact: f64) {
         self.primary_q();
-        let qnorm = self
-            .err
-            .amax()
-            .max(self.ws.iter().map(|w| w.e3o.amax().max(w.e3c.amax()).max(w.e4o.amax()).max(w.e4c.amax())).fold(0.0, f64::max));
+        let qnorm = self.err.amax().max(
+            self.ws
+                .iter()
+                .map(|w| {
+                    w.e3o
+                        .amax()
+                        .max(w.e3c.amax())
+                        .max(w.e4o.amax())
+                        .max(w.e4c.amax())
+                })
+                .fold(0.0, f64::max),
+        );
         self.reduce();
         self.solve_reg(qp, false);
         self.expand(false);
         let tol = (self.settings.refine_abstol + self.settings.refine_reltol * qnorm).max(inexact);
+        // The regularised solve is accurate to roughly 1e-8 relative on well-posed steps;
+        // when the iterate's own residuals are far above that, do not spend a residual
+        // evaluation on checking it (an inexact Newton step, corrected by later iterations).
+        if inexact >= 1e-6 * qnorm {
+            return;
+        }
         let mut enorm = self.full_residual(qp);
         for _ in 0..self.settings.refine_max_iter {
-            if !(enorm > tol) {
+            if enorm.is_nan() || enorm <= tol {
                 break;
             }
             self.reduce();
@@ -840,7 +930,7 @@ impl IpmSolver {
             self.add_correction(1.0);
             self.refine_steps += 1;
             let new = self.full_residual(qp);
-            if !(new < enorm) {
+            if new.is_nan() || new >= enorm {
                 self.add_correction(-1.0);
                 break;
             }
@@ -871,7 +961,11 @@ impl IpmSolver {
             for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
                 let m = lay.cone_offsets[j + 1] - o;
                 let r = o..o + m;
-                alpha = cones::max_step(&w.sc.as_slice()[r.clone()], &w.dsc.as_slice()[r.clone()], alpha);
+                alpha = cones::max_step(
+                    &w.sc.as_slice()[r.clone()],
+                    &w.dsc.as_slice()[r.clone()],
+                    alpha,
+                );
                 alpha = cones::max_step(&w.lc.as_slice()[r.clone()], &w.dlc.as_slice()[r], alpha);
             }
         }
@@ -879,13 +973,13 @@ impl IpmSolver {
     }
 
     /// Whether the current step `Δz` is (to `√tol_infeas`, after normalisation) a certificate
-    /// of dual infeasibility: `HΔz = 0`, `JΔz = 0`, `TΔz ∈ K`, `gᵀΔz < 0`. Only steps much
-    /// longer than the iterate are tested: on an unbounded QP the regularised Newton step
-    /// along the recession direction has length ~1/static_reg.
-    fn unbounded_direction(&mut self, qp: &OcpQp, scale_p: f64) -> bool {
+    /// of dual infeasibility: `HΔz = 0`, `JΔz = 0`, `TΔz ∈ K`, `gᵀΔz < 0`. Only steps far
+    /// longer than the gradient scale are tested: on an unbounded QP the regularised Newton
+    /// step along the recession direction has length ~‖g‖/static_reg.
+    fn unbounded_direction(&mut self, qp: &OcpQp, scale_d: f64) -> bool {
         let n = self.n_stages();
         let nd = self.dir.z.iter().map(|v| v.amax()).fold(0.0, f64::max);
-        if !(nd > 1e3 * scale_p) {
+        if nd.is_nan() || nd <= 1e3 * scale_d {
             return false;
         }
         let eps = self.settings.tol_infeas.sqrt();
@@ -908,7 +1002,7 @@ impl IpmSolver {
                 *e -= &self.dir.z[k + 1].rows(0, next.nx);
                 jd = jd.max(e.amax());
             }
-            if w.y.len() > 0 {
+            if !w.y.is_empty() {
                 w.req_tmp.gemv(1.0, &w.ceq, dz, 0.0);
                 jd = jd.max(w.req_tmp.amax());
             }
@@ -924,7 +1018,11 @@ impl IpmSolver {
     }
 
     fn degree(&self) -> usize {
-        self.layout.stages.iter().map(|l| l.n_orth() + l.cones.len()).sum()
+        self.layout
+            .stages
+            .iter()
+            .map(|l| l.n_orth() + l.cones.len())
+            .sum()
     }
 
     /// CVXOPT's starting point.
@@ -1027,7 +1125,9 @@ impl IpmSolver {
 
     fn finite(&self) -> bool {
         self.ws.iter().all(|w| {
-            [&w.z, &w.pi, &w.y, &w.so, &w.lo, &w.sc, &w.lc].iter().all(|v| v.iter().all(|x| x.is_finite()))
+            [&w.z, &w.pi, &w.y, &w.so, &w.lo, &w.sc, &w.lc]
+                .iter()
+                .all(|v| v.iter().all(|x| x.is_finite()))
         })
     }
 
@@ -1059,7 +1159,9 @@ impl IpmSolver {
 
     fn run(&mut self, qp: &OcpQp) -> QpStatus {
         let status = self.iterate(qp);
-        if matches!(status, QpStatus::MaxIterations | QpStatus::NumericalError) && self.best_merit.is_finite() {
+        if matches!(status, QpStatus::MaxIterations | QpStatus::NumericalError)
+            && self.best_merit.is_finite()
+        {
             // Return the best iterate seen, flagged as reduced accuracy if it is close.
             self.restore_best();
             let r = self.residuals(qp);
@@ -1093,7 +1195,15 @@ impl IpmSolver {
             if set.verbose {
                 eprintln!(
                     "ipm {iter:3} obj {:+.10e} pres {:.2e} dres {:.2e} gap {:.2e} farkas {:.2e}/{:.2e} |dual| {:.1e} piv {} ref {}",
-                    r.objective, r.primal, r.dual, r.gap, r.farkas_value, r.farkas_residual, r.dual_norm, self.reg_pivots, self.refine_steps
+                    r.objective,
+                    r.primal,
+                    r.dual,
+                    r.gap,
+                    r.farkas_value,
+                    r.farkas_residual,
+                    r.dual_norm,
+                    self.reg_pivots,
+                    self.refine_steps
                 );
             }
             if !(r.primal.is_finite() && r.dual.is_finite() && r.gap.is_finite()) {
@@ -1112,7 +1222,10 @@ impl IpmSolver {
                 self.best_merit = merit;
                 self.save_best();
             }
-            if r.farkas_value > 0.0 && r.farkas_residual <= set.tol_infeas * r.farkas_value && r.dual_norm > 1.0 / set.tol_infeas.sqrt() {
+            if r.farkas_value > 0.0
+                && r.farkas_residual <= set.tol_infeas * r.farkas_value
+                && r.dual_norm > 1.0 / set.tol_infeas.sqrt()
+            {
                 status = QpStatus::PrimalInfeasible;
                 break;
             }
@@ -1156,22 +1269,40 @@ impl IpmSolver {
                     let m = lay.cone_offsets[j + 1] - o;
                     let rg = o..o + m;
                     let vj = &w.v.as_slice()[rg.clone()];
-                    cones::apply_winv(w.beta[j], vj, &w.dsc.as_slice()[rg.clone()], &mut w.tmp1.as_mut_slice()[rg.clone()]);
-                    cones::apply_w(w.beta[j], vj, &w.dlc.as_slice()[rg.clone()], &mut w.tmp2.as_mut_slice()[rg.clone()]);
+                    cones::apply_winv(
+                        w.beta[j],
+                        vj,
+                        &w.dsc.as_slice()[rg.clone()],
+                        &mut w.tmp1.as_mut_slice()[rg.clone()],
+                    );
+                    cones::apply_w(
+                        w.beta[j],
+                        vj,
+                        &w.dlc.as_slice()[rg.clone()],
+                        &mut w.tmp2.as_mut_slice()[rg.clone()],
+                    );
                     let nuj = &w.nuc.as_slice()[rg.clone()];
                     let corr = &mut w.corr_c.as_mut_slice()[rg.clone()];
-                    cones::jordan_prod(&w.tmp1.as_slice()[rg.clone()], &w.tmp2.as_slice()[rg.clone()], corr);
+                    cones::jordan_prod(
+                        &w.tmp1.as_slice()[rg.clone()],
+                        &w.tmp2.as_slice()[rg.clone()],
+                        corr,
+                    );
                     let nn = &mut w.tmp1.as_mut_slice()[rg.clone()];
                     cones::jordan_prod(nuj, nuj, nn);
                     for (a, c) in nn.iter_mut().zip(corr.iter()) {
                         *a = -*a - c;
                     }
                     nn[0] += sigma * mu;
-                    cones::jordan_div(nuj, &w.tmp1.as_slice()[rg.clone()], &mut w.dc.as_mut_slice()[rg]);
+                    cones::jordan_div(
+                        nuj,
+                        &w.tmp1.as_slice()[rg.clone()],
+                        &mut w.dc.as_mut_slice()[rg],
+                    );
                 }
             }
             self.solve_newton(qp, inexact);
-            if self.unbounded_direction(qp, r.scale_p) {
+            if self.unbounded_direction(qp, r.scale_d) {
                 status = QpStatus::DualInfeasible;
                 break;
             }

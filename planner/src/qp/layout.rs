@@ -89,7 +89,11 @@ impl Layout {
 
     pub fn same_sizes(&self, other: &Layout) -> bool {
         self.stages.len() == other.stages.len()
-            && self.stages.iter().zip(&other.stages).all(|(a, b)| a.same_sizes(b))
+            && self
+                .stages
+                .iter()
+                .zip(&other.stages)
+                .all(|(a, b)| a.same_sizes(b))
     }
 }
 
@@ -106,22 +110,44 @@ fn constant_part(cx_row: impl Iterator<Item = f64>, x0: Option<&OcpQp>) -> f64 {
     }
 }
 
-fn check(stage: usize, what: &'static str, row: usize, violation: f64, scale: f64, tol: f64) -> Result<(), ConstantViolation> {
+fn check(
+    stage: usize,
+    what: &'static str,
+    row: usize,
+    violation: f64,
+    scale: f64,
+    tol: f64,
+) -> Result<(), ConstantViolation> {
     if violation > tol * scale.max(1.0) {
-        Err(ConstantViolation { stage, what, row, violation })
+        Err(ConstantViolation {
+            stage,
+            what,
+            row,
+            violation,
+        })
     } else {
         Ok(())
     }
 }
 
-fn stage_layout(k: usize, st: &Stage, first: Option<&OcpQp>, tol: f64) -> Result<StageLayout, ConstantViolation> {
+fn stage_layout(
+    k: usize,
+    st: &Stage,
+    first: Option<&OcpQp>,
+    tol: f64,
+) -> Result<StageLayout, ConstantViolation> {
     let nx = st.nx();
     let nu = st.nu();
     let x_is_var = first.is_none();
-    let mut lay = StageLayout { nx, nu, ..Default::default() };
+    let mut lay = StageLayout {
+        nx,
+        nu,
+        ..Default::default()
+    };
 
     for i in 0..st.eq.rhs.len() {
-        let var_zero = all_zero(st.eq.cu.row(i).iter()) && (!x_is_var || all_zero(st.eq.cx.row(i).iter()));
+        let var_zero =
+            all_zero(st.eq.cu.row(i).iter()) && (!x_is_var || all_zero(st.eq.cx.row(i).iter()));
         if var_zero {
             let v = constant_part(st.eq.cx.row(i).iter().copied(), first) - st.eq.rhs[i];
             check(k, "equality", i, v.abs(), st.eq.rhs[i].abs(), tol)?;
@@ -130,7 +156,10 @@ fn stage_layout(k: usize, st: &Stage, first: Option<&OcpQp>, tol: f64) -> Result
         }
     }
 
-    let boxes = [(&st.x_bounds, 0usize, "x bound"), (&st.u_bounds, nx, "u bound")];
+    let boxes = [
+        (&st.x_bounds, 0usize, "x bound"),
+        (&st.u_bounds, nx, "u bound"),
+    ];
     for (b, off, what) in boxes {
         for (j, &i) in b.idx.iter().enumerate() {
             let sides = [(b.lb[j], 1.0), (b.ub[j], -1.0)];
@@ -145,14 +174,19 @@ fn stage_layout(k: usize, st: &Stage, first: Option<&OcpQp>, tol: f64) -> Result
             }
             for (bound, sign) in sides {
                 if bound.is_finite() {
-                    lay.box_rows.push(BoxRow { col: off + i, sign, t: -sign * bound });
+                    lay.box_rows.push(BoxRow {
+                        col: off + i,
+                        sign,
+                        t: -sign * bound,
+                    });
                 }
             }
         }
     }
 
     for i in 0..st.ineq.lb.len() {
-        let var_zero = all_zero(st.ineq.gu.row(i).iter()) && (!x_is_var || all_zero(st.ineq.gx.row(i).iter()));
+        let var_zero =
+            all_zero(st.ineq.gu.row(i).iter()) && (!x_is_var || all_zero(st.ineq.gx.row(i).iter()));
         let sides = [(st.ineq.lb[i], 1.0), (st.ineq.ub[i], -1.0)];
         if var_zero {
             let v = constant_part(st.ineq.gx.row(i).iter().copied(), first);
@@ -165,7 +199,11 @@ fn stage_layout(k: usize, st: &Stage, first: Option<&OcpQp>, tol: f64) -> Result
         }
         for (bound, sign) in sides {
             if bound.is_finite() {
-                lay.lin_rows.push(LinRow { row: i, sign, t: -sign * bound });
+                lay.lin_rows.push(LinRow {
+                    row: i,
+                    sign,
+                    t: -sign * bound,
+                });
             }
         }
     }

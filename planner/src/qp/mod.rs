@@ -18,7 +18,9 @@ mod settings;
 mod solution;
 
 pub use ipm::IpmSolver;
-pub use problem::{BoxBounds, Dynamics, Equalities, Inequalities, OcpQp, SecondOrderCone, Stage, StageDims};
+pub use problem::{
+    BoxBounds, Dynamics, Equalities, Inequalities, OcpQp, SecondOrderCone, Stage, StageDims,
+};
 pub use settings::IpmSettings;
 pub use solution::{QpInfo, QpSolution, QpStatus};
 

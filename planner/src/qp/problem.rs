@@ -262,7 +262,12 @@ impl OcpQp {
     }
 }
 
-fn shape_err(stage: usize, field: &'static str, want: (usize, usize), got: (usize, usize)) -> QpError {
+fn shape_err(
+    stage: usize,
+    field: &'static str,
+    want: (usize, usize),
+    got: (usize, usize),
+) -> QpError {
     QpError::Dimension {
         stage,
         field,
@@ -271,22 +276,41 @@ fn shape_err(stage: usize, field: &'static str, want: (usize, usize), got: (usiz
     }
 }
 
-fn check_mat(stage: usize, field: &'static str, m: &DMatrix<f64>, rows: usize, cols: usize) -> Result<(), QpError> {
+fn check_mat(
+    stage: usize,
+    field: &'static str,
+    m: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), QpError> {
     if m.shape() != (rows, cols) {
         return Err(shape_err(stage, field, (rows, cols), m.shape()));
     }
     if let Some(i) = m.iter().position(|v| !v.is_finite()) {
-        return Err(QpError::NonFinite { stage, field, index: i });
+        return Err(QpError::NonFinite {
+            stage,
+            field,
+            index: i,
+        });
     }
     Ok(())
 }
 
-fn check_vec(stage: usize, field: &'static str, v: &DVector<f64>, len: usize) -> Result<(), QpError> {
+fn check_vec(
+    stage: usize,
+    field: &'static str,
+    v: &DVector<f64>,
+    len: usize,
+) -> Result<(), QpError> {
     if v.len() != len {
         return Err(shape_err(stage, field, (len, 1), (v.len(), 1)));
     }
     if let Some(i) = v.iter().position(|v| !v.is_finite()) {
-        return Err(QpError::NonFinite { stage, field, index: i });
+        return Err(QpError::NonFinite {
+            stage,
+            field,
+            index: i,
+        });
     }
     Ok(())
 }
@@ -296,19 +320,40 @@ fn check_symmetric(stage: usize, field: &'static str, m: &DMatrix<f64>) -> Resul
     for j in 0..m.ncols() {
         for i in j + 1..m.nrows() {
             if (m[(i, j)] - m[(j, i)]).abs() > 1e-9 * scale {
-                return Err(QpError::NotSymmetric { stage, field, row: i, col: j });
+                return Err(QpError::NotSymmetric {
+                    stage,
+                    field,
+                    row: i,
+                    col: j,
+                });
             }
         }
     }
     Ok(())
 }
 
-fn check_bound_pair(stage: usize, field: &'static str, lb: f64, ub: f64, index: usize) -> Result<(), QpError> {
+fn check_bound_pair(
+    stage: usize,
+    field: &'static str,
+    lb: f64,
+    ub: f64,
+    index: usize,
+) -> Result<(), QpError> {
     if lb.is_nan() || ub.is_nan() || lb == f64::INFINITY || ub == f64::NEG_INFINITY {
-        return Err(QpError::NonFinite { stage, field, index });
+        return Err(QpError::NonFinite {
+            stage,
+            field,
+            index,
+        });
     }
     if lb > ub {
-        return Err(QpError::BoundOrder { stage, field, index, lb, ub });
+        return Err(QpError::BoundOrder {
+            stage,
+            field,
+            index,
+            lb,
+            ub,
+        });
     }
     Ok(())
 }
@@ -316,14 +361,28 @@ fn check_bound_pair(stage: usize, field: &'static str, lb: f64, ub: f64, index: 
 fn check_box(stage: usize, field: &'static str, b: &BoxBounds, n: usize) -> Result<(), QpError> {
     let m = b.idx.len();
     if b.lb.len() != m || b.ub.len() != m {
-        return Err(shape_err(stage, field, (m, 1), (b.lb.len().min(b.ub.len()), 1)));
+        return Err(shape_err(
+            stage,
+            field,
+            (m, 1),
+            (b.lb.len().min(b.ub.len()), 1),
+        ));
     }
     for (j, &i) in b.idx.iter().enumerate() {
         if i >= n {
-            return Err(QpError::IndexOutOfRange { stage, field, index: i, len: n });
+            return Err(QpError::IndexOutOfRange {
+                stage,
+                field,
+                index: i,
+                len: n,
+            });
         }
         if b.idx[..j].contains(&i) {
-            return Err(QpError::DuplicateIndex { stage, field, index: i });
+            return Err(QpError::DuplicateIndex {
+                stage,
+                field,
+                index: i,
+            });
         }
         check_bound_pair(stage, field, b.lb[j], b.ub[j], j)?;
     }
@@ -354,10 +413,14 @@ fn validate_stage(k: usize, st: &Stage, next_nx: Option<usize>) -> Result<(), Qp
             }
         }
         (Some(_), None) => {
-            return Err(QpError::Structure(format!("stage {k} is terminal but has dynamics")));
+            return Err(QpError::Structure(format!(
+                "stage {k} is terminal but has dynamics"
+            )));
         }
         (None, Some(_)) => {
-            return Err(QpError::Structure(format!("stage {k} is not terminal but has no dynamics")));
+            return Err(QpError::Structure(format!(
+                "stage {k} is not terminal but has no dynamics"
+            )));
         }
     }
     let ne = st.eq.rhs.len();
@@ -378,7 +441,9 @@ fn validate_stage(k: usize, st: &Stage, next_nx: Option<usize>) -> Result<(), Qp
     for c in &st.cones {
         let m = c.t.len();
         if m == 0 {
-            return Err(QpError::Structure(format!("stage {k} has a zero-dimensional cone")));
+            return Err(QpError::Structure(format!(
+                "stage {k} has a zero-dimensional cone"
+            )));
         }
         check_mat(k, "cone.tx", &c.tx, m, nx)?;
         check_mat(k, "cone.tu", &c.tu, m, nu)?;

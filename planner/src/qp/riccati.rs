@@ -78,7 +78,13 @@ impl Riccati {
     }
 
     /// Factor with stage Hessians `hw[k] + peq[k] + static_reg·I`.
-    pub fn factor(&mut self, qp: &OcpQp, hw: &[DMatrix<f64>], peq: &[DMatrix<f64>], reg: Regularization) -> FactorReport {
+    pub fn factor(
+        &mut self,
+        qp: &OcpQp,
+        hw: &[DMatrix<f64>],
+        peq: &[DMatrix<f64>],
+        reg: Regularization,
+    ) -> FactorReport {
         let n = self.stages.len();
         let mut report = FactorReport::default();
         for k in (0..n).rev() {
@@ -108,7 +114,10 @@ impl Riccati {
                 st.hr[(j, j)] += reg.static_reg;
             }
             if let Some(next) = tail.first() {
-                let dynamics = qp.stages[k].dynamics.as_ref().expect("validated: non-terminal stage has dynamics");
+                let dynamics = qp.stages[k]
+                    .dynamics
+                    .as_ref()
+                    .expect("validated: non-terminal stage has dynamics");
                 let pn = &next.hq;
                 dense::gemm(1.0, pn, Op::N, &dynamics.a, Op::N, 0.0, &mut st.ma);
                 dense::gemm(1.0, pn, Op::N, &dynamics.b, Op::N, 0.0, &mut st.mb);

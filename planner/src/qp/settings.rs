@@ -86,7 +86,10 @@ impl IpmSettings {
         ];
         for (field, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(QpError::Settings { field, reason: format!("must be finite and > 0, got {v}") });
+                return Err(QpError::Settings {
+                    field,
+                    reason: format!("must be finite and > 0, got {v}"),
+                });
             }
         }
         if !(self.refine_stop_ratio.is_finite() && self.refine_stop_ratio >= 1.0) {
@@ -108,7 +111,10 @@ impl IpmSettings {
             });
         }
         if self.max_iter == 0 {
-            return Err(QpError::Settings { field: "max_iter", reason: "must be ≥ 1".into() });
+            return Err(QpError::Settings {
+                field: "max_iter",
+                reason: "must be ≥ 1".into(),
+            });
         }
         Ok(())
     }

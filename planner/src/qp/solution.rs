@@ -74,7 +74,12 @@ impl QpSolution {
             return f64::INFINITY;
         }
         let mut d = 0.0_f64;
-        for (a, b) in self.x.iter().zip(&other.x).chain(self.u.iter().zip(&other.u)) {
+        for (a, b) in self
+            .x
+            .iter()
+            .zip(&other.x)
+            .chain(self.u.iter().zip(&other.u))
+        {
             if a.len() != b.len() {
                 return f64::INFINITY;
             }
@@ -85,6 +90,10 @@ impl QpSolution {
 
     /// `max ‖x_k‖∞, ‖u_k‖∞`.
     pub fn primal_norm(&self) -> f64 {
-        self.x.iter().chain(&self.u).map(|v| v.amax()).fold(0.0, f64::max)
+        self.x
+            .iter()
+            .chain(&self.u)
+            .map(|v| v.amax())
+            .fold(0.0, f64::max)
     }
 }

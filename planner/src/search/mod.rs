@@ -32,7 +32,7 @@ pub use control::{CancelToken, Progress, ProgressEvent, SearchControl};
 pub use planner::{Planner, SearchProblem};
 pub use result::{SearchFailure, SearchResult, SearchStats, Solution, StopReason};
 pub use sampling::{SampleKind, Sampler, Target};
-pub use settings::{MetricWeights, SearchSettings, StopRule};
+pub use settings::{FreeComponents, MetricWeights, SearchSettings, StopRule};
 pub use solver::{GatePositions, Mode, ModeSolver, SegmentFailure, SegmentOutcome, SegmentRequest};
 pub use space::{GoalRegion, Metric, RefPoint, ReferenceSpace};
 pub use tree::{Edge, EdgeId, Node, NodeId, NodeStatus, Tree};

@@ -197,7 +197,7 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
             }
             let mut added = 0usize;
             // Goal-directed extension.
-            let target = self.sampler.goal_directed(&self.planner.problem.goal, &self.planner.problem.space, settings.goal_sigma);
+            let target = self.sampler.goal_directed(&self.planner.problem.goal, &self.planner.problem.space, settings.goal_sigma, settings.goal_free);
             self.stats.goal_samples += 1;
             for _ in 0..settings.goal_expansions {
                 if let Some(stop) = self.should_stop(control) {
@@ -308,6 +308,7 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
             bound: self.bound,
             found_at: self.started.elapsed(),
             extensions: self.stats.extensions,
+            tree_nodes: self.tree.nodes().len(),
         });
         let pruned = self.open.prune(self.g_best, self.h_scale());
         self.mark_pruned(&pruned);

@@ -41,6 +41,8 @@ pub struct Solution {
     pub found_at: Duration,
     /// Extensions done when it was found.
     pub extensions: u64,
+    /// Tree nodes when it was found (nodes with larger ids came later, with g < this cost).
+    pub tree_nodes: usize,
 }
 
 /// Counters and timings.

@@ -9,7 +9,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-use super::space::{BASE_YAW, GoalRegion, RefPoint, ReferenceSpace, wrap_angle};
+use super::settings::FreeComponents;
+use super::space::{BASE_YAW, FIRST_OBJECT, GoalRegion, RefPoint, ReferenceSpace, wrap_angle};
 
 /// A sample ŷ. Components marked `free` carry no pull: the reference keeps the node's own
 /// value there (a goal-directed sample leaves components the goal does not constrain free).
@@ -45,14 +46,19 @@ impl Sampler {
     }
 
     /// ŷ ~ N: per constrained component, mean = interval centre and standard deviation =
-    /// `sigma_scale` × half-width (a degenerate interval gives its point); free components stay
-    /// free. Samples are clamped into the bounds (yaw wrapped).
-    pub fn goal_directed(&mut self, goal: &GoalRegion, space: &ReferenceSpace, sigma_scale: f64) -> Target {
+    /// `sigma_scale` × half-width (a degenerate interval gives its point); free components
+    /// follow `free_mode`. Samples are clamped into the bounds (yaw wrapped).
+    pub fn goal_directed(&mut self, goal: &GoalRegion, space: &ReferenceSpace, sigma_scale: f64, free_mode: FreeComponents) -> Target {
         let dim = space.dim();
         let mut point = RefPoint::new([0.0; 3], vec![0.0; space.n_objects()]);
         let mut free = vec![true; dim];
         for (i, is_free) in free.iter_mut().enumerate() {
             let Some([lo, hi]) = goal.interval(i) else {
+                if free_mode == FreeComponents::UniformObjects && i >= FIRST_OBJECT {
+                    let [lo, hi] = space.bounds(i);
+                    point.set(i, self.rng.random_range(lo..hi));
+                    *is_free = false;
+                }
                 continue;
             };
             *is_free = false;
@@ -105,7 +111,7 @@ mod tests {
         let mut c = Sampler::new(8);
         let mut differs = false;
         for _ in 0..200 {
-            let (ta, tb, tc) = (a.goal_directed(&goal, &space(), 1.0), b.goal_directed(&goal, &space(), 1.0), c.goal_directed(&goal, &space(), 1.0));
+            let (ta, tb, tc) = (a.goal_directed(&goal, &space(), 1.0, FreeComponents::Keep), b.goal_directed(&goal, &space(), 1.0, FreeComponents::Keep), c.goal_directed(&goal, &space(), 1.0, FreeComponents::Keep));
             assert_eq!(ta, tb);
             differs |= ta != tc;
             assert_eq!(ta.free, vec![false, true, true, false]);
@@ -123,7 +129,7 @@ mod tests {
         let goal = GoalRegion { base: [Some([1.0, 3.0]), None, None], objects: vec![None] };
         let mut s = Sampler::new(1);
         let n = 4000;
-        let xs: Vec<f64> = (0..n).map(|_| s.goal_directed(&goal, &space(), 1.0).point.base[0]).collect();
+        let xs: Vec<f64> = (0..n).map(|_| s.goal_directed(&goal, &space(), 1.0, FreeComponents::Keep).point.base[0]).collect();
         let mean = xs.iter().sum::<f64>() / n as f64;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
         // N(2, 1): the standard error of the mean is 1/√4000 ≈ 0.016.

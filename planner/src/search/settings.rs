@@ -28,6 +28,16 @@ pub enum StopRule {
     },
 }
 
+/// How a goal-directed sample treats components the goal region leaves free.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FreeComponents {
+    /// No pull: the reference keeps the node's value there.
+    Keep,
+    /// Free object coordinates are drawn uniformly over their bounds (the goal region spans
+    /// them whole); free base components keep the node's value.
+    UniformObjects,
+}
+
 /// Weights of the nearest-node metric on SE(2) × Rⁿ.
 ///
 /// Each component difference is first divided by how far that component can move in one
@@ -80,6 +90,8 @@ pub struct SearchSettings {
     /// Standard deviation of the goal-directed normal as a multiple of each goal interval's
     /// half-width. Default 1 (samples fall mostly in or just around the goal region).
     pub goal_sigma: f64,
+    /// Free components of goal-directed samples. Default [`FreeComponents::UniformObjects`].
+    pub goal_free: FreeComponents,
     /// Weights of the nearest-node and pruning metric.
     pub metric: MetricWeights,
     /// Two nodes with the same contact state closer than this (metric units: segments) are
@@ -110,6 +122,7 @@ impl Default for SearchSettings {
             random_attempts: 8,
             max_stalled_rounds: 25,
             goal_sigma: 1.0,
+            goal_free: FreeComponents::UniformObjects,
             metric: MetricWeights::default(),
             duplicate_radius: 0.02,
             dominance_radius: 0.1,

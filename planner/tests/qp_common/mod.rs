@@ -41,7 +41,11 @@ pub struct GenOptions {
 
 impl Default for GenOptions {
     fn default() -> Self {
-        GenOptions { psd_only: false, pull: 3.0, wrench_reg: 0.0 }
+        GenOptions {
+            psd_only: false,
+            pull: 3.0,
+            wrench_reg: 0.0,
+        }
     }
 }
 
@@ -55,7 +59,11 @@ pub fn dims(n: usize) -> Vec<StageDims> {
                 n_eq: if terminal { 0 } else { 12 },
                 n_ineq: 10,
                 x_bounded: JOINT_POS.collect(),
-                u_bounded: if terminal { vec![] } else { JOINT_VEL.collect() },
+                u_bounded: if terminal {
+                    vec![]
+                } else {
+                    JOINT_VEL.collect()
+                },
                 cones: if terminal { vec![] } else { vec![3; 4] },
             }
         })

@@ -33,7 +33,8 @@ pub struct PlanarState {
     pub objects: Vec<f64>,
 }
 
-/// A test-model segment: knots along the trajectory (start and end included).
+/// A test-model segment: knots along the trajectory (start and end included; every substep
+/// up to 64 substeps).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlanarSegment {
     pub knots: Vec<PlanarState>,
@@ -166,7 +167,7 @@ impl ModeSolver for PlanarTestModel {
         let mut x = req.from.clone();
         let mut knots = vec![x.clone()];
         let (mut path, mut object_travel) = (0.0, 0.0);
-        let knot_every = (n / 8).max(1);
+        let knot_every = (n / 64).max(1);
         for k in 0..n {
             // Proposed base step.
             let (dx, dy) = (r.base[0] - x.base[0], r.base[1] - x.base[1]);

@@ -14,7 +14,9 @@ use std::process::ExitCode;
 use super::check::{FsLoader, render};
 
 #[derive(Debug, Args)]
-#[command(after_help = "Examples:\n  locoman compile examples/door.loco -o door.lpk\n  locoman pack inspect door.lpk")]
+#[command(
+    after_help = "Examples:\n  locoman compile examples/door.loco -o door.lpk\n  locoman pack inspect door.lpk"
+)]
 pub struct CompileArgs {
     /// The task file (`*.loco`).
     pub file: PathBuf,
@@ -43,7 +45,11 @@ pub fn run(args: CompileArgs) -> ExitCode {
         eprintln!("error: `{path}` has errors; no pack written");
         return ExitCode::from(1);
     }
-    let files: Vec<(String, Vec<u8>)> = doc.sources.files().map(|(_, f)| (f.path.clone(), f.text.clone().into_bytes())).collect();
+    let files: Vec<(String, Vec<u8>)> = doc
+        .sources
+        .files()
+        .map(|(_, f)| (f.path.clone(), f.text.clone().into_bytes()))
+        .collect();
     let pack = match Pack::build(&compiled, &files) {
         Ok(p) => p,
         Err(e) => {
@@ -56,7 +62,12 @@ pub fn run(args: CompileArgs) -> ExitCode {
         eprintln!("error: cannot write `{}`: {e}", args.output.display());
         return ExitCode::from(2);
     }
-    eprintln!("wrote {} ({} variants, {} bytes)", args.output.display(), pack.variants.len(), bytes.len());
+    eprintln!(
+        "wrote {} ({} variants, {} bytes)",
+        args.output.display(),
+        pack.variants.len(),
+        bytes.len()
+    );
     ExitCode::SUCCESS
 }
 
@@ -65,16 +76,28 @@ pub fn run(args: CompileArgs) -> ExitCode {
 /// never replaces a file); with `force` the final step is a rename over it.
 pub fn write_atomic(target: &Path, bytes: &[u8], force: bool) -> std::io::Result<()> {
     if !force && target.exists() {
-        return Err(std::io::Error::new(std::io::ErrorKind::AlreadyExists, "the file exists (use --force to replace it)"));
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::AlreadyExists,
+            "the file exists (use --force to replace it)",
+        ));
     }
     let dir = match target.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let name = target.file_name().ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "no file name"))?;
-    let tmp = dir.join(format!(".{}.{}.tmp", name.to_string_lossy(), std::process::id()));
+    let name = target
+        .file_name()
+        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "no file name"))?;
+    let tmp = dir.join(format!(
+        ".{}.{}.tmp",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
     let result = (|| {
-        let mut f = std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
         drop(f);
@@ -82,7 +105,9 @@ pub fn write_atomic(target: &Path, bytes: &[u8], force: bool) -> std::io::Result
             std::fs::rename(&tmp, target)
         } else {
             std::fs::hard_link(&tmp, target).map_err(|e| match e.kind() {
-                std::io::ErrorKind::AlreadyExists => std::io::Error::new(e.kind(), "the file exists (use --force to replace it)"),
+                std::io::ErrorKind::AlreadyExists => {
+                    std::io::Error::new(e.kind(), "the file exists (use --force to replace it)")
+                }
                 _ => e,
             })?;
             std::fs::remove_file(&tmp)
@@ -99,7 +124,10 @@ mod tests {
     use super::*;
 
     fn scratch(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("locoman-compile-test-{}-{name}", std::process::id()));
+        let d = std::env::temp_dir().join(format!(
+            "locoman-compile-test-{}-{name}",
+            std::process::id()
+        ));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         d
@@ -115,7 +143,10 @@ mod tests {
         assert_eq!(std::fs::read(&t).unwrap(), b"one");
         write_atomic(&t, b"three", true).unwrap();
         assert_eq!(std::fs::read(&t).unwrap(), b"three");
-        let names: Vec<_> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names, vec![std::ffi::OsString::from("a.lpk")]);
         std::fs::remove_dir_all(&d).unwrap();
     }

@@ -17,7 +17,9 @@ use std::process::ExitCode;
 use super::check::{FsLoader, render};
 
 #[derive(Debug, Args)]
-#[command(after_help = "Examples:\n  locoman explain examples/door.loco --state open\n  locoman explain examples/door.loco --variant pull_recoil --state open --action gripper=handle\n  locoman explain door.lpk --state gripper=handle --action gripper=open --prev-state open")]
+#[command(
+    after_help = "Examples:\n  locoman explain examples/door.loco --state open\n  locoman explain examples/door.loco --variant pull_recoil --state open --action gripper=handle\n  locoman explain door.lpk --state gripper=handle --action gripper=open --prev-state open"
+)]
 pub struct ExplainArgs {
     /// A task file (`*.loco`) or a task pack (`*.lpk`).
     pub file: PathBuf,
@@ -48,19 +50,34 @@ fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
 
 /// The IR and rule table of one variant, from a pack or a task file.
 fn problem(args: &ExplainArgs) -> Result<(ProblemIr, RuleTable), ExitCode> {
-    let bytes = std::fs::read(&args.file).map_err(|e| fail(2, format!("cannot read `{}`: {e}", args.file.display())))?;
+    let bytes = std::fs::read(&args.file)
+        .map_err(|e| fail(2, format!("cannot read `{}`: {e}", args.file.display())))?;
     let name = args.variant.as_deref();
     if bytes.starts_with(&MAGIC) {
-        let pack = Pack::from_bytes(&bytes).map_err(|e| fail(1, format!("`{}`: {e}", args.file.display())))?;
-        let v = pack.variant(name).ok_or_else(|| fail(1, format!("the pack has no variant {}", name.unwrap_or("(base)"))))?;
+        let pack = Pack::from_bytes(&bytes)
+            .map_err(|e| fail(1, format!("`{}`: {e}", args.file.display())))?;
+        let v = pack.variant(name).ok_or_else(|| {
+            fail(
+                1,
+                format!("the pack has no variant {}", name.unwrap_or("(base)")),
+            )
+        })?;
         return Ok((v.ir.clone(), v.table.clone()));
     }
     let path = args.file.to_string_lossy().into_owned();
-    let doc = Document::load(&path, &FsLoader).map_err(|why| fail(2, format!("cannot read `{path}`: {why}")))?;
+    let doc = Document::load(&path, &FsLoader)
+        .map_err(|why| fail(2, format!("cannot read `{path}`: {why}")))?;
     let compiled = compile_document(&doc, &FsLoader);
     let Some(v) = compiled.variant(name) else {
         let known: Vec<String> = doc.variants().into_iter().map(|v| v.value).collect();
-        return Err(fail(1, format!("there is no variant `{}` (variants: {})", name.unwrap_or(""), known.join(", "))));
+        return Err(fail(
+            1,
+            format!(
+                "there is no variant `{}` (variants: {})",
+                name.unwrap_or(""),
+                known.join(", ")
+            ),
+        ));
     };
     if !v.diagnostics.is_empty() {
         eprint!("{}", render(&doc.sources, &v.diagnostics));
@@ -78,7 +95,10 @@ pub fn run(args: ExplainArgs) -> ExitCode {
     let rules = table.rules();
     let catalog = rules.catalog();
     let space = rules.space();
-    let state = match parse_state(catalog, &args.state).map_err(|e| e.to_string()).and_then(|s| space.index(&s).map_err(|e| e.to_string())) {
+    let state = match parse_state(catalog, &args.state)
+        .map_err(|e| e.to_string())
+        .and_then(|s| space.index(&s).map_err(|e| e.to_string()))
+    {
         Ok(s) => s,
         Err(e) => return fail(1, format!("--state `{}`: {e}", args.state)),
     };
@@ -106,9 +126,21 @@ pub fn run(args: ExplainArgs) -> ExitCode {
                 Ok(x) => x,
                 Err(e) => return fail(1, format!("--action `{a}`: {e}")),
             };
-            rules.explain(state, action, prev, gate).map(|x| if args.json { serde_json::to_string_pretty(&x).expect("serialises") } else { x.to_string() })
+            rules.explain(state, action, prev, gate).map(|x| {
+                if args.json {
+                    serde_json::to_string_pretty(&x).expect("serialises")
+                } else {
+                    x.to_string()
+                }
+            })
         }
-        None => table.list(state, prev, gate).map(|x| if args.json { serde_json::to_string_pretty(&x).expect("serialises") } else { x.to_string() }),
+        None => table.list(state, prev, gate).map(|x| {
+            if args.json {
+                serde_json::to_string_pretty(&x).expect("serialises")
+            } else {
+                x.to_string()
+            }
+        }),
     };
     match out {
         Ok(text) => {

@@ -338,8 +338,15 @@ mod tests {
 
     #[test]
     fn bad_urdfs_exit_with_1_and_missing_files_with_2() {
-        let args = |urdf: PathBuf| InspectArgs { urdf, q: None, json: true, package_path: vec![], srdf: None };
-        let bad = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../model/tests/bad_urdf/cycle.urdf");
+        let args = |urdf: PathBuf| InspectArgs {
+            urdf,
+            q: None,
+            json: true,
+            package_path: vec![],
+            srdf: None,
+        };
+        let bad =
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../model/tests/bad_urdf/cycle.urdf");
         match inspect_output(&args(bad)) {
             Err(Failure(1, msg)) => assert!(msg.contains("form a loop"), "{msg}"),
             _ => panic!("expected exit code 1"),
@@ -348,7 +355,9 @@ mod tests {
             Err(Failure(2, msg)) => assert!(msg.contains("cannot read"), "{msg}"),
             _ => panic!("expected exit code 2"),
         }
-        let ok = inspect_output(&args(locobot())).ok().expect("locobot loads");
+        let ok = inspect_output(&args(locobot()))
+            .ok()
+            .expect("locobot loads");
         assert!(ok.1.is_empty(), "no warnings for locobot: {:?}", ok.1);
     }
 

@@ -23,7 +23,12 @@ pub struct InspectArgs {
 
 /// Reads and validates a pack file; the error is printable.
 pub fn read_pack(path: &std::path::Path) -> Result<Pack, (ExitCode, String)> {
-    let bytes = std::fs::read(path).map_err(|e| (ExitCode::from(2), format!("cannot read `{}`: {e}", path.display())))?;
+    let bytes = std::fs::read(path).map_err(|e| {
+        (
+            ExitCode::from(2),
+            format!("cannot read `{}`: {e}", path.display()),
+        )
+    })?;
     Pack::from_bytes(&bytes).map_err(|e| (ExitCode::from(1), format!("`{}`: {e}", path.display())))
 }
 
@@ -39,7 +44,10 @@ pub fn run(cmd: PackCommand) -> ExitCode {
             };
             let summary = pack.summary();
             if args.json {
-                println!("{}", serde_json::to_string_pretty(&summary).expect("summaries serialise"));
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&summary).expect("summaries serialise")
+                );
             } else {
                 print!("{summary}");
             }

@@ -1,0 +1,154 @@
+//! The search on the kinematic planar test model: toy tasks that need a contact switch, rule
+//! compliance of every edge, and failure reporting.
+
+mod search_common;
+
+use locoman_compiler::{Action, GateContext, Step, Verdict};
+use locoman_planner::search::{ModeSolver, NodeStatus, Planner, SearchControl, SearchResult, SearchSettings, StopReason};
+use search_common::*;
+
+fn settings(seed: u64) -> SearchSettings {
+    SearchSettings { seed, max_extensions: 4000, ..SearchSettings::default() }
+}
+
+fn plan(world: &PlanarTestModel, settings: SearchSettings) -> SearchResult<PlanarState, PlanarSegment> {
+    Planner::new(world.problem(), world, settings).unwrap().run(SearchControl::new()).unwrap()
+}
+
+/// Every edge of the tree: its action was admitted by the rule table at the parent's
+/// contact state, with the parent's previous step and the gate at the parent's state, and the
+/// child's state is Γ(s, a).
+fn assert_rules_respected(world: &PlanarTestModel, r: &SearchResult<PlanarState, PlanarSegment>) {
+    let space = world.table.space();
+    for edge in r.tree.edges() {
+        let parent = r.tree.node(edge.from);
+        let child = r.tree.node(edge.to);
+        assert_eq!(edge.mode.state, parent.contacts);
+        let gate = world.gate(&parent.state).unwrap();
+        let v = world.table.admitted(parent.contacts, edge.mode.action, parent.prev, Some(&gate as &dyn GateContext)).unwrap();
+        assert_eq!(v, Verdict::Admitted, "edge {:?} not admitted", edge.mode);
+        assert_eq!(space.apply_index(parent.contacts, edge.mode.action).unwrap(), child.contacts);
+        assert_eq!(child.prev, Some(Step { from: parent.contacts, action: edge.mode.action }));
+        assert_eq!(child.depth, parent.depth + 1);
+        assert!((child.g - (parent.g + edge.cost)).abs() < 1e-12);
+    }
+}
+
+/// The path is connected from the root and its last node is in the goal.
+fn assert_path_reaches_goal(world: &PlanarTestModel, r: &SearchResult<PlanarState, PlanarSegment>) {
+    let best = r.best().expect("a solution");
+    let path = r.path();
+    assert_eq!(path.first().unwrap().from, r.tree.root());
+    for pair in path.windows(2) {
+        assert_eq!(pair[0].to, pair[1].from);
+    }
+    let goal = r.tree.node(best.goal);
+    assert_eq!(path.last().unwrap().to, best.goal);
+    assert!(world.goal.contains(&goal.point), "goal node {:?} outside the goal", goal.point);
+    let cost: f64 = path.iter().map(|e| e.cost).sum();
+    assert!((cost - best.cost).abs() < 1e-9);
+    assert_eq!(goal.status, NodeStatus::Goal);
+}
+
+#[test]
+fn door_needs_grasp_and_opening_before_passing() {
+    let world = door_world(false);
+    for seed in 0..5 {
+        let r = plan(&world, settings(seed));
+        assert_eq!(r.stop, StopReason::FirstSolution, "seed {seed}: {:?}", r.failure());
+        assert_path_reaches_goal(&world, &r);
+        assert_rules_respected(&world, &r);
+        let path = r.path();
+        let grasp = path.iter().position(|e| matches!(e.mode.action, Action::Establish(..)));
+        let grasp = grasp.unwrap_or_else(|| panic!("seed {seed}: no contact switch in {:?}", r.modes()));
+        // The base crosses the wall (x = 0) only after the door is open (≥ 1 rad).
+        for e in &path {
+            for k in e.segment.knots.windows(2) {
+                if k[0].base[0] < 0.0 && k[1].base[0] >= 0.0 {
+                    assert!(k[0].objects[0] >= 1.0, "seed {seed}: crossed with the door at {}", k[0].objects[0]);
+                }
+            }
+        }
+        // The door opened during a segment that held it after the grasp.
+        let opened = path.iter().position(|e| e.segment.knots.last().unwrap().objects[0] >= 1.0).unwrap();
+        assert!(opened > grasp, "seed {seed}");
+        println!("door seed {seed}: {} extensions, {} nodes, cost {:.3}, modes {:?}", r.stats.extensions, r.tree.nodes().len(), r.best().unwrap().cost, r.modes().iter().map(|m| m.action).collect::<Vec<_>>());
+    }
+}
+
+#[test]
+fn door_with_push_panel_respects_rules() {
+    let world = door_world(true);
+    let r = plan(&world, settings(3));
+    assert!(r.solved(), "{:?}", r.failure());
+    assert_path_reaches_goal(&world, &r);
+    assert_rules_respected(&world, &r);
+    // The richer catalog lets feet push the panel: the tree explored foot contacts too, and
+    // never put two feet on the door at once (min-locomoting-feet keeps 3 of 4 walking).
+    let space = world.table.space();
+    let mut foot_contacts = false;
+    for n in r.tree.nodes() {
+        let s = space.state(n.contacts).unwrap();
+        let feet_on = s.slots()[..4].iter().filter(|&&c| c > 0).count();
+        assert!(feet_on <= 1);
+        foot_contacts |= feet_on == 1;
+    }
+    assert!(foot_contacts, "no foot contact was ever explored");
+}
+
+#[test]
+fn valve_is_turned_with_the_arm() {
+    let world = valve_world();
+    for seed in 0..5 {
+        let r = plan(&world, settings(seed));
+        assert!(r.solved(), "seed {seed}: {:?}", r.failure());
+        assert_path_reaches_goal(&world, &r);
+        assert_rules_respected(&world, &r);
+        let actions: Vec<Action> = r.modes().iter().map(|m| m.action).collect();
+        assert!(actions.iter().any(|a| matches!(a, Action::Establish(..))), "seed {seed}: {actions:?}");
+    }
+}
+
+#[test]
+fn unreachable_goal_fails_with_a_reason() {
+    let world = locked_door_world();
+    let r = plan(&world, SearchSettings { max_extensions: 300, ..settings(1) });
+    assert!(!r.solved());
+    assert_eq!(r.stop, StopReason::ExtensionLimit);
+    let f = r.failure().unwrap();
+    assert_eq!(f.stop, StopReason::ExtensionLimit);
+    assert!(f.message.contains("extension limit") && f.message.contains("300 extensions"), "{}", f.message);
+    // No node ever got past the wall.
+    assert!(r.tree.nodes().iter().all(|n| n.point.base[0] < 0.0));
+    assert_rules_respected(&world, &r);
+}
+
+#[test]
+fn start_in_goal_is_a_zero_edge_solution() {
+    let mut world = valve_world();
+    world.start.objects[0] = 1.6;
+    let r = plan(&world, settings(0));
+    let best = r.best().unwrap();
+    assert_eq!((best.cost, best.edges.len()), (0.0, 0));
+    assert_eq!(r.stats.extensions, 0);
+}
+
+#[test]
+fn budget_mode_keeps_improving() {
+    let world = valve_world();
+    let r = plan(&world, SearchSettings { stop: locoman_planner::search::StopRule::Budget, max_extensions: 1500, ..settings(2) });
+    assert_eq!(r.stop, StopReason::ExtensionLimit);
+    assert!(r.solutions.len() >= 2, "expected improvements, got {:?}", r.solutions.iter().map(|s| s.cost).collect::<Vec<_>>());
+    for w in r.solutions.windows(2) {
+        assert!(w[1].cost < w[0].cost);
+        assert!(w[1].bound <= w[0].bound);
+    }
+    // Nodes created after a solution are cheaper than it (Algorithm 2's g < G test).
+    for s in &r.solutions {
+        assert!(r.tree.nodes()[s.tree_nodes..].iter().all(|n| n.g < s.cost));
+    }
+    // Nothing left open could still beat the best solution by ANA*'s g + h test on insertion.
+    let best = r.best().unwrap().cost;
+    assert!(r.tree.nodes().iter().filter(|n| n.status == NodeStatus::Open).all(|n| n.g < best));
+    assert_rules_respected(&world, &r);
+}
