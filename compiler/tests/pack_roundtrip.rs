@@ -125,3 +125,11 @@ fn admitted_pairs_match_hand_derived_numbers() {
     assert_eq!(by("nonprehensile"), 113);
     assert_eq!(by("prehensile_low"), 113);
 }
+
+#[test]
+fn a_document_with_errors_is_not_packed() {
+    let (doc, c) = compile("examples/dishwasher.loco");
+    let files: Vec<(String, Vec<u8>)> = doc.sources.files().map(|(_, f)| (f.path.clone(), f.text.clone().into_bytes())).collect();
+    let e = Pack::build(&c, &files).expect_err("the `close` variant starts in collision");
+    assert!(e.to_string().contains("close"), "{e}");
+}

@@ -1,5 +1,7 @@
 //! Parse + check of each example (base task and all variants), the work `locoman check` and
-//! watch mode do per file. Target: under 1 ms per example.
+//! watch mode do per file. Target: under 1 ms per example. `load` and `check` split the work
+//! (reading and parsing both files, versus lowering the base task and every variant). On a
+//! shared machine, compare CPU time: `perf stat -e task-clock` over a fixed number of runs.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use locoman_dsl::{Document, MemoryLoader};
@@ -42,6 +44,18 @@ fn parse_and_check(c: &mut Criterion) {
                 diags
             })
         });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("split");
+    g.sample_size(30)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(2));
+    for (name, loader) in examples().into_iter().filter(|(n, _)| n == "door.loco") {
+        g.bench_function(format!("load/{name}"), |b| {
+            b.iter(|| Document::load(&name, &loader).expect("in memory"))
+        });
+        let doc = Document::load(&name, &loader).expect("in memory");
+        g.bench_function(format!("check/{name}"), |b| b.iter(|| doc.check(&loader)));
     }
     g.finish();
 }

@@ -216,3 +216,19 @@ variant v {
         bad.messages
     );
 }
+
+#[test]
+fn patching_a_variant_leaves_the_shared_tree_alone() {
+    let text = format!(
+        "{BASE}\nvariant v {{\n  object.door.mass = 30 kg\n  object door {{\n    remove handle\n  }}\n}}\n"
+    );
+    let loader = MemoryLoader::new().with("t.loco", text);
+    let doc = Document::load("t.loco", &loader).expect("in memory");
+    let before = doc.lower(None, &loader).problem;
+    let v = doc.lower(Some("v"), &loader).problem;
+    let after = doc.lower(None, &loader).problem;
+    assert_eq!(v.object("door").unwrap().mass.value, 30.0);
+    assert_eq!(v.object("door").unwrap().affordances.len(), 1);
+    assert_eq!(before, after);
+    assert_eq!(after.object("door").unwrap().mass.value, 20.0);
+}

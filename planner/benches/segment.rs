@@ -15,7 +15,7 @@ mod ocp_common;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use locoman_planner::ocp::{SegmentResult, SegmentSolver, Se2, SqpSettings, SqpStatus};
+use locoman_planner::ocp::{Se2, SegmentResult, SegmentSolver, SqpSettings, SqpStatus};
 
 fn report(name: &str, r: &SegmentResult) {
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
@@ -36,9 +36,14 @@ fn report(name: &str, r: &SegmentResult) {
 fn bench(c: &mut Criterion) {
     let model = ocp_common::locobot();
     let x0 = ocp_common::standing_state(&model);
-    let target = Se2 { x: 0.3, y: 0.0, yaw: 0.0 };
+    let target = Se2 {
+        x: 0.3,
+        y: 0.0,
+        yaw: 0.0,
+    };
     let s = ocp_common::trot_structure(&model, 1.4, 0.05, 0.0, target);
-    let mut solver = SegmentSolver::new(&model, s, SqpSettings::default()).expect("valid structure");
+    let mut solver =
+        SegmentSolver::new(&model, s, SqpSettings::default()).expect("valid structure");
     let cold = solver.solve(&x0, None).expect("solvable");
     assert_eq!(cold.status, SqpStatus::Converged);
     report("cold", &cold);
@@ -50,9 +55,16 @@ fn bench(c: &mut Criterion) {
     report("warm", &warm);
 
     let mut group = c.benchmark_group("segment");
-    group.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(5));
-    group.bench_function("trot_0.3m_cold", |b| b.iter(|| solver.solve(&x0, None).expect("solvable").status));
-    group.bench_function("trot_0.3m_warm", |b| b.iter(|| solver.solve(&x0, Some(&parent)).expect("solvable").status));
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(5));
+    group.bench_function("trot_0.3m_cold", |b| {
+        b.iter(|| solver.solve(&x0, None).expect("solvable").status)
+    });
+    group.bench_function("trot_0.3m_warm", |b| {
+        b.iter(|| solver.solve(&x0, Some(&parent)).expect("solvable").status)
+    });
     group.finish();
 }
 

@@ -7,7 +7,12 @@ use nalgebra::{DMatrix, DVector};
 use ocp_common::*;
 
 /// Central differences of a vector function of `x` (or `u`).
-fn fd<F: FnMut(&DVector<f64>) -> DVector<f64>>(at: &DVector<f64>, rows: usize, h: f64, mut f: F) -> DMatrix<f64> {
+fn fd<F: FnMut(&DVector<f64>) -> DVector<f64>>(
+    at: &DVector<f64>,
+    rows: usize,
+    h: f64,
+    mut f: F,
+) -> DMatrix<f64> {
     let mut j = DMatrix::zeros(rows, at.len());
     for c in 0..at.len() {
         let mut p = at.clone();
@@ -31,7 +36,12 @@ fn assert_close(name: &str, a: &DMatrix<f64>, b: &DMatrix<f64>, tol: f64) {
             }
         }
     }
-    assert!(worst <= tol * scale, "{name}: max error {worst:e} at {at:?} (analytic {}, fd {})", a[at], b[at]);
+    assert!(
+        worst <= tol * scale,
+        "{name}: max error {worst:e} at {at:?} (analytic {}, fd {})",
+        a[at],
+        b[at]
+    );
 }
 
 #[test]
@@ -41,11 +51,27 @@ fn dynamics_jacobians_match_finite_differences() {
     let (x, u) = generic_point(&model);
     let mut ws = model.workspace();
     let mut ev = model.node_eval();
-    model.evaluate(&mut ws, x.as_slice(), u.as_slice(), Derivatives::First, &mut ev).unwrap();
+    model
+        .evaluate(
+            &mut ws,
+            x.as_slice(),
+            u.as_slice(),
+            Derivatives::First,
+            &mut ev,
+        )
+        .unwrap();
     let mut ws2 = model.workspace();
     let mut ev2 = model.node_eval();
     let mut eval = |x: &DVector<f64>, u: &DVector<f64>| {
-        model.evaluate(&mut ws2, x.as_slice(), u.as_slice(), Derivatives::None, &mut ev2).unwrap();
+        model
+            .evaluate(
+                &mut ws2,
+                x.as_slice(),
+                u.as_slice(),
+                Derivatives::None,
+                &mut ev2,
+            )
+            .unwrap();
         ev2.clone()
     };
     let fx = fd(&x, lay.nx(), 1e-6, |xp| eval(xp, &u).f);
@@ -56,7 +82,9 @@ fn dynamics_jacobians_match_finite_differences() {
         let rows = ev.ee_vel[e].len();
         let vx = fd(&x, rows, 1e-6, |xp| eval(xp, &u).ee_vel[e].clone());
         let vu = fd(&u, rows, 1e-6, |up| eval(&x, up).ee_vel[e].clone());
-        let px = fd(&x, 3, 1e-6, |xp| DVector::from_column_slice(eval(xp, &u).ee_pos[e].as_slice()));
+        let px = fd(&x, 3, 1e-6, |xp| {
+            DVector::from_column_slice(eval(xp, &u).ee_pos[e].as_slice())
+        });
         assert_close(&format!("dv_{e}/dx"), &ev.ee_vel_x[e], &vx, 1e-6);
         assert_close(&format!("dv_{e}/du"), &ev.ee_vel_u[e], &vu, 1e-6);
         assert_close(&format!("dp_{e}/dx"), &ev.ee_pos_x[e], &px, 1e-6);
@@ -72,7 +100,15 @@ fn base_velocity_reproduces_momentum_and_positions() {
     let (x, u) = generic_point(&model);
     let mut ws = model.workspace();
     let mut ev = model.node_eval();
-    model.evaluate(&mut ws, x.as_slice(), u.as_slice(), Derivatives::None, &mut ev).unwrap();
+    model
+        .evaluate(
+            &mut ws,
+            x.as_slice(),
+            u.as_slice(),
+            Derivatives::None,
+            &mut ev,
+        )
+        .unwrap();
     // Advance the configuration along q̇ = f_q for a tiny time and compare CoM motion to v_com.
     let h = 1e-6;
     let mut xp = x.clone();
@@ -85,14 +121,38 @@ fn base_velocity_reproduces_momentum_and_positions() {
     let cm = model.com(&mut ws, xm.as_slice());
     let v_com = (cp - cm) / (2.0 * h);
     for a in 0..3 {
-        assert!((v_com[a] - x[a]).abs() < 1e-6, "v_com[{a}]: kinematic {} vs state {}", v_com[a], x[a]);
+        assert!(
+            (v_com[a] - x[a]).abs() < 1e-6,
+            "v_com[{a}]: kinematic {} vs state {}",
+            v_com[a],
+            x[a]
+        );
     }
     let mut evp = model.node_eval();
     let mut evm = model.node_eval();
-    model.evaluate(&mut ws, xp.as_slice(), u.as_slice(), Derivatives::None, &mut evp).unwrap();
-    model.evaluate(&mut ws, xm.as_slice(), u.as_slice(), Derivatives::None, &mut evm).unwrap();
+    model
+        .evaluate(
+            &mut ws,
+            xp.as_slice(),
+            u.as_slice(),
+            Derivatives::None,
+            &mut evp,
+        )
+        .unwrap();
+    model
+        .evaluate(
+            &mut ws,
+            xm.as_slice(),
+            u.as_slice(),
+            Derivatives::None,
+            &mut evm,
+        )
+        .unwrap();
     for e in 0..lay.n_ee() {
         let v = (evp.ee_pos[e] - evm.ee_pos[e]) / (2.0 * h);
-        assert!((v - ev.ee_vel[e].fixed_rows::<3>(0)).amax() < 1e-6, "end effector {e}");
+        assert!(
+            (v - ev.ee_vel[e].fixed_rows::<3>(0)).amax() < 1e-6,
+            "end effector {e}"
+        );
     }
 }

@@ -20,33 +20,38 @@ fn standing_still_carries_the_weight() {
             u[lay.wrench(e) + 2] = model.mass() * GRAVITY / 4.0;
         }
         if k > 0 {
-            for i in 0..x.len() {
-                if i < 6 || i >= 12 {
-                    x[i] += 0.05 * ((k * 7 + i * 3) as f64).sin();
+            for (i, xi) in x.iter_mut().enumerate() {
+                if !(6..12).contains(&i) {
+                    *xi += 0.05 * ((k * 7 + i * 3) as f64).sin();
                 }
             }
         }
     }
     let r = solver.solve(&x0, Some(&guess)).unwrap();
     assert_eq!(r.status, SqpStatus::Converged, "{:?}", r.message);
-    assert!(r.iterations >= 2, "the guess needed work: {} iterations", r.iterations);
+    assert!(
+        r.iterations >= 2,
+        "the guess needed work: {} iterations",
+        r.iterations
+    );
     let p = check_physics(&model, &s, &r);
     eprintln!("{p:?}");
     let mg = model.mass() * GRAVITY;
     for (k, u) in r.trajectory.u.iter().enumerate() {
         let fz: f64 = (0..4).map(|e| u[lay.wrench(e) + 2]).sum();
-        assert!((fz - mg).abs() <= 1e-6, "node {k}: feet carry {fz} N, m g = {mg} N");
+        assert!(
+            (fz - mg).abs() <= 1e-6,
+            "node {k}: feet carry {fz} N, m g = {mg} N"
+        );
     }
-    assert!(p.max_defect <= 1e-6, "{p:?}");
-    assert!(p.max_linear_balance <= 1e-6 * mg.max(1.0) / 0.05, "{p:?}");
-    assert!(p.max_angular_balance <= 1e-4, "{p:?}");
-    assert!(p.max_cone_violation <= 1e-9 && p.min_normal_force > 0.0, "{p:?}");
-    assert!(p.max_stance_speed <= 1e-3, "{p:?}");
-    assert!(p.max_momentum_mismatch <= 1e-4, "{p:?}");
-    assert!(p.max_swing_force <= 1e-9, "{p:?}");
+    assert_physical(&model, s.dt, &p);
     // Standing still: the base does not drift.
     let xn = r.trajectory.x.last().unwrap();
-    assert!((xn - &x0).rows(6, 6).amax() < 1e-3, "base moved to {:?}", xn.rows(6, 6));
+    assert!(
+        (xn - &x0).rows(6, 6).amax() < 1e-3,
+        "base moved to {:?}",
+        xn.rows(6, 6)
+    );
 }
 
 /// A start state whose knee is 1 rad beyond its limit cannot get back within one step at the
@@ -61,5 +66,11 @@ fn unreachable_joint_limits_report_infeasible() {
     let mut solver = SegmentSolver::new(&model, s, SqpSettings::default()).unwrap();
     let r = solver.solve(&x0, None).unwrap();
     assert_eq!(r.status, SqpStatus::Infeasible, "{:?}", r.message);
-    assert!(r.cost.is_finite() && r.trajectory.x.iter().all(|x| x.iter().all(|v| v.is_finite())));
+    assert!(
+        r.cost.is_finite()
+            && r.trajectory
+                .x
+                .iter()
+                .all(|x| x.iter().all(|v| v.is_finite()))
+    );
 }

@@ -337,3 +337,122 @@ fn unbounded_qp_is_dual_infeasible() {
         ipm.info.iterations
     );
 }
+
+/// Stages of different sizes (nx 3 → 2 → 4 → 1, nu 2 → 3 → 1), every constraint kind, a
+/// state-only cone at the terminal stage: both solvers agree.
+#[test]
+fn varying_stage_dimensions_agree_with_clarabel() {
+    use rand::{Rng, SeedableRng};
+    let nxs = [3usize, 2, 4, 1];
+    let nus = [2usize, 3, 1, 0];
+    let dims: Vec<StageDims> = (0..4)
+        .map(|k| StageDims {
+            nx: nxs[k],
+            nu: nus[k],
+            n_eq: usize::from(k == 1),
+            n_ineq: 2,
+            x_bounded: vec![0],
+            u_bounded: if nus[k] > 0 { vec![nus[k] - 1] } else { vec![] },
+            cones: if k == 3 {
+                vec![2]
+            } else if nus[k] >= 2 {
+                vec![2]
+            } else {
+                vec![]
+            },
+        })
+        .collect();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let mut r = |s: f64| s * rng.random_range(-1.0..1.0);
+    let mut qp = OcpQp::new(&dims).unwrap();
+    qp.x0 = DVector::from_fn(3, |_, _| r(1.0));
+    for k in 0..4 {
+        let (nx, nu) = (nxs[k], nus[k]);
+        let st = &mut qp.stages[k];
+        let m = DMatrix::from_fn(nx + nu, nx + nu, |_, _| r(1.0));
+        let h = &m * m.transpose() + DMatrix::identity(nx + nu, nx + nu) * 0.5;
+        st.q.copy_from(&h.view((0, 0), (nx, nx)));
+        st.s.copy_from(&h.view((nx, 0), (nu, nx)));
+        st.r.copy_from(&h.view((nx, nx), (nu, nu)));
+        st.qv = DVector::from_fn(nx, |_, _| r(3.0));
+        st.rv = DVector::from_fn(nu, |_, _| r(3.0));
+        if let Some(d) = st.dynamics.as_mut() {
+            d.a = DMatrix::from_fn(d.a.nrows(), nx, |_, _| r(0.5));
+            d.b = DMatrix::from_fn(d.b.nrows(), nu, |_, _| r(1.0));
+            d.c = DVector::from_fn(d.c.len(), |_, _| r(0.2));
+        }
+        // Inequalities around zero with room: a box on the first state, one linear row.
+        st.x_bounds.lb = vec![-2.0];
+        st.x_bounds.ub = vec![2.0];
+        if nu > 0 {
+            st.u_bounds.lb = vec![-0.3];
+            st.u_bounds.ub = vec![f64::INFINITY];
+        }
+        st.ineq.gx = DMatrix::from_fn(2, nx, |_, _| r(1.0));
+        st.ineq.gu = DMatrix::from_fn(2, nu, |_, _| r(1.0));
+        st.ineq.lb = DVector::from_vec(vec![-1.0, f64::NEG_INFINITY]);
+        st.ineq.ub = DVector::from_vec(vec![1.0, 1.5]);
+        if !st.cones.is_empty() {
+            // ‖v‖ ≤ 1 + 0.1·v as a 2-D cone on the last variable.
+            let c = &mut st.cones[0];
+            c.t = DVector::from_vec(vec![1.0, 0.0]);
+            if nu >= 2 {
+                c.tu[(0, 0)] = 0.1;
+                c.tu[(1, 0)] = 1.0;
+            } else {
+                c.tx[(0, 0)] = 0.1;
+                c.tx[(1, 0)] = 1.0;
+            }
+        }
+    }
+    qp.stages[1].eq.cx = DMatrix::from_fn(1, 2, |_, _| 0.5);
+    qp.stages[1].eq.cu = DMatrix::from_fn(1, 3, |_, j| 1.0 + j as f64);
+    qp.stages[1].eq.rhs = DVector::from_element(1, 0.1);
+    // The stage-0 box on x0[0] is a constant (x0 ∈ [−1, 1]); it is dropped by both solvers.
+    let settings = IpmSettings {
+        tol_feas: 1e-11,
+        tol_gap_abs: 1e-11,
+        tol_gap_rel: 1e-11,
+        ..Default::default()
+    };
+    let mut ipm = IpmSolver::new(&qp, settings).unwrap();
+    let a = ipm.solve(&qp).unwrap().clone();
+    let tight = ReferenceSettings {
+        tol_feas: 1e-11,
+        tol_gap_abs: 1e-11,
+        tol_gap_rel: 1e-11,
+        ..Default::default()
+    };
+    let b = clarabel_ref::solve(&qp, &tight).unwrap();
+    assert_eq!(a.status, QpStatus::Solved);
+    assert!(matches!(
+        b.status,
+        QpStatus::Solved | QpStatus::AlmostSolved
+    ));
+    assert!(
+        (a.objective - b.objective).abs() < 1e-7 * a.objective.abs().max(1.0),
+        "{} vs {}",
+        a.objective,
+        b.objective
+    );
+    assert!(a.primal_distance(&b) < 1e-6, "{}", a.primal_distance(&b));
+    for k in 0..3 {
+        assert!(
+            (&a.costates[k] - &b.costates[k]).amax() < 1e-5,
+            "costate {k}"
+        );
+    }
+}
+
+/// A single terminal stage (N = 0): nothing to decide, the objective is the cost of x0.
+#[test]
+fn horizon_zero_returns_the_initial_state() {
+    let mut qp = OcpQp::new(&plain(2, 0, 0)).unwrap();
+    qp.x0 = dvector![1.0, 2.0];
+    qp.stages[0].q = DMatrix::identity(2, 2);
+    let (ipm, cl) = solve_both(&qp);
+    assert_eq!(ipm.status, QpStatus::Solved);
+    assert_eq!(ipm.x[0], qp.x0);
+    assert!((ipm.objective - 2.5).abs() < 1e-12);
+    assert!((cl.objective - 2.5).abs() < 1e-12, "{:?}", cl.status);
+}

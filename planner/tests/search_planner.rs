@@ -4,15 +4,27 @@
 mod search_common;
 
 use locoman_compiler::{Action, GateContext, Step, Verdict};
-use locoman_planner::search::{ModeSolver, NodeStatus, Planner, SearchControl, SearchResult, SearchSettings, StopReason};
+use locoman_planner::search::{
+    ModeSolver, NodeStatus, Planner, SearchControl, SearchResult, SearchSettings, StopReason,
+};
 use search_common::*;
 
 fn settings(seed: u64) -> SearchSettings {
-    SearchSettings { seed, max_extensions: 4000, ..SearchSettings::default() }
+    SearchSettings {
+        seed,
+        max_extensions: 4000,
+        ..SearchSettings::default()
+    }
 }
 
-fn plan(world: &PlanarTestModel, settings: SearchSettings) -> SearchResult<PlanarState, PlanarSegment> {
-    Planner::new(world.problem(), world, settings).unwrap().run(SearchControl::new()).unwrap()
+fn plan(
+    world: &PlanarTestModel,
+    settings: SearchSettings,
+) -> SearchResult<PlanarState, PlanarSegment> {
+    Planner::new(world.problem(), world, settings)
+        .unwrap()
+        .run(SearchControl::new())
+        .unwrap()
 }
 
 /// Every edge of the tree: its action was admitted by the rule table at the parent's
@@ -25,10 +37,29 @@ fn assert_rules_respected(world: &PlanarTestModel, r: &SearchResult<PlanarState,
         let child = r.tree.node(edge.to);
         assert_eq!(edge.mode.state, parent.contacts);
         let gate = world.gate(&parent.state).unwrap();
-        let v = world.table.admitted(parent.contacts, edge.mode.action, parent.prev, Some(&gate as &dyn GateContext)).unwrap();
+        let v = world
+            .table
+            .admitted(
+                parent.contacts,
+                edge.mode.action,
+                parent.prev,
+                Some(&gate as &dyn GateContext),
+            )
+            .unwrap();
         assert_eq!(v, Verdict::Admitted, "edge {:?} not admitted", edge.mode);
-        assert_eq!(space.apply_index(parent.contacts, edge.mode.action).unwrap(), child.contacts);
-        assert_eq!(child.prev, Some(Step { from: parent.contacts, action: edge.mode.action }));
+        assert_eq!(
+            space
+                .apply_index(parent.contacts, edge.mode.action)
+                .unwrap(),
+            child.contacts
+        );
+        assert_eq!(
+            child.prev,
+            Some(Step {
+                from: parent.contacts,
+                action: edge.mode.action
+            })
+        );
         assert_eq!(child.depth, parent.depth + 1);
         assert!((child.g - (parent.g + edge.cost)).abs() < 1e-12);
     }
@@ -44,7 +75,11 @@ fn assert_path_reaches_goal(world: &PlanarTestModel, r: &SearchResult<PlanarStat
     }
     let goal = r.tree.node(best.goal);
     assert_eq!(path.last().unwrap().to, best.goal);
-    assert!(world.goal.contains(&goal.point), "goal node {:?} outside the goal", goal.point);
+    assert!(
+        world.goal.contains(&goal.point),
+        "goal node {:?} outside the goal",
+        goal.point
+    );
     let cost: f64 = path.iter().map(|e| e.cost).sum();
     assert!((cost - best.cost).abs() < 1e-9);
     assert_eq!(goal.status, NodeStatus::Goal);
@@ -55,24 +90,45 @@ fn door_needs_grasp_and_opening_before_passing() {
     let world = door_world(false);
     for seed in 0..5 {
         let r = plan(&world, settings(seed));
-        assert_eq!(r.stop, StopReason::FirstSolution, "seed {seed}: {:?}", r.failure());
+        assert_eq!(
+            r.stop,
+            StopReason::FirstSolution,
+            "seed {seed}: {:?}",
+            r.failure()
+        );
         assert_path_reaches_goal(&world, &r);
         assert_rules_respected(&world, &r);
         let path = r.path();
-        let grasp = path.iter().position(|e| matches!(e.mode.action, Action::Establish(..)));
-        let grasp = grasp.unwrap_or_else(|| panic!("seed {seed}: no contact switch in {:?}", r.modes()));
+        let grasp = path
+            .iter()
+            .position(|e| matches!(e.mode.action, Action::Establish(..)));
+        let grasp =
+            grasp.unwrap_or_else(|| panic!("seed {seed}: no contact switch in {:?}", r.modes()));
         // The base crosses the wall (x = 0) only after the door is open (≥ 1 rad).
         for e in &path {
             for k in e.segment.knots.windows(2) {
                 if k[0].base[0] < 0.0 && k[1].base[0] >= 0.0 {
-                    assert!(k[0].objects[0] >= 1.0, "seed {seed}: crossed with the door at {}", k[0].objects[0]);
+                    assert!(
+                        k[0].objects[0] >= 1.0,
+                        "seed {seed}: crossed with the door at {}",
+                        k[0].objects[0]
+                    );
                 }
             }
         }
         // The door opened during a segment that held it after the grasp.
-        let opened = path.iter().position(|e| e.segment.knots.last().unwrap().objects[0] >= 1.0).unwrap();
+        let opened = path
+            .iter()
+            .position(|e| e.segment.knots.last().unwrap().objects[0] >= 1.0)
+            .unwrap();
         assert!(opened > grasp, "seed {seed}");
-        println!("door seed {seed}: {} extensions, {} nodes, cost {:.3}, modes {:?}", r.stats.extensions, r.tree.nodes().len(), r.best().unwrap().cost, r.modes().iter().map(|m| m.action).collect::<Vec<_>>());
+        println!(
+            "door seed {seed}: {} extensions, {} nodes, cost {:.3}, modes {:?}",
+            r.stats.extensions,
+            r.tree.nodes().len(),
+            r.best().unwrap().cost,
+            r.modes().iter().map(|m| m.action).collect::<Vec<_>>()
+        );
     }
 }
 
@@ -105,19 +161,32 @@ fn valve_is_turned_with_the_arm() {
         assert_path_reaches_goal(&world, &r);
         assert_rules_respected(&world, &r);
         let actions: Vec<Action> = r.modes().iter().map(|m| m.action).collect();
-        assert!(actions.iter().any(|a| matches!(a, Action::Establish(..))), "seed {seed}: {actions:?}");
+        assert!(
+            actions.iter().any(|a| matches!(a, Action::Establish(..))),
+            "seed {seed}: {actions:?}"
+        );
     }
 }
 
 #[test]
 fn unreachable_goal_fails_with_a_reason() {
     let world = locked_door_world();
-    let r = plan(&world, SearchSettings { max_extensions: 300, ..settings(1) });
+    let r = plan(
+        &world,
+        SearchSettings {
+            max_extensions: 300,
+            ..settings(1)
+        },
+    );
     assert!(!r.solved());
     assert_eq!(r.stop, StopReason::ExtensionLimit);
     let f = r.failure().unwrap();
     assert_eq!(f.stop, StopReason::ExtensionLimit);
-    assert!(f.message.contains("extension limit") && f.message.contains("300 extensions"), "{}", f.message);
+    assert!(
+        f.message.contains("extension limit") && f.message.contains("300 extensions"),
+        "{}",
+        f.message
+    );
     // No node ever got past the wall.
     assert!(r.tree.nodes().iter().all(|n| n.point.base[0] < 0.0));
     assert_rules_respected(&world, &r);
@@ -136,9 +205,20 @@ fn start_in_goal_is_a_zero_edge_solution() {
 #[test]
 fn budget_mode_keeps_improving() {
     let world = valve_world();
-    let r = plan(&world, SearchSettings { stop: locoman_planner::search::StopRule::Budget, max_extensions: 1500, ..settings(2) });
+    let r = plan(
+        &world,
+        SearchSettings {
+            stop: locoman_planner::search::StopRule::Budget,
+            max_extensions: 1500,
+            ..settings(2)
+        },
+    );
     assert_eq!(r.stop, StopReason::ExtensionLimit);
-    assert!(r.solutions.len() >= 2, "expected improvements, got {:?}", r.solutions.iter().map(|s| s.cost).collect::<Vec<_>>());
+    assert!(
+        r.solutions.len() >= 2,
+        "expected improvements, got {:?}",
+        r.solutions.iter().map(|s| s.cost).collect::<Vec<_>>()
+    );
     for w in r.solutions.windows(2) {
         assert!(w[1].cost < w[0].cost);
         assert!(w[1].bound <= w[0].bound);
@@ -149,6 +229,12 @@ fn budget_mode_keeps_improving() {
     }
     // Nothing left open could still beat the best solution by ANA*'s g + h test on insertion.
     let best = r.best().unwrap().cost;
-    assert!(r.tree.nodes().iter().filter(|n| n.status == NodeStatus::Open).all(|n| n.g < best));
+    assert!(
+        r.tree
+            .nodes()
+            .iter()
+            .filter(|n| n.status == NodeStatus::Open)
+            .all(|n| n.g < best)
+    );
     assert_rules_respected(&world, &r);
 }

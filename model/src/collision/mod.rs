@@ -9,7 +9,8 @@
 //! built on the same pair. Staying on 0.25 avoids converting every pose and point
 //! at the crate boundary.
 //!
-//! Layout: [`shape`] (geometries posed in a body frame), [`distance`] (signed
+//! Layout: [`shape`] (geometries posed in a body frame), [`mesh_file`] (vertex
+//! clouds read from STL, COLLADA and OBJ collision meshes), [`distance`] (signed
 //! distance, witness points, normal, gradient), [`pairs`] (bodies, pair
 //! filtering, batch evaluation from a slice of body poses), [`robot`] (the bodies
 //! of a loaded URDF robot).
@@ -20,11 +21,13 @@
 //! Jacobians (and the object's frame Jacobians) directly.
 
 pub mod distance;
+pub mod mesh_file;
 pub mod pairs;
 pub mod robot;
 pub mod shape;
 
 pub use distance::{DistanceGradient, SignedDistance, signed_distance};
+pub use mesh_file::{mesh_vertices_from_bytes, read_mesh_vertices};
 pub use pairs::{
     BodyKind, CollisionBody, CollisionModel, CollisionPair, Margins, PairDistance, PairFilter,
     PairKind,

@@ -105,18 +105,35 @@ impl CentroidalModel {
     pub fn new(robot: RobotModel, end_effectors: &[(&str, ContactKind)]) -> Result<Self, OcpError> {
         let mut ees = Vec::with_capacity(end_effectors.len());
         for (name, kind) in end_effectors {
-            let frame = robot.frame_id(name).ok_or_else(|| OcpError::UnknownFrame { name: name.to_string() })?;
+            let frame = robot.frame_id(name).ok_or_else(|| OcpError::UnknownFrame {
+                name: name.to_string(),
+            })?;
             if ees.iter().any(|e: &EndEffector| e.name == *name) {
-                return Err(OcpError::Structure(format!("end effector `{name}` is listed twice")));
+                return Err(OcpError::Structure(format!(
+                    "end effector `{name}` is listed twice"
+                )));
             }
-            ees.push(EndEffector { name: name.to_string(), frame, kind: *kind });
+            ees.push(EndEffector {
+                name: name.to_string(),
+                frame,
+                kind: *kind,
+            });
         }
         let mass = robot.mass();
         if !(mass.is_finite() && mass > 0.0) {
-            return Err(OcpError::Structure(format!("robot `{}` has total mass {mass}", robot.name)));
+            return Err(OcpError::Structure(format!(
+                "robot `{}` has total mass {mass}",
+                robot.name
+            )));
         }
         let layout = Layout::new(robot.joints.len(), ees.iter().map(|e| e.kind).collect());
-        Ok(CentroidalModel { robot, ees, layout, mass, gravity: Vector3::new(0.0, 0.0, -GRAVITY) })
+        Ok(CentroidalModel {
+            robot,
+            ees,
+            layout,
+            mass,
+            gravity: Vector3::new(0.0, 0.0, -GRAVITY),
+        })
     }
 
     /// The underlying multibody model.
@@ -176,8 +193,16 @@ impl CentroidalModel {
             ee_rot: vec![Matrix3::identity(); self.ees.len()],
             ee_vel: self.ees.iter().map(|e| DVector::zeros(rows(e))).collect(),
             ee_pos_x: self.ees.iter().map(|_| DMatrix::zeros(3, nx)).collect(),
-            ee_vel_x: self.ees.iter().map(|e| DMatrix::zeros(rows(e), nx)).collect(),
-            ee_vel_u: self.ees.iter().map(|e| DMatrix::zeros(rows(e), nu)).collect(),
+            ee_vel_x: self
+                .ees
+                .iter()
+                .map(|e| DMatrix::zeros(rows(e), nx))
+                .collect(),
+            ee_vel_u: self
+                .ees
+                .iter()
+                .map(|e| DMatrix::zeros(rows(e), nu))
+                .collect(),
         }
     }
 
@@ -189,7 +214,11 @@ impl CentroidalModel {
     }
 
     fn write_configuration(&self, x: &[f64], q: &mut [f64]) {
-        let e = Vector3::new(x[Layout::BASE_EULER], x[Layout::BASE_EULER + 1], x[Layout::BASE_EULER + 2]);
+        let e = Vector3::new(
+            x[Layout::BASE_EULER],
+            x[Layout::BASE_EULER + 1],
+            x[Layout::BASE_EULER + 2],
+        );
         let quat = euler::quaternion(&e);
         q[..3].copy_from_slice(&x[Layout::BASE_POS..Layout::BASE_POS + 3]);
         q[3] = quat.i;
@@ -200,14 +229,24 @@ impl CentroidalModel {
     }
 
     /// A state at rest: zero momentum, base position `p`, Euler angles `e`, joints `q_j`.
-    pub fn state_at_rest(&self, p: Vector3<f64>, e: Vector3<f64>, q_j: &[f64]) -> Result<DVector<f64>, OcpError> {
+    pub fn state_at_rest(
+        &self,
+        p: Vector3<f64>,
+        e: Vector3<f64>,
+        q_j: &[f64],
+    ) -> Result<DVector<f64>, OcpError> {
         if q_j.len() != self.layout.nj {
-            return Err(OcpError::Dimension { what: "joint positions", expected: self.layout.nj, found: q_j.len() });
+            return Err(OcpError::Dimension {
+                what: "joint positions",
+                expected: self.layout.nj,
+                found: q_j.len(),
+            });
         }
         let mut x = DVector::zeros(self.layout.nx());
         x.fixed_rows_mut::<3>(Layout::BASE_POS).copy_from(&p);
         x.fixed_rows_mut::<3>(Layout::BASE_EULER).copy_from(&e);
-        x.rows_mut(Layout::JOINTS, self.layout.nj).copy_from_slice(q_j);
+        x.rows_mut(Layout::JOINTS, self.layout.nj)
+            .copy_from_slice(q_j);
         Ok(x)
     }
 
@@ -234,7 +273,11 @@ impl CentroidalModel {
             pos[i] = *ws.data.frame_position(ee.frame);
         }
         let Some(jac) = jac else { return };
-        let e = Vector3::new(x[Layout::BASE_EULER], x[Layout::BASE_EULER + 1], x[Layout::BASE_EULER + 2]);
+        let e = Vector3::new(
+            x[Layout::BASE_EULER],
+            x[Layout::BASE_EULER + 1],
+            x[Layout::BASE_EULER + 2],
+        );
         let rot = euler::rotation(&e);
         let eb = rot.transpose() * euler::rate_to_world(&e);
         let (cq, nj) = (self.layout.configuration(), self.layout.nj);
@@ -277,9 +320,15 @@ impl CentroidalModel {
         debug_assert_eq!(x.len(), nx);
         debug_assert_eq!(u.len(), lay.nu());
         let m = self.mass;
-        let e = Vector3::new(x[Layout::BASE_EULER], x[Layout::BASE_EULER + 1], x[Layout::BASE_EULER + 2]);
+        let e = Vector3::new(
+            x[Layout::BASE_EULER],
+            x[Layout::BASE_EULER + 1],
+            x[Layout::BASE_EULER + 2],
+        );
         if !euler::is_regular(&e) || x.iter().chain(u).any(|v| !v.is_finite()) {
-            return Err(OcpError::Numerical("state or input is not finite, or the base pitch is at ±90°".into()));
+            return Err(OcpError::Numerical(
+                "state or input is not finite, or the base pitch is at ±90°".into(),
+            ));
         }
         self.write_configuration(x, &mut ws.q);
         let robot = &self.robot;
@@ -316,9 +365,11 @@ impl CentroidalModel {
             }
             rhs[r] = s;
         }
-        let vb = ab_lu
-            .solve(&rhs)
-            .ok_or_else(|| OcpError::Numerical("the base block of the centroidal momentum matrix is singular".into()))?;
+        let vb = ab_lu.solve(&rhs).ok_or_else(|| {
+            OcpError::Numerical(
+                "the base block of the centroidal momentum matrix is singular".into(),
+            )
+        })?;
         out.base_rate = vb;
         let pdot = Vector3::new(vb[0], vb[1], vb[2]);
         let edot = Vector3::new(vb[3], vb[4], vb[5]);
@@ -407,9 +458,11 @@ impl CentroidalModel {
         robot.centroidal_momentum_derivative(&mut ws.data, &mut ws.dagv);
         let mut mq = times_t(&ws.dagv, 6);
         add_base_d(&ag, 6, &mut mq);
-        let ab_inv = ab_lu
-            .try_inverse()
-            .ok_or_else(|| OcpError::Numerical("the base block of the centroidal momentum matrix is singular".into()))?;
+        let ab_inv = ab_lu.try_inverse().ok_or_else(|| {
+            OcpError::Numerical(
+                "the base block of the centroidal momentum matrix is singular".into(),
+            )
+        })?;
         let ab_inv_d = DMatrix::from_fn(6, 6, |r, c| ab_inv[(r, c)]);
         let dvb_dq = -(&ab_inv_d * &mq);
         let aj = DMatrix::from_fn(6, nj, |r, c| ag[(r, 6 + c)]);
@@ -462,15 +515,17 @@ impl CentroidalModel {
             let mut blk = out.fx.view_mut((Layout::H_ANG, cq), (3, nq));
             blk += contrib;
             out.ee_pos_x[i].fill(0.0);
-            out.ee_pos_x[i].view_mut((0, cq), (3, nq)).copy_from(&jt.rows(0, 3));
+            out.ee_pos_x[i]
+                .view_mut((0, cq), (3, nq))
+                .copy_from(&jt.rows(0, 3));
             // Velocity: ∂(J T q̇)/∂q_e|q̇ + (J T) ∂q̇/∂(x, u).
             robot.frame_velocity_derivative(&ws.data, ee.frame, &mut ws.djv);
             let rows = out.ee_vel[i].len();
             let mut dv = times_t(&ws.djv, rows);
             add_base_d(&ws.jac, rows, &mut dv);
             let jt_rows = jt.rows(0, rows);
-            let vx = &jt_rows * &qdot_x;
-            let vu = &jt_rows * &qdot_u;
+            let vx = jt_rows * &qdot_x;
+            let vu = jt_rows * &qdot_u;
             out.ee_vel_x[i].copy_from(&vx);
             let mut blk = out.ee_vel_x[i].view_mut((0, cq), (rows, nq));
             blk += dv;

@@ -24,7 +24,12 @@ pub struct SwingProfile {
 
 impl Default for SwingProfile {
     fn default() -> Self {
-        SwingProfile { clearance: 0.1, liftoff_speed: 0.2, touchdown_speed: 0.4, full_scale_duration: 0.15 }
+        SwingProfile {
+            clearance: 0.1,
+            liftoff_speed: 0.2,
+            touchdown_speed: 0.4,
+            full_scale_duration: 0.15,
+        }
     }
 }
 
@@ -32,8 +37,15 @@ fn hermite(t: f64, t0: f64, t1: f64, p0: f64, v0: f64, p1: f64, v1: f64) -> (f64
     let d = t1 - t0;
     let s = ((t - t0) / d).clamp(0.0, 1.0);
     let (s2, s3) = (s * s, s * s * s);
-    let p = (2.0 * s3 - 3.0 * s2 + 1.0) * p0 + (s3 - 2.0 * s2 + s) * d * v0 + (-2.0 * s3 + 3.0 * s2) * p1 + (s3 - s2) * d * v1;
-    let dp = ((6.0 * s2 - 6.0 * s) * p0 + (3.0 * s2 - 4.0 * s + 1.0) * d * v0 + (-6.0 * s2 + 6.0 * s) * p1 + (3.0 * s2 - 2.0 * s) * d * v1) / d;
+    let p = (2.0 * s3 - 3.0 * s2 + 1.0) * p0
+        + (s3 - 2.0 * s2 + s) * d * v0
+        + (-2.0 * s3 + 3.0 * s2) * p1
+        + (s3 - s2) * d * v1;
+    let dp = ((6.0 * s2 - 6.0 * s) * p0
+        + (3.0 * s2 - 4.0 * s + 1.0) * d * v0
+        + (-6.0 * s2 + 6.0 * s) * p1
+        + (3.0 * s2 - 2.0 * s) * d * v1)
+        / d;
     (p, dp)
 }
 
@@ -67,13 +79,27 @@ impl PeriodicGait {
     /// A trot for feet ordered LF, RF, LH, RH: the diagonals LF+RH and RF+LH alternate, each
     /// swinging for half a cycle (`period` = two swings), as in OCS2's `trot`.
     pub fn trot(period: f64) -> Self {
-        PeriodicGait { period, offsets: vec![0.0, 0.5, 0.5, 0.0], swing_fraction: 0.5 }
+        PeriodicGait {
+            period,
+            offsets: vec![0.0, 0.5, 0.5, 0.0],
+            swing_fraction: 0.5,
+        }
     }
 
     /// The phases of foot `foot` over `[0, horizon]`, starting the cycle at `t_start`
     /// (before it, the foot stands), on flat ground at `ground` with friction `mu`.
-    pub fn phases(&self, foot: usize, t_start: f64, horizon: f64, ground: f64, mu: f64) -> Vec<Phase> {
-        let stance = PhaseKind::Stance { ground_height: ground, mu };
+    pub fn phases(
+        &self,
+        foot: usize,
+        t_start: f64,
+        horizon: f64,
+        ground: f64,
+        mu: f64,
+    ) -> Vec<Phase> {
+        let stance = PhaseKind::Stance {
+            ground_height: ground,
+            mu,
+        };
         let mut phases = Vec::new();
         let push = |t0: f64, t1: f64, kind: PhaseKind, phases: &mut Vec<Phase>| {
             let (t0, t1) = (t0.max(0.0), t1.min(horizon));
@@ -81,7 +107,9 @@ impl PeriodicGait {
                 return;
             }
             match phases.last_mut() {
-                Some(Phase { t1: last, kind: k, .. }) if *k == kind && (*last - t0).abs() < 1e-12 => *last = t1,
+                Some(Phase {
+                    t1: last, kind: k, ..
+                }) if *k == kind && (*last - t0).abs() < 1e-12 => *last = t1,
                 _ => phases.push(Phase { t0, t1, kind }),
             }
         };
@@ -91,7 +119,12 @@ impl PeriodicGait {
         while t < horizon {
             let lo = t + self.offsets[foot] * self.period;
             push(t, lo, stance, &mut phases);
-            let swing = PhaseKind::Swing { liftoff_height: ground, touchdown_height: ground, start: lo, end: lo + sw };
+            let swing = PhaseKind::Swing {
+                liftoff_height: ground,
+                touchdown_height: ground,
+                start: lo,
+                end: lo + sw,
+            };
             push(lo, lo + sw, swing, &mut phases);
             push(lo + sw, t + self.period, stance, &mut phases);
             t += self.period;
@@ -115,7 +148,9 @@ mod tests {
         assert!((za - 0.1).abs() < 1e-12 && va.abs() < 1e-12);
         for t in [0.05, 0.1, 0.2, 0.3] {
             let h = 1e-6;
-            let fd = (p.height(t + h, 0.0, 0.35, 0.0, 0.0).0 - p.height(t - h, 0.0, 0.35, 0.0, 0.0).0) / (2.0 * h);
+            let fd = (p.height(t + h, 0.0, 0.35, 0.0, 0.0).0
+                - p.height(t - h, 0.0, 0.35, 0.0, 0.0).0)
+                / (2.0 * h);
             assert!((fd - p.height(t, 0.0, 0.35, 0.0, 0.0).1).abs() < 1e-6);
         }
     }
@@ -128,7 +163,10 @@ mod tests {
         let rh = g.phases(3, 0.0, 1.4, 0.0, 0.5);
         assert_eq!(lf, rh);
         assert!(matches!(lf[0].kind, PhaseKind::Swing { .. }) && (lf[0].t1 - 0.35).abs() < 1e-12);
-        assert!(matches!(rf[0].kind, PhaseKind::Stance { .. }) && matches!(rf[1].kind, PhaseKind::Swing { .. }));
+        assert!(
+            matches!(rf[0].kind, PhaseKind::Stance { .. })
+                && matches!(rf[1].kind, PhaseKind::Swing { .. })
+        );
         assert!((lf.last().unwrap().t1 - 1.4).abs() < 1e-12);
     }
 }

@@ -73,7 +73,10 @@ impl Shooting {
         // (c_s, weight_s): stage s is evaluated at x + c_s·dt·k_{s−1}.
         let (cs, ws_): (&[f64], &[f64]) = match scheme {
             Scheme::Rk2 => (&[0.0, 1.0], &[0.5, 0.5]),
-            Scheme::Rk4 => (&[0.0, 0.5, 0.5, 1.0], &[1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0]),
+            Scheme::Rk4 => (
+                &[0.0, 0.5, 0.5, 1.0],
+                &[1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
+            ),
         };
         let first = deriv == Derivatives::First;
         self.x_next.copy_from(x);
@@ -86,7 +89,13 @@ impl Shooting {
             if s > 0 {
                 self.xs.axpy(cs[s] * dt, &self.stages[s - 1].f, 1.0);
             }
-            model.evaluate(ws, self.xs.as_slice(), u.as_slice(), deriv, &mut self.stages[s])?;
+            model.evaluate(
+                ws,
+                self.xs.as_slice(),
+                u.as_slice(),
+                deriv,
+                &mut self.stages[s],
+            )?;
             self.x_next.axpy(ws_[s] * dt, &self.stages[s].f, 1.0);
             if !first {
                 continue;

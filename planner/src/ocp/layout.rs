@@ -59,7 +59,12 @@ impl Layout {
             offsets.push(off);
             off += c.dim();
         }
-        Layout { nj, contacts, offsets, n_wrench: off }
+        Layout {
+            nj,
+            contacts,
+            offsets,
+            n_wrench: off,
+        }
     }
 
     /// State dimension.

@@ -24,7 +24,9 @@ pub mod sqp;
 pub mod structure;
 pub mod terms;
 
-pub use centroidal::{CentroidalModel, Derivatives, EndEffector, GRAVITY, ModelWorkspace, NodeEval};
+pub use centroidal::{
+    CentroidalModel, Derivatives, EndEffector, GRAVITY, ModelWorkspace, NodeEval,
+};
 pub use gait::{PeriodicGait, SwingProfile};
 pub use integrator::{Scheme, Shooting};
 pub use layout::{ContactKind, Layout};

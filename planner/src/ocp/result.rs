@@ -91,7 +91,10 @@ pub struct SegmentResult {
 impl SegmentResult {
     /// Largest violation of one kind.
     pub fn violation_of(&self, kind: TermKind) -> f64 {
-        self.violation.iter().find(|(k, _)| *k == kind).map_or(0.0, |(_, v)| *v)
+        self.violation
+            .iter()
+            .find(|(k, _)| *k == kind)
+            .map_or(0.0, |(_, v)| *v)
     }
 
     /// Largest violation over all kinds.

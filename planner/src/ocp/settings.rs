@@ -68,18 +68,26 @@ impl SqpSettings {
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(OcpError::Structure(format!("setting {name} must be finite and > 0, got {v}")));
+                return Err(OcpError::Structure(format!(
+                    "setting {name} must be finite and > 0, got {v}"
+                )));
             }
         }
         if !(self.alpha_min < 1.0 && self.g_min <= self.g_max) {
-            return Err(OcpError::Structure("settings need alpha_min < 1 and g_min ≤ g_max".into()));
+            return Err(OcpError::Structure(
+                "settings need alpha_min < 1 and g_min ≤ g_max".into(),
+            ));
         }
         if !(self.hessian_reg.is_finite() && self.hessian_reg >= 0.0 && self.merit_penalty >= 0.0) {
-            return Err(OcpError::Structure("hessian_reg and merit_penalty must be ≥ 0".into()));
+            return Err(OcpError::Structure(
+                "hessian_reg and merit_penalty must be ≥ 0".into(),
+            ));
         }
         if self.max_iter == 0 {
             return Err(OcpError::Structure("setting max_iter must be ≥ 1".into()));
         }
-        self.qp.validate().map_err(|e| OcpError::Structure(e.to_string()))
+        self.qp
+            .validate()
+            .map_err(|e| OcpError::Structure(e.to_string()))
     }
 }

@@ -73,7 +73,10 @@ impl PointEval {
 }
 
 fn kind_index(k: TermKind) -> usize {
-    TermKind::ALL.iter().position(|x| *x == k).expect("every kind is listed")
+    TermKind::ALL
+        .iter()
+        .position(|x| *x == k)
+        .expect("every kind is listed")
 }
 
 /// The segment solver for one OCP structure (a mode): build once, solve many times.
@@ -103,7 +106,11 @@ pub struct SegmentSolver<'m> {
 
 impl<'m> SegmentSolver<'m> {
     /// Build the solver: validate the structure, fix the QP structure, allocate everything.
-    pub fn new(model: &'m CentroidalModel, structure: OcpStructure, settings: SqpSettings) -> Result<Self, OcpError> {
+    pub fn new(
+        model: &'m CentroidalModel,
+        structure: OcpStructure,
+        settings: SqpSettings,
+    ) -> Result<Self, OcpError> {
         settings.validate()?;
         let lay = model.layout();
         structure.validate(lay)?;
@@ -115,32 +122,58 @@ impl<'m> SegmentSolver<'m> {
             let mut eq = Vec::new();
             let mut row = 0;
             let mut cones = Vec::new();
-            let mut stance = vec![false; lay.n_ee()];
+            let mut in_contact = vec![false; lay.n_ee()];
             let mut zero = Vec::new();
-            for e in 0..lay.n_ee() {
+            for (e, in_stance) in in_contact.iter_mut().enumerate() {
                 let ph = structure.phase(e, k);
                 let mut push = |kind, rows, swing| {
-                    eq.push(EqItem { kind, ee: e, row, rows, swing });
+                    eq.push(EqItem {
+                        kind,
+                        ee: e,
+                        row,
+                        rows,
+                        swing,
+                    });
                     row += rows;
                 };
                 match ph.kind {
                     PhaseKind::Stance { mu, ground_height } => {
                         push(TermKind::StanceVelocity, stance::ROWS, None);
                         cones.push((e, mu));
-                        stance[e] = true;
+                        *in_stance = true;
                         ground = ground.min(ground_height);
                     }
-                    PhaseKind::Swing { liftoff_height, touchdown_height, start, end } => {
+                    PhaseKind::Swing {
+                        liftoff_height,
+                        touchdown_height,
+                        start,
+                        end,
+                    } => {
                         zero.push((lay.wrench(e), 3));
-                        let sw = Swing { start, end, liftoff_height, touchdown_height };
+                        let sw = Swing {
+                            start,
+                            end,
+                            liftoff_height,
+                            touchdown_height,
+                        };
                         push(TermKind::SwingHeight, 1, Some(sw));
                         ground = ground.min(liftoff_height.min(touchdown_height));
                     }
                     PhaseKind::Free => zero.push((lay.wrench(e), lay.contacts[e].dim())),
                 }
             }
-            let active = (0..nu).filter(|&i| !zero.iter().any(|&(o, d)| i >= o && i < o + d)).collect();
-            plans.push(NodePlan { t: structure.time(k), eq, n_eq: row, cones, stance, zero, active });
+            let active = (0..nu)
+                .filter(|&i| !zero.iter().any(|&(o, d)| i >= o && i < o + d))
+                .collect();
+            plans.push(NodePlan {
+                t: structure.time(k),
+                eq,
+                n_eq: row,
+                cones,
+                stance: in_contact,
+                zero,
+                active,
+            });
         }
         if !ground.is_finite() {
             ground = 0.0;
@@ -148,25 +181,42 @@ impl<'m> SegmentSolver<'m> {
         let u_ref = vec![DVector::zeros(nu); n];
         let robot = model.robot();
         let (pos_limits, vel_limits) = if structure.joint_limits {
-            (joint_limits::position_limits(robot), joint_limits::velocity_limits(robot))
+            (
+                joint_limits::position_limits(robot),
+                joint_limits::velocity_limits(robot),
+            )
         } else {
             let free = vec![(f64::NEG_INFINITY, f64::INFINITY); lay.nj];
             (free.clone(), free)
         };
-        let x_bounded: Vec<usize> =
-            (0..lay.nj).filter(|&j| pos_limits[j].0.is_finite() || pos_limits[j].1.is_finite()).collect();
-        let u_bounded: Vec<usize> =
-            (0..lay.nj).filter(|&j| vel_limits[j].0.is_finite() || vel_limits[j].1.is_finite()).collect();
+        let x_bounded: Vec<usize> = (0..lay.nj)
+            .filter(|&j| pos_limits[j].0.is_finite() || pos_limits[j].1.is_finite())
+            .collect();
+        let u_bounded: Vec<usize> = (0..lay.nj)
+            .filter(|&j| vel_limits[j].0.is_finite() || vel_limits[j].1.is_finite())
+            .collect();
         let mut dims = Vec::with_capacity(n + 1);
         for (k, p) in plans.iter().enumerate() {
-            let pos = |i: usize| p.active.iter().position(|&a| a == i).expect("joint velocities are active");
+            let pos = |i: usize| {
+                p.active
+                    .iter()
+                    .position(|&a| a == i)
+                    .expect("joint velocities are active")
+            };
             dims.push(StageDims {
                 nx,
                 nu: p.active.len(),
                 n_eq: p.n_eq,
                 n_ineq: 0,
-                x_bounded: if k == 0 { Vec::new() } else { x_bounded.iter().map(|j| Layout::JOINTS + j).collect() },
-                u_bounded: u_bounded.iter().map(|j| pos(lay.joint_velocities() + j)).collect(),
+                x_bounded: if k == 0 {
+                    Vec::new()
+                } else {
+                    x_bounded.iter().map(|j| Layout::JOINTS + j).collect()
+                },
+                u_bounded: u_bounded
+                    .iter()
+                    .map(|j| pos(lay.joint_velocities() + j))
+                    .collect(),
                 cones: vec![friction_cone::DIM; p.cones.len()],
             });
         }
@@ -179,8 +229,10 @@ impl<'m> SegmentSolver<'m> {
             u_bounded: Vec::new(),
             cones: Vec::new(),
         });
-        let qp = OcpQp::new(&dims).map_err(|e| OcpError::Structure(format!("QP structure: {e}")))?;
-        let ipm = IpmSolver::new(&qp, settings.qp.clone()).map_err(|e| OcpError::Structure(format!("QP solver: {e}")))?;
+        let qp =
+            OcpQp::new(&dims).map_err(|e| OcpError::Structure(format!("QP structure: {e}")))?;
+        let ipm = IpmSolver::new(&qp, settings.qp.clone())
+            .map_err(|e| OcpError::Structure(format!("QP solver: {e}")))?;
         let max_eq = plans.iter().map(|p| p.n_eq).max().unwrap_or(0);
         Ok(SegmentSolver {
             model,
@@ -229,7 +281,15 @@ impl<'m> SegmentSolver<'m> {
         model.end_effector_positions(&mut self.ws, x_init.as_slice(), &mut self.next_pos, None);
         for (k, p) in self.plans.iter().enumerate() {
             let lay = model.layout();
-            force_reference::write(lay, model.mass(), GRAVITY, &p.stance, &com, &self.next_pos, self.u_ref[k].as_mut_slice());
+            force_reference::write(
+                lay,
+                model.mass(),
+                GRAVITY,
+                &p.stance,
+                &com,
+                &self.next_pos,
+                self.u_ref[k].as_mut_slice(),
+            );
         }
     }
 
@@ -245,54 +305,119 @@ impl<'m> SegmentSolver<'m> {
     }
 
     fn start_pose(x_init: &DVector<f64>) -> Se2 {
-        Se2 { x: x_init[Layout::BASE_POS], y: x_init[Layout::BASE_POS + 1], yaw: x_init[Layout::BASE_EULER] }
+        Se2 {
+            x: x_init[Layout::BASE_POS],
+            y: x_init[Layout::BASE_POS + 1],
+            yaw: x_init[Layout::BASE_EULER],
+        }
     }
 
     /// Stage cost (into `self.quad`) at node `k < N`, or the terminal cost at `k = N`.
-    fn cost(&mut self, start: &Se2, k: usize, x: &DVector<f64>, u: Option<&DVector<f64>>, derivatives: bool) {
+    fn cost(
+        &mut self,
+        start: &Se2,
+        k: usize,
+        x: &DVector<f64>,
+        u: Option<&DVector<f64>>,
+        derivatives: bool,
+    ) {
         let s = &self.structure;
         let w = &s.weights;
         let dt = s.dt;
         let target_z = self.ground + s.nominal_height;
         self.quad.clear(derivatives);
-        let h_ref = [(s.target.x - start.x) / s.horizon, (s.target.y - start.y) / s.horizon, 0.0, 0.0, 0.0, 0.0];
-        posture::add(x.as_slice(), w, &s.nominal_joints, target_z, &h_ref, dt, &mut self.quad);
+        let h_ref = [
+            (s.target.x - start.x) / s.horizon,
+            (s.target.y - start.y) / s.horizon,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ];
+        posture::add(
+            x.as_slice(),
+            w,
+            &s.nominal_joints,
+            target_z,
+            &h_ref,
+            dt,
+            &mut self.quad,
+        );
         if k < self.n {
             let r = base_tracking::interpolate(start, &s.target, k as f64 / self.n as f64);
-            base_tracking::add(x.as_slice(), &r, dt * w.base_xy, dt * w.base_yaw, &mut self.quad);
+            base_tracking::add(
+                x.as_slice(),
+                &r,
+                dt * w.base_xy,
+                dt * w.base_yaw,
+                &mut self.quad,
+            );
             if let Some(u) = u {
                 let lay = self.model.layout();
                 let wu = (w.force, w.torque, w.joint_velocity);
-                input_penalty::add(lay, u.as_slice(), self.u_ref[k].as_slice(), wu, dt, &mut self.quad);
+                input_penalty::add(
+                    lay,
+                    u.as_slice(),
+                    self.u_ref[k].as_slice(),
+                    wu,
+                    dt,
+                    &mut self.quad,
+                );
             }
         } else {
-            base_tracking::add(x.as_slice(), &s.target, w.terminal_xy, w.terminal_yaw, &mut self.quad);
+            base_tracking::add(
+                x.as_slice(),
+                &s.target,
+                w.terminal_xy,
+                w.terminal_yaw,
+                &mut self.quad,
+            );
             for i in 0..6 {
-                self.quad.add_x(Layout::H_LIN + i, w.terminal_momentum, x[Layout::H_LIN + i] - h_ref[i]);
+                self.quad.add_x(
+                    Layout::H_LIN + i,
+                    w.terminal_momentum,
+                    x[Layout::H_LIN + i] - h_ref[i],
+                );
             }
         }
     }
 
     /// Solve from `x_init`, warm-started from `guess` (the parent's trajectory) or from
     /// [`Self::default_guess`].
-    pub fn solve(&mut self, x_init: &DVector<f64>, guess: Option<&Trajectory>) -> Result<SegmentResult, OcpError> {
+    pub fn solve(
+        &mut self,
+        x_init: &DVector<f64>,
+        guess: Option<&Trajectory>,
+    ) -> Result<SegmentResult, OcpError> {
         let t_start = Instant::now();
         let lay = self.model.layout().clone();
         let (nx, nu, n) = (lay.nx(), lay.nu(), self.n);
         if x_init.len() != nx {
-            return Err(OcpError::Dimension { what: "initial state", expected: nx, found: x_init.len() });
+            return Err(OcpError::Dimension {
+                what: "initial state",
+                expected: nx,
+                found: x_init.len(),
+            });
         }
         if x_init.iter().any(|v| !v.is_finite()) {
-            return Err(OcpError::Numerical("the initial state is not finite".into()));
+            return Err(OcpError::Numerical(
+                "the initial state is not finite".into(),
+            ));
         }
         self.update_force_reference(x_init);
         let mut traj = match guess {
             Some(g) => {
                 if g.x.len() != n + 1 || g.u.len() != n {
-                    return Err(OcpError::Dimension { what: "warm-start nodes", expected: n + 1, found: g.x.len() });
+                    return Err(OcpError::Dimension {
+                        what: "warm-start nodes",
+                        expected: n + 1,
+                        found: g.x.len(),
+                    });
                 }
                 if g.x.iter().any(|x| x.len() != nx) || g.u.iter().any(|u| u.len() != nu) {
-                    return Err(OcpError::Structure("warm-start states or inputs have the wrong length".into()));
+                    return Err(OcpError::Structure(
+                        "warm-start states or inputs have the wrong length".into(),
+                    ));
                 }
                 let mut t = g.clone();
                 t.t = (0..=n).map(|k| self.structure.time(k)).collect();
@@ -318,7 +443,9 @@ impl<'m> SegmentSolver<'m> {
         let mut current = match self.evaluate_point(&start, &traj) {
             Ok(p) => p,
             Err(e) => {
-                return Err(OcpError::Numerical(format!("the initial guess cannot be evaluated: {e}")));
+                return Err(OcpError::Numerical(format!(
+                    "the initial guess cannot be evaluated: {e}"
+                )));
             }
         };
         time.line_search += tl.elapsed();
@@ -360,10 +487,16 @@ impl<'m> SegmentSolver<'m> {
                     break;
                 }
             }
-            let finite = sol.x.iter().chain(&sol.u).all(|v| v.iter().all(|a| a.is_finite()));
+            let finite = sol
+                .x
+                .iter()
+                .chain(&sol.u)
+                .all(|v| v.iter().all(|a| a.is_finite()));
             if !finite {
                 status = SqpStatus::NumericalFailure;
-                message = Some(format!("QP of iteration {iterations} returned non-finite values"));
+                message = Some(format!(
+                    "QP of iteration {iterations} returned non-finite values"
+                ));
                 break;
             }
             let dx: Vec<DVector<f64>> = sol.x.clone();
@@ -397,11 +530,11 @@ impl<'m> SegmentSolver<'m> {
                     }
                 }
                 trial.x[0].copy_from(x_init);
-                if let Ok(p) = self.evaluate_point(&start, &trial) {
-                    if self.filter_accepts(&current, &p, alpha, dcost) {
-                        accepted = Some(p);
-                        break;
-                    }
+                if let Ok(p) = self.evaluate_point(&start, &trial)
+                    && self.filter_accepts(&current, &p, alpha, dcost)
+                {
+                    accepted = Some(p);
+                    break;
                 }
                 alpha *= 0.5;
             }
@@ -419,7 +552,10 @@ impl<'m> SegmentSolver<'m> {
                     status = SqpStatus::Converged;
                 } else {
                     status = SqpStatus::LineSearchFailed;
-                    message = Some(format!("no step ≥ {} accepted at iteration {iterations}", self.settings.alpha_min));
+                    message = Some(format!(
+                        "no step ≥ {} accepted at iteration {iterations}",
+                        self.settings.alpha_min
+                    ));
                 }
                 break;
             };
@@ -437,9 +573,15 @@ impl<'m> SegmentSolver<'m> {
         }
         time.total = t_start.elapsed();
         if status == SqpStatus::IterationLimit {
-            message = Some(format!("{} SQP iterations without convergence", self.settings.max_iter));
+            message = Some(format!(
+                "{} SQP iterations without convergence",
+                self.settings.max_iter
+            ));
         }
-        let violation = TermKind::ALL.iter().map(|k| (*k, current.max_by_kind[kind_index(*k)])).collect();
+        let violation = TermKind::ALL
+            .iter()
+            .map(|k| (*k, current.max_by_kind[kind_index(*k)]))
+            .collect();
         Ok(SegmentResult {
             status,
             trajectory: traj,
@@ -480,9 +622,22 @@ impl<'m> SegmentSolver<'m> {
         self.qp.x0.fill(0.0);
         for k in 0..n {
             let (x, u) = (&traj.x[k], &traj.u[k]);
-            self.shoot.step(model, &mut self.ws, self.structure.scheme, x, u, dt, Derivatives::First)?;
+            self.shoot.step(
+                model,
+                &mut self.ws,
+                self.structure.scheme,
+                x,
+                u,
+                dt,
+                Derivatives::First,
+            )?;
             let xn = self.shoot.x_next.as_slice();
-            model.end_effector_positions(&mut self.ws, xn, &mut self.next_pos, Some(&mut self.next_jac));
+            model.end_effector_positions(
+                &mut self.ws,
+                xn,
+                &mut self.next_pos,
+                Some(&mut self.next_jac),
+            );
             self.cost(start, k, x, Some(u), true);
             let plan = &self.plans[k];
             let act = &plan.active;
@@ -501,7 +656,10 @@ impl<'m> SegmentSolver<'m> {
             for i in 0..st.r.nrows() {
                 st.r[(i, i)] += reg;
             }
-            let dynamics = st.dynamics.as_mut().expect("non-terminal stage has dynamics");
+            let dynamics = st
+                .dynamics
+                .as_mut()
+                .expect("non-terminal stage has dynamics");
             dynamics.a.copy_from(&self.shoot.a);
             for (i, &a) in act.iter().enumerate() {
                 dynamics.b.set_column(i, &self.shoot.b.column(a));
@@ -531,12 +689,21 @@ impl<'m> SegmentSolver<'m> {
                     TermKind::SwingHeight => {
                         let sw = item.swing.as_ref().expect("swing rows carry their swing");
                         let (prof, gain) = (&self.structure.swing, self.structure.swing_gain);
-                        swing::swing_height(ev, item.ee, plan.t, sw, prof, gain, value, Some((jx, ju)));
+                        swing::swing_height(
+                            ev,
+                            item.ee,
+                            plan.t,
+                            sw,
+                            prof,
+                            gain,
+                            value,
+                            Some((jx, ju)),
+                        );
                     }
                     _ => unreachable!("only stance and swing-height rows are planned as QP rows"),
                 }
-                for i in 0..m {
-                    st.eq.rhs[r + i] = -value[i];
+                for (i, v) in value.iter().enumerate() {
+                    st.eq.rhs[r + i] = -v;
                 }
             }
             for (i, &a) in act.iter().enumerate() {
@@ -547,7 +714,13 @@ impl<'m> SegmentSolver<'m> {
             for (c, (e, mu)) in plan.cones.iter().enumerate() {
                 let cone = &mut st.cones[c];
                 cone.tx.fill(0.0);
-                friction_cone::evaluate(u.as_slice(), lay.wrench(*e), *mu, &mut self.tu_full, &mut cone.t);
+                friction_cone::evaluate(
+                    u.as_slice(),
+                    lay.wrench(*e),
+                    *mu,
+                    &mut self.tu_full,
+                    &mut cone.t,
+                );
                 for (i, &a) in act.iter().enumerate() {
                     cone.tu.set_column(i, &self.tu_full.column(a));
                 }
@@ -602,8 +775,21 @@ impl<'m> SegmentSolver<'m> {
         };
         for k in 0..n {
             let (x, u) = (&traj.x[k], &traj.u[k]);
-            self.shoot.step(model, &mut self.ws, self.structure.scheme, x, u, dt, Derivatives::None)?;
-            model.end_effector_positions(&mut self.ws, self.shoot.x_next.as_slice(), &mut self.next_pos, None);
+            self.shoot.step(
+                model,
+                &mut self.ws,
+                self.structure.scheme,
+                x,
+                u,
+                dt,
+                Derivatives::None,
+            )?;
+            model.end_effector_positions(
+                &mut self.ws,
+                self.shoot.x_next.as_slice(),
+                &mut self.next_pos,
+                None,
+            );
             self.cost(start, k, x, Some(u), false);
             cost += self.quad.value;
             for i in 0..lay.nx() {
@@ -617,7 +803,9 @@ impl<'m> SegmentSolver<'m> {
                 let (r, m) = (item.row, item.rows);
                 let value = &mut self.eq_val.as_mut_slice()[r..r + m];
                 match item.kind {
-                    TermKind::StanceVelocity => stance::value(&ev.ee_pos[item.ee], &self.next_pos[item.ee], dt, value),
+                    TermKind::StanceVelocity => {
+                        stance::value(&ev.ee_pos[item.ee], &self.next_pos[item.ee], dt, value)
+                    }
                     TermKind::SwingHeight => {
                         let sw = item.swing.as_ref().expect("swing rows carry their swing");
                         let (prof, gain) = (&self.structure.swing, self.structure.swing_gain);
@@ -654,15 +842,23 @@ impl<'m> SegmentSolver<'m> {
             }
         }
         let xn = &traj.x[n];
-        if !euler::is_regular(&xn.fixed_rows::<3>(Layout::BASE_EULER).into_owned()) || xn.iter().any(|v| !v.is_finite()) {
-            return Err(OcpError::Numerical("terminal state is not finite or singular".into()));
+        if !euler::is_regular(&xn.fixed_rows::<3>(Layout::BASE_EULER).into_owned())
+            || xn.iter().any(|v| !v.is_finite())
+        {
+            return Err(OcpError::Numerical(
+                "terminal state is not finite or singular".into(),
+            ));
         }
         self.cost(start, n, xn, None, false);
         cost += self.quad.value;
         let v = joint_limits::violation(&xn.as_slice()[Layout::JOINTS..], &self.pos_limits);
         g2 += dt * v * v;
         note(TermKind::JointPosition, v, &mut max);
-        Ok(PointEval { cost, g: g2.sqrt(), max_by_kind: max })
+        Ok(PointEval {
+            cost,
+            g: g2.sqrt(),
+            max_by_kind: max,
+        })
     }
 }
 

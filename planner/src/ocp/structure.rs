@@ -158,29 +158,48 @@ impl OcpStructure {
     pub fn phase(&self, e: usize, k: usize) -> &Phase {
         let t = self.time(k) + 1e-9 * self.dt;
         let ph = &self.contacts[e];
-        ph.iter().find(|p| t >= p.t0 && t < p.t1).unwrap_or_else(|| ph.last().expect("validated: phases are non-empty"))
+        ph.iter()
+            .find(|p| t >= p.t0 && t < p.t1)
+            .unwrap_or_else(|| ph.last().expect("validated: phases are non-empty"))
     }
 
     /// Number of end effectors in stance at node `k`.
     pub fn n_stance(&self, k: usize) -> usize {
-        (0..self.contacts.len()).filter(|&e| matches!(self.phase(e, k).kind, PhaseKind::Stance { .. })).count()
+        (0..self.contacts.len())
+            .filter(|&e| matches!(self.phase(e, k).kind, PhaseKind::Stance { .. }))
+            .count()
     }
 
     /// Check the structure against a layout (see the module invariants).
     pub fn validate(&self, layout: &Layout) -> Result<(), OcpError> {
         let bad = |m: String| Err(OcpError::Structure(m));
-        if !(self.dt.is_finite() && self.dt > 0.0 && self.horizon.is_finite() && self.horizon > 0.0) {
-            return bad(format!("horizon {} and dt {} must be finite and positive", self.horizon, self.dt));
+        if !(self.dt.is_finite() && self.dt > 0.0 && self.horizon.is_finite() && self.horizon > 0.0)
+        {
+            return bad(format!(
+                "horizon {} and dt {} must be finite and positive",
+                self.horizon, self.dt
+            ));
         }
         let n = self.horizon / self.dt;
         if (n - n.round()).abs() > 1e-6 || n.round() < 1.0 {
-            return bad(format!("horizon {} is not a whole number of steps dt = {}", self.horizon, self.dt));
+            return bad(format!(
+                "horizon {} is not a whole number of steps dt = {}",
+                self.horizon, self.dt
+            ));
         }
         if self.contacts.len() != layout.n_ee() {
-            return bad(format!("{} contact plans for {} end effectors", self.contacts.len(), layout.n_ee()));
+            return bad(format!(
+                "{} contact plans for {} end effectors",
+                self.contacts.len(),
+                layout.n_ee()
+            ));
         }
         if self.nominal_joints.len() != layout.nj {
-            return bad(format!("nominal_joints has {} entries for {} joints", self.nominal_joints.len(), layout.nj));
+            return bad(format!(
+                "nominal_joints has {} entries for {} joints",
+                self.nominal_joints.len(),
+                layout.nj
+            ));
         }
         let on_grid = |t: f64| {
             let s = t / self.dt;
@@ -193,27 +212,48 @@ impl OcpStructure {
             let mut t = 0.0;
             for (i, p) in phases.iter().enumerate() {
                 if (p.t0 - t).abs() > 1e-9 || p.t1 <= p.t0 {
-                    return bad(format!("end effector {e}, phase {i}: [{}, {}] does not continue at {t}", p.t0, p.t1));
+                    return bad(format!(
+                        "end effector {e}, phase {i}: [{}, {}] does not continue at {t}",
+                        p.t0, p.t1
+                    ));
                 }
                 if !on_grid(p.t0) || !on_grid(p.t1) {
-                    return bad(format!("end effector {e}, phase {i}: events {} / {} are off the dt grid", p.t0, p.t1));
+                    return bad(format!(
+                        "end effector {e}, phase {i}: events {} / {} are off the dt grid",
+                        p.t0, p.t1
+                    ));
                 }
                 match p.kind {
                     PhaseKind::Stance { mu, ground_height } => {
                         if layout.contacts[e] != ContactKind::Point {
-                            return bad(format!("end effector {e}, phase {i}: stance needs a point contact"));
+                            return bad(format!(
+                                "end effector {e}, phase {i}: stance needs a point contact"
+                            ));
                         }
                         if !(mu.is_finite() && mu > 0.0 && ground_height.is_finite()) {
-                            return bad(format!("end effector {e}, phase {i}: mu {mu} / ground {ground_height}"));
+                            return bad(format!(
+                                "end effector {e}, phase {i}: mu {mu} / ground {ground_height}"
+                            ));
                         }
                     }
-                    PhaseKind::Swing { liftoff_height, touchdown_height, start, end } => {
+                    PhaseKind::Swing {
+                        liftoff_height,
+                        touchdown_height,
+                        start,
+                        end,
+                    } => {
                         if layout.contacts[e] != ContactKind::Point {
-                            return bad(format!("end effector {e}, phase {i}: swing needs a point contact"));
+                            return bad(format!(
+                                "end effector {e}, phase {i}: swing needs a point contact"
+                            ));
                         }
-                        let ok = [liftoff_height, touchdown_height, start, end].iter().all(|v| v.is_finite());
+                        let ok = [liftoff_height, touchdown_height, start, end]
+                            .iter()
+                            .all(|v| v.is_finite());
                         if !ok || end <= start || start > p.t0 + 1e-9 || end < p.t1 - 1e-9 {
-                            return bad(format!("end effector {e}, phase {i}: swing [{start}, {end}] must contain the phase"));
+                            return bad(format!(
+                                "end effector {e}, phase {i}: swing [{start}, {end}] must contain the phase"
+                            ));
                         }
                     }
                     PhaseKind::Free => {}
@@ -221,7 +261,10 @@ impl OcpStructure {
                 t = p.t1;
             }
             if (t - self.horizon).abs() > 1e-9 {
-                return bad(format!("end effector {e}: phases end at {t}, not at the horizon {}", self.horizon));
+                return bad(format!(
+                    "end effector {e}: phases end at {t}, not at the horizon {}",
+                    self.horizon
+                ));
             }
         }
         let w = &self.weights;
@@ -247,7 +290,10 @@ impl OcpStructure {
             return bad("input weights must be > 0 (the QP needs R ≻ 0)".into());
         }
         if !(self.swing_gain.is_finite() && self.swing_gain >= 0.0) {
-            return bad(format!("swing_gain {} must be finite and ≥ 0", self.swing_gain));
+            return bad(format!(
+                "swing_gain {} must be finite and ≥ 0",
+                self.swing_gain
+            ));
         }
         Ok(())
     }

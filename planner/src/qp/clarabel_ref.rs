@@ -312,6 +312,14 @@ pub fn solve(qp: &OcpQp, settings: &ReferenceSettings) -> Result<QpSolution, QpE
         sol.info.solve_time = start.elapsed();
         return Ok(sol);
     };
+    if form.q.is_empty() {
+        // No decision variable (N = 0): Clarabel cannot take an empty problem; every row was a
+        // constant and has been checked by the layout.
+        sol.status = QpStatus::Solved;
+        sol.objective = form.constant;
+        sol.info.solve_time = start.elapsed();
+        return Ok(sol);
+    }
     let cs = DefaultSettings {
         verbose: false,
         tol_feas: settings.tol_feas,

@@ -35,7 +35,11 @@ pub fn ana_key(g_best: f64, g: f64, h: f64) -> f64 {
         return f64::INFINITY;
     }
     if h <= 0.0 {
-        return if g < g_best { f64::INFINITY } else { f64::NEG_INFINITY };
+        return if g < g_best {
+            f64::INFINITY
+        } else {
+            f64::NEG_INFINITY
+        };
     }
     (g_best - g) / h
 }
@@ -100,14 +104,22 @@ impl AnaOpen {
 
     /// Removes and returns every entry with g + h ≥ G, in insertion order.
     pub fn prune(&mut self, g_best: f64, h_scale: f64) -> Vec<OpenEntry> {
-        let (pruned, kept) = self.entries.iter().partition(|e| e.g + e.h_units * h_scale >= g_best);
+        let (pruned, kept) = self
+            .entries
+            .iter()
+            .partition(|e| e.g + e.h_units * h_scale >= g_best);
         self.entries = kept;
         pruned
     }
 
     /// Removes the node with the largest e(s) and returns it. Nodes found at g + h ≥ G are
     /// removed too and appended to `pruned`.
-    pub fn pop_best(&mut self, g_best: f64, h_scale: f64, pruned: &mut Vec<OpenEntry>) -> Option<Popped> {
+    pub fn pop_best(
+        &mut self,
+        g_best: f64,
+        h_scale: f64,
+        pruned: &mut Vec<OpenEntry>,
+    ) -> Option<Popped> {
         pruned.extend(self.prune(g_best, h_scale));
         let best = (0..self.entries.len()).max_by(|&a, &b| {
             let (a, b) = (&self.entries[a], &self.entries[b]);
@@ -178,7 +190,12 @@ pub fn ana_star(graph: &impl ExplicitGraph, start: usize, max_pops: usize) -> An
     let mut run = AnaRun::default();
     let (mut g_best, mut bound) = (f64::INFINITY, f64::INFINITY);
     g[start] = 0.0;
-    let entry = |id: usize, g: f64| OpenEntry { id: id as u32, g, h_units: graph.heuristic(id), tie: 0.0 };
+    let entry = |id: usize, g: f64| OpenEntry {
+        id: id as u32,
+        g,
+        h_units: graph.heuristic(id),
+        tie: 0.0,
+    };
     open.insert(entry(start, 0.0));
     let mut pruned = Vec::new();
     for _ in 0..max_pops {
@@ -195,7 +212,11 @@ pub fn ana_star(graph: &impl ExplicitGraph, start: usize, max_pops: usize) -> An
                 path.push(pred[*path.last().unwrap()]);
             }
             path.reverse();
-            run.solutions.push(AnaSolution { cost: g_best, path, bound });
+            run.solutions.push(AnaSolution {
+                cost: g_best,
+                path,
+                bound,
+            });
             pruned.extend(open.prune(g_best, 1.0));
             continue;
         }
@@ -233,13 +254,39 @@ mod tests {
     #[test]
     fn greedy_before_a_solution_then_by_key() {
         let mut open = AnaOpen::new();
-        open.insert(OpenEntry { id: 0, g: 5.0, h_units: 2.0, tie: 0.0 });
-        open.insert(OpenEntry { id: 1, g: 1.0, h_units: 3.0, tie: 0.0 });
-        open.insert(OpenEntry { id: 2, g: 0.5, h_units: 2.0, tie: 0.0 });
+        open.insert(OpenEntry {
+            id: 0,
+            g: 5.0,
+            h_units: 2.0,
+            tie: 0.0,
+        });
+        open.insert(OpenEntry {
+            id: 1,
+            g: 1.0,
+            h_units: 3.0,
+            tie: 0.0,
+        });
+        open.insert(OpenEntry {
+            id: 2,
+            g: 0.5,
+            h_units: 2.0,
+            tie: 0.0,
+        });
         let mut pruned = Vec::new();
         // G = ∞: smallest h, then the tie-break (equal), then smaller g: id 2.
-        assert_eq!(open.pop_best(f64::INFINITY, 1.0, &mut pruned).unwrap().entry.id, 2);
-        open.insert(OpenEntry { id: 2, g: 0.5, h_units: 2.0, tie: 0.0 });
+        assert_eq!(
+            open.pop_best(f64::INFINITY, 1.0, &mut pruned)
+                .unwrap()
+                .entry
+                .id,
+            2
+        );
+        open.insert(OpenEntry {
+            id: 2,
+            g: 0.5,
+            h_units: 2.0,
+            tie: 0.0,
+        });
         // G = 8, scale 2 (h = 4, 6, 4): id 0 has g + h = 9 ≥ 8 and is pruned; of the others
         // e = 7/6 and 7.5/4, so id 2 is popped.
         let p = open.pop_best(8.0, 2.0, &mut pruned).unwrap();

@@ -63,14 +63,29 @@ pub struct Planner<'a, M: ModeSolver> {
 impl<'a, M: ModeSolver> Planner<'a, M> {
     /// Validates the settings, the reference space, the goal and the start, and builds the
     /// thread pool.
-    pub fn new(problem: SearchProblem<'a, M::State>, solver: &'a M, settings: SearchSettings) -> Result<Self, SearchError> {
+    pub fn new(
+        problem: SearchProblem<'a, M::State>,
+        solver: &'a M,
+        settings: SearchSettings,
+    ) -> Result<Self, SearchError> {
         settings.validate()?;
         let catalog = problem.rules.rules().catalog();
         problem.space.validate(catalog.n_affordances())?;
         problem.goal.validate(&problem.space)?;
-        let start_state = problem.rules.space().state(problem.start_contacts).map_err(SearchError::Rules)?;
-        if let Some(v) = problem.rules.rules().check_state(&start_state).map_err(SearchError::Rules)? {
-            return Err(SearchError::Start(problem.rules.rules().describe_violation(&v)));
+        let start_state = problem
+            .rules
+            .space()
+            .state(problem.start_contacts)
+            .map_err(SearchError::Rules)?;
+        if let Some(v) = problem
+            .rules
+            .rules()
+            .check_state(&start_state)
+            .map_err(SearchError::Rules)?
+        {
+            return Err(SearchError::Start(
+                problem.rules.rules().describe_violation(&v),
+            ));
         }
         let point = solver.reference_point(&problem.start);
         if point.dim() != problem.space.dim() || !point.is_finite() {
@@ -112,13 +127,21 @@ impl<'a, M: ModeSolver> Planner<'a, M> {
     /// solver breaks its contract or the rule table rejects a query (both bugs, not search
     /// outcomes); a search without a plan is an `Ok` result whose
     /// [`failure`](SearchResult::failure) says why.
-    pub fn run(&self, mut control: SearchControl<'_>) -> Result<SearchResult<M::State, M::Segment>, SearchError> {
+    pub fn run(
+        &self,
+        mut control: SearchControl<'_>,
+    ) -> Result<SearchResult<M::State, M::Segment>, SearchError> {
         let mut run = Run::new(self);
         let stop = run.search(&mut control)?;
         run.stats.elapsed = run.started.elapsed();
         let progress = run.progress(ProgressEvent::Finished, Duration::ZERO);
         control.report(&progress);
-        Ok(SearchResult { stop, tree: run.tree, solutions: run.solutions, stats: run.stats })
+        Ok(SearchResult {
+            stop,
+            tree: run.tree,
+            solutions: run.solutions,
+            stats: run.stats,
+        })
     }
 }
 
@@ -147,7 +170,10 @@ enum Verdict {
     /// Drop it (duplicate or dominated).
     Drop { duplicate: bool },
     /// Keep it; these nodes are superseded, these open ones dominated.
-    Keep { superseded: Vec<NodeId>, dominated: Vec<NodeId> },
+    Keep {
+        superseded: Vec<NodeId>,
+        dominated: Vec<NodeId>,
+    },
 }
 
 impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
@@ -181,7 +207,10 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
             started: Instant::now(),
         };
         let root = run.tree.root();
-        run.by_contacts.entry(p.start_contacts).or_default().push(root);
+        run.by_contacts
+            .entry(p.start_contacts)
+            .or_default()
+            .push(root);
         let entry = run.entry(root);
         run.open.insert(entry);
         run
@@ -197,7 +226,12 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
             }
             let mut added = 0usize;
             // Goal-directed extension.
-            let target = self.sampler.goal_directed(&self.planner.problem.goal, &self.planner.problem.space, settings.goal_sigma, settings.goal_free);
+            let target = self.sampler.goal_directed(
+                &self.planner.problem.goal,
+                &self.planner.problem.space,
+                settings.goal_sigma,
+                settings.goal_free,
+            );
             self.stats.goal_samples += 1;
             for _ in 0..settings.goal_expansions {
                 if let Some(stop) = self.should_stop(control) {
@@ -220,7 +254,10 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
                 }
                 let target = self.sampler.uniform(&self.planner.problem.space);
                 self.stats.uniform_samples += 1;
-                let Some(n) = self.tree.nearest(&target.point, &self.planner.metric, None, self.g_best) else {
+                let Some(n) =
+                    self.tree
+                        .nearest(&target.point, &self.planner.metric, None, self.g_best)
+                else {
                     break;
                 };
                 let k = self.extend(n, &target, control)?;
@@ -249,7 +286,9 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
             match s.stop {
                 StopRule::FirstSolution => return Some(StopReason::FirstSolution),
                 StopRule::Bound(b) if self.bound <= b => return Some(StopReason::BoundReached),
-                StopRule::Improvement { relative } if self.g_best <= (1.0 - relative) * first.cost => {
+                StopRule::Improvement { relative }
+                    if self.g_best <= (1.0 - relative) * first.cost =>
+                {
                     return Some(StopReason::ImprovementReached);
                 }
                 _ => {}
@@ -272,12 +311,21 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
 
     /// N_segments of a node: 0 in the goal, else ⌈count⌉ ≥ 1.
     fn h_units(node: &Node<M::State>) -> f64 {
-        if node.in_goal { 0.0 } else { node.to_goal.ceil().max(1.0) }
+        if node.in_goal {
+            0.0
+        } else {
+            node.to_goal.ceil().max(1.0)
+        }
     }
 
     fn entry(&self, id: NodeId) -> OpenEntry {
         let n = self.tree.node(id);
-        OpenEntry { id: id.0, g: n.g, h_units: Self::h_units(n), tie: n.to_goal }
+        OpenEntry {
+            id: id.0,
+            g: n.g,
+            h_units: Self::h_units(n),
+            tie: n.to_goal,
+        }
     }
 
     /// ANA*'s selection; updates the bound and marks nodes pruned on the way.
@@ -317,7 +365,12 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
     }
 
     /// Algorithm 2 for node `n` toward `target`; returns the number of nodes added.
-    fn extend(&mut self, n: NodeId, target: &Target, control: &mut SearchControl<'_>) -> Result<usize, SearchError> {
+    fn extend(
+        &mut self,
+        n: NodeId,
+        target: &Target,
+        control: &mut SearchControl<'_>,
+    ) -> Result<usize, SearchError> {
         let t0 = Instant::now();
         let planner = self.planner;
         let (problem, solver) = (&planner.problem, planner.solver);
@@ -326,18 +379,30 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
         let space = problem.rules.space();
         let actions: Vec<Action> = problem
             .rules
-            .admitted_actions(node.contacts, node.prev, gate.as_ref().map(|g| g as &dyn GateContext))
+            .admitted_actions(
+                node.contacts,
+                node.prev,
+                gate.as_ref().map(|g| g as &dyn GateContext),
+            )
             .map_err(SearchError::Rules)?
             .collect();
         let from_contacts = space.state(node.contacts).map_err(SearchError::Rules)?;
         let mut jobs = Vec::with_capacity(actions.len());
         for action in actions {
-            let next = space.apply_index(node.contacts, action).map_err(SearchError::Rules)?;
+            let next = space
+                .apply_index(node.contacts, action)
+                .map_err(SearchError::Rules)?;
             let to_contacts = space.state(next).map_err(SearchError::Rules)?;
             let driven = problem.space.driven(&from_contacts, &to_contacts);
             let reference = reference(&problem.space, &planner.reach, &node.point, target, &driven);
             jobs.push(Job {
-                mode: Mode { state: node.contacts, action, next, from_contacts: from_contacts.clone(), to_contacts },
+                mode: Mode {
+                    state: node.contacts,
+                    action,
+                    next,
+                    from_contacts: from_contacts.clone(),
+                    to_contacts,
+                },
                 reference,
             });
         }
@@ -346,7 +411,13 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
         let from = &node.state;
         let solve = |job: &Job| {
             let t = Instant::now();
-            let r = solver.solve(SegmentRequest { from, mode: &job.mode, reference: &job.reference, horizon, warm_start: warm });
+            let r = solver.solve(SegmentRequest {
+                from,
+                mode: &job.mode,
+                reference: &job.reference,
+                horizon,
+                warm_start: warm,
+            });
             (r, t.elapsed())
         };
         let results: Vec<_> = match &planner.pool {
@@ -361,7 +432,12 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
             match result {
                 Err(SegmentFailure { reason }) => self.stats.count_failure(&reason),
                 Ok(outcome) => {
-                    let parent = Parent { id: n, g: parent_g, depth: parent_depth, contacts: parent_contacts };
+                    let parent = Parent {
+                        id: n,
+                        g: parent_g,
+                        depth: parent_depth,
+                        contacts: parent_contacts,
+                    };
                     added += usize::from(self.insert(parent, job, outcome, dt)?);
                 }
             }
@@ -384,7 +460,12 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
     ) -> Result<bool, SearchError> {
         let planner = self.planner;
         let (problem, solver, settings) = (&planner.problem, planner.solver, &planner.settings);
-        let SegmentOutcome { terminal, merit, violation, segment } = outcome;
+        let SegmentOutcome {
+            terminal,
+            merit,
+            violation,
+            segment,
+        } = outcome;
         if !(merit.is_finite() && merit >= 0.0) || !(violation.is_finite() && violation >= 0.0) {
             return Err(SearchError::Solver(format!(
                 "mode {:?} returned merit {merit} and violation {violation}; both must be finite and ≥ 0",
@@ -398,7 +479,11 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
                 problem.space.dim()
             )));
         }
-        let switch = if job.mode.action == Action::Keep { 0.0 } else { settings.switch_penalty };
+        let switch = if job.mode.action == Action::Keep {
+            0.0
+        } else {
+            settings.switch_penalty
+        };
         let cost = switch + merit;
         let g = parent.g + cost;
         if g >= self.g_best {
@@ -417,7 +502,10 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
                 }
                 return Ok(false);
             }
-            Verdict::Keep { superseded, dominated } => (superseded, dominated),
+            Verdict::Keep {
+                superseded,
+                dominated,
+            } => (superseded, dominated),
         };
         for m in superseded {
             self.open.remove(m.0);
@@ -432,7 +520,10 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
         let node = Node {
             parent: None,
             contacts,
-            prev: Some(Step { from: parent.contacts, action: job.mode.action }),
+            prev: Some(Step {
+                from: parent.contacts,
+                action: job.mode.action,
+            }),
             state: terminal,
             point,
             g,
@@ -465,10 +556,19 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
     }
 
     /// Duplicate and dominance tests against the nodes with the same contact state.
-    fn pruning(&self, contacts: StateIndex, point: &super::space::RefPoint, g: f64, to_goal: f64) -> Verdict {
+    fn pruning(
+        &self,
+        contacts: StateIndex,
+        point: &super::space::RefPoint,
+        g: f64,
+        to_goal: f64,
+    ) -> Verdict {
         let s = &self.planner.settings;
         let Some(same) = self.by_contacts.get(&contacts) else {
-            return Verdict::Keep { superseded: Vec::new(), dominated: Vec::new() };
+            return Verdict::Keep {
+                superseded: Vec::new(),
+                dominated: Vec::new(),
+            };
         };
         let live = || {
             same.iter().filter_map(|&m| {
@@ -494,11 +594,18 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
             if d <= s.duplicate_radius {
                 // Here m.g > g: the new node replaces it.
                 superseded.push(id);
-            } else if d <= s.dominance_radius && m.status == NodeStatus::Open && g <= m.g && to_goal <= m.to_goal {
+            } else if d <= s.dominance_radius
+                && m.status == NodeStatus::Open
+                && g <= m.g
+                && to_goal <= m.to_goal
+            {
                 dominated.push(id);
             }
         }
-        Verdict::Keep { superseded, dominated }
+        Verdict::Keep {
+            superseded,
+            dominated,
+        }
     }
 
     fn progress(&self, event: ProgressEvent, last: Duration) -> Progress {

@@ -13,16 +13,30 @@
 //! Free components of ŷ (left free by a goal-directed sample) keep the node's value. The
 //! result is clamped into the reference-space bounds.
 
-use super::space::{BASE_X, BASE_Y, BASE_YAW, FIRST_OBJECT, Metric, RefPoint, ReferenceSpace};
 use super::sampling::Target;
+use super::space::{BASE_X, BASE_Y, BASE_YAW, FIRST_OBJECT, Metric, RefPoint, ReferenceSpace};
 
 /// r̃ for one mode: `driven[j]` says whether object coordinate j moves in it, `reach` is
 /// [`ReferenceSpace::reach`] for the horizon.
-pub fn reference(space: &ReferenceSpace, reach: &[f64], from: &RefPoint, target: &Target, driven: &[bool]) -> RefPoint {
+pub fn reference(
+    space: &ReferenceSpace,
+    reach: &[f64],
+    from: &RefPoint,
+    target: &Target,
+    driven: &[bool],
+) -> RefPoint {
     let mut r = from.clone();
     // Base position: a shared planar step (a free x or y stays put).
-    let dx = if target.free[BASE_X] { 0.0 } else { target.point.base[0] - from.base[0] };
-    let dy = if target.free[BASE_Y] { 0.0 } else { target.point.base[1] - from.base[1] };
+    let dx = if target.free[BASE_X] {
+        0.0
+    } else {
+        target.point.base[0] - from.base[0]
+    };
+    let dy = if target.free[BASE_Y] {
+        0.0
+    } else {
+        target.point.base[1] - from.base[1]
+    };
     let dist = dx.hypot(dy);
     if dist > 0.0 {
         let step = dist.min(reach[BASE_X]) / dist;
@@ -66,7 +80,10 @@ mod tests {
         let s = space();
         let reach = s.reach(2.0); // 1 m, 1 rad, 0.5 units
         let from = RefPoint::new([0.0, 0.0, 3.0], vec![1.0]);
-        let target = Target { point: RefPoint::new([3.0, 4.0, -3.0], vec![0.0]), free: vec![false; 4] };
+        let target = Target {
+            point: RefPoint::new([3.0, 4.0, -3.0], vec![0.0]),
+            free: vec![false; 4],
+        };
         let r = reference(&s, &reach, &from, &target, &[false]);
         assert!((r.base[0] - 0.6).abs() < 1e-12 && (r.base[1] - 0.8).abs() < 1e-12);
         // 3 → −3 is 2π − 6 ≈ 0.283 rad counter-clockwise across ±π: reached in one step.
@@ -81,7 +98,10 @@ mod tests {
         let s = space();
         let reach = s.reach(2.0);
         let from = RefPoint::new([1.0, 1.0, 0.0], vec![1.0]);
-        let target = Target { point: RefPoint::new([1.2, 9.0, 0.0], vec![1.1]), free: vec![false, true, true, false] };
+        let target = Target {
+            point: RefPoint::new([1.2, 9.0, 0.0], vec![1.1]),
+            free: vec![false, true, true, false],
+        };
         let r = reference(&s, &reach, &from, &target, &[true]);
         assert_eq!(r, RefPoint::new([1.2, 1.0, 0.0], vec![1.1]));
     }

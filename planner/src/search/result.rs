@@ -155,9 +155,9 @@ impl<S, G> SearchResult<S, G> {
             StopReason::ExtensionLimit => "the extension limit was reached",
             StopReason::Cancelled => "the search was cancelled",
             StopReason::Exhausted => "no tree node could be extended any further",
-            StopReason::FirstSolution | StopReason::BoundReached | StopReason::ImprovementReached => {
-                "the search stopped"
-            }
+            StopReason::FirstSolution
+            | StopReason::BoundReached
+            | StopReason::ImprovementReached => "the search stopped",
         };
         let mut message = format!(
             "no plan reaches the goal: {why} after {} extensions ({} nodes, {} of {} segment solves failed",
@@ -167,10 +167,17 @@ impl<S, G> SearchResult<S, G> {
             s.segment_solves
         );
         if !s.failures.is_empty() {
-            let reasons: Vec<String> = s.failures.iter().map(|(r, n)| format!("{r} ×{n}")).collect();
+            let reasons: Vec<String> = s
+                .failures
+                .iter()
+                .map(|(r, n)| format!("{r} ×{n}"))
+                .collect();
             message.push_str(&format!(": {}", reasons.join(", ")));
         }
         message.push(')');
-        Some(SearchFailure { stop: self.stop, message })
+        Some(SearchFailure {
+            stop: self.stop,
+            message,
+        })
     }
 }

@@ -48,7 +48,13 @@ impl Sampler {
     /// ŷ ~ N: per constrained component, mean = interval centre and standard deviation =
     /// `sigma_scale` × half-width (a degenerate interval gives its point); free components
     /// follow `free_mode`. Samples are clamped into the bounds (yaw wrapped).
-    pub fn goal_directed(&mut self, goal: &GoalRegion, space: &ReferenceSpace, sigma_scale: f64, free_mode: FreeComponents) -> Target {
+    pub fn goal_directed(
+        &mut self,
+        goal: &GoalRegion,
+        space: &ReferenceSpace,
+        sigma_scale: f64,
+        free_mode: FreeComponents,
+    ) -> Target {
         let dim = space.dim();
         let mut point = RefPoint::new([0.0; 3], vec![0.0; space.n_objects()]);
         let mut free = vec![true; dim];
@@ -83,7 +89,10 @@ impl Sampler {
             let v = self.rng.random_range(lo..hi);
             point.set(i, if i == BASE_YAW { wrap_angle(v) } else { v });
         }
-        Target { point, free: vec![false; dim] }
+        Target {
+            point,
+            free: vec![false; dim],
+        }
     }
 }
 
@@ -106,12 +115,19 @@ mod tests {
 
     #[test]
     fn same_seed_same_samples_and_bounds_hold() {
-        let goal = GoalRegion { base: [Some([4.0, 4.5]), None, None], objects: vec![Some([1.0, 1.2])] };
+        let goal = GoalRegion {
+            base: [Some([4.0, 4.5]), None, None],
+            objects: vec![Some([1.0, 1.2])],
+        };
         let (mut a, mut b) = (Sampler::new(7), Sampler::new(7));
         let mut c = Sampler::new(8);
         let mut differs = false;
         for _ in 0..200 {
-            let (ta, tb, tc) = (a.goal_directed(&goal, &space(), 1.0, FreeComponents::Keep), b.goal_directed(&goal, &space(), 1.0, FreeComponents::Keep), c.goal_directed(&goal, &space(), 1.0, FreeComponents::Keep));
+            let (ta, tb, tc) = (
+                a.goal_directed(&goal, &space(), 1.0, FreeComponents::Keep),
+                b.goal_directed(&goal, &space(), 1.0, FreeComponents::Keep),
+                c.goal_directed(&goal, &space(), 1.0, FreeComponents::Keep),
+            );
             assert_eq!(ta, tb);
             differs |= ta != tc;
             assert_eq!(ta.free, vec![false, true, true, false]);
@@ -119,17 +135,46 @@ mod tests {
             let u = a.uniform(&space());
             assert_eq!(u, b.uniform(&space()));
             c.uniform(&space());
-            assert!((-2.0..=2.0).contains(&u.point.base[1]) && (0.0..=2.0).contains(&u.point.objects[0]));
+            assert!(
+                (-2.0..=2.0).contains(&u.point.base[1])
+                    && (0.0..=2.0).contains(&u.point.objects[0])
+            );
         }
         assert!(differs);
     }
 
     #[test]
+    fn free_object_coordinates_can_be_drawn_uniformly() {
+        let goal = GoalRegion {
+            base: [Some([4.0, 4.5]), None, None],
+            objects: vec![None],
+        };
+        let mut s = Sampler::new(3);
+        let ts: Vec<Target> = (0..500)
+            .map(|_| s.goal_directed(&goal, &space(), 1.0, FreeComponents::UniformObjects))
+            .collect();
+        // Base y and yaw stay free; the object coordinate is drawn over its bounds [0, 2].
+        assert!(ts.iter().all(|t| t.free == vec![false, true, true, false]));
+        let o: Vec<f64> = ts.iter().map(|t| t.point.objects[0]).collect();
+        assert!(o.iter().all(|v| (0.0..2.0).contains(v)));
+        assert!(o.iter().any(|&v| v < 0.2) && o.iter().any(|&v| v > 1.8));
+    }
+
+    #[test]
     fn goal_samples_centre_on_the_goal() {
-        let goal = GoalRegion { base: [Some([1.0, 3.0]), None, None], objects: vec![None] };
+        let goal = GoalRegion {
+            base: [Some([1.0, 3.0]), None, None],
+            objects: vec![None],
+        };
         let mut s = Sampler::new(1);
         let n = 4000;
-        let xs: Vec<f64> = (0..n).map(|_| s.goal_directed(&goal, &space(), 1.0, FreeComponents::Keep).point.base[0]).collect();
+        let xs: Vec<f64> = (0..n)
+            .map(|_| {
+                s.goal_directed(&goal, &space(), 1.0, FreeComponents::Keep)
+                    .point
+                    .base[0]
+            })
+            .collect();
         let mean = xs.iter().sum::<f64>() / n as f64;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
         // N(2, 1): the standard error of the mean is 1/√4000 ≈ 0.016.

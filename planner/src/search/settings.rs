@@ -139,7 +139,10 @@ impl SearchSettings {
         let positive = |x: f64| x.is_finite() && x > 0.0;
         let non_negative = |x: f64| x.is_finite() && x >= 0.0;
         if !positive(self.horizon) {
-            return bad("horizon", format!("must be a positive number of seconds, got {}", self.horizon));
+            return bad(
+                "horizon",
+                format!("must be a positive number of seconds, got {}", self.horizon),
+            );
         }
         if self.time_budget.is_zero() {
             return bad("time_budget", "must be positive".into());
@@ -149,15 +152,24 @@ impl SearchSettings {
         }
         match self.stop {
             StopRule::Bound(b) if !(b.is_finite() && b >= 1.0) => {
-                return bad("stop", format!("a suboptimality bound must be ≥ 1, got {b}"));
+                return bad(
+                    "stop",
+                    format!("a suboptimality bound must be ≥ 1, got {b}"),
+                );
             }
             StopRule::Improvement { relative } if !(relative > 0.0 && relative < 1.0) => {
-                return bad("stop", format!("a relative improvement must lie in (0, 1), got {relative}"));
+                return bad(
+                    "stop",
+                    format!("a relative improvement must lie in (0, 1), got {relative}"),
+                );
             }
             _ => {}
         }
         if !non_negative(self.switch_penalty) {
-            return bad("switch_penalty", format!("must be finite and ≥ 0, got {}", self.switch_penalty));
+            return bad(
+                "switch_penalty",
+                format!("must be finite and ≥ 0, got {}", self.switch_penalty),
+            );
         }
         if self.goal_expansions == 0 {
             return bad("goal_expansions", "must be at least 1".into());
@@ -169,16 +181,23 @@ impl SearchSettings {
             return bad("max_stalled_rounds", "must be at least 1".into());
         }
         if !positive(self.goal_sigma) {
-            return bad("goal_sigma", format!("must be positive, got {}", self.goal_sigma));
+            return bad(
+                "goal_sigma",
+                format!("must be positive, got {}", self.goal_sigma),
+            );
         }
         let m = self.metric;
         if !(positive(m.position) && positive(m.yaw) && positive(m.object)) {
             return bad("metric", format!("weights must be positive, got {m:?}"));
         }
         if !non_negative(self.duplicate_radius) {
-            return bad("duplicate_radius", format!("must be finite and ≥ 0, got {}", self.duplicate_radius));
+            return bad(
+                "duplicate_radius",
+                format!("must be finite and ≥ 0, got {}", self.duplicate_radius),
+            );
         }
-        if !(non_negative(self.dominance_radius) && self.dominance_radius >= self.duplicate_radius) {
+        if !(non_negative(self.dominance_radius) && self.dominance_radius >= self.duplicate_radius)
+        {
             return bad(
                 "dominance_radius",
                 format!(
@@ -188,7 +207,10 @@ impl SearchSettings {
             );
         }
         if !positive(self.min_edge_cost) {
-            return bad("min_edge_cost", format!("must be positive, got {}", self.min_edge_cost));
+            return bad(
+                "min_edge_cost",
+                format!("must be positive, got {}", self.min_edge_cost),
+            );
         }
         Ok(())
     }
@@ -211,7 +233,10 @@ mod tests {
             ("time_budget", Box::new(|s| s.time_budget = Duration::ZERO)),
             ("max_extensions", Box::new(|s| s.max_extensions = 0)),
             ("stop", Box::new(|s| s.stop = StopRule::Bound(0.5))),
-            ("stop", Box::new(|s| s.stop = StopRule::Improvement { relative: 1.0 })),
+            (
+                "stop",
+                Box::new(|s| s.stop = StopRule::Improvement { relative: 1.0 }),
+            ),
             ("switch_penalty", Box::new(|s| s.switch_penalty = -1.0)),
             ("goal_expansions", Box::new(|s| s.goal_expansions = 0)),
             ("random_attempts", Box::new(|s| s.random_attempts = 0)),

@@ -10,7 +10,9 @@
 //!
 //! [`SearchError::Solver`]: super::SearchError::Solver
 
-use locoman_compiler::{AffordanceId, Action, ContactState, EndEffectorId, GateContext, StateIndex};
+use locoman_compiler::{
+    Action, AffordanceId, ContactState, EndEffectorId, GateContext, StateIndex,
+};
 
 use super::space::{GoalRegion, RefPoint};
 
@@ -69,7 +71,9 @@ pub struct SegmentFailure {
 impl SegmentFailure {
     /// A failure with a reason.
     pub fn new(reason: impl Into<String>) -> Self {
-        SegmentFailure { reason: reason.into() }
+        SegmentFailure {
+            reason: reason.into(),
+        }
     }
 }
 
@@ -84,10 +88,16 @@ pub struct GatePositions {
 
 impl GateContext for GatePositions {
     fn limb_root(&self, e: EndEffectorId) -> [f64; 3] {
-        self.limb_roots.get(e.index()).copied().unwrap_or([f64::NAN; 3])
+        self.limb_roots
+            .get(e.index())
+            .copied()
+            .unwrap_or([f64::NAN; 3])
     }
     fn affordance_position(&self, c: AffordanceId) -> [f64; 3] {
-        self.affordances.get(c.index()).copied().unwrap_or([f64::NAN; 3])
+        self.affordances
+            .get(c.index())
+            .copied()
+            .unwrap_or([f64::NAN; 3])
     }
 }
 

@@ -54,7 +54,11 @@ impl RefPoint {
 
     /// Component `i` in the flat order.
     pub fn get(&self, i: usize) -> f64 {
-        if i < FIRST_OBJECT { self.base[i] } else { self.objects[i - FIRST_OBJECT] }
+        if i < FIRST_OBJECT {
+            self.base[i]
+        } else {
+            self.objects[i - FIRST_OBJECT]
+        }
     }
 
     /// Sets component `i` in the flat order.
@@ -107,7 +111,11 @@ impl ReferenceSpace {
 
     /// Bounds of component `i`.
     pub fn bounds(&self, i: usize) -> [f64; 2] {
-        if i < FIRST_OBJECT { self.base_bounds[i] } else { self.object_bounds[i - FIRST_OBJECT] }
+        if i < FIRST_OBJECT {
+            self.base_bounds[i]
+        } else {
+            self.object_bounds[i - FIRST_OBJECT]
+        }
     }
 
     /// Checks shapes and ranges; `n_affordances` is the catalog's object-contact count.
@@ -124,7 +132,10 @@ impl ReferenceSpace {
         for i in 0..self.dim() {
             let [lo, hi] = self.bounds(i);
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return bad(format!("component {} has bounds [{lo}, {hi}]; need finite lower < upper", component_name(i)));
+                return bad(format!(
+                    "component {} has bounds [{lo}, {hi}]; need finite lower < upper",
+                    component_name(i)
+                ));
             }
         }
         let rate_ok = |r: f64| r.is_finite() && r > 0.0;
@@ -136,7 +147,9 @@ impl ReferenceSpace {
         }
         for (j, &r) in self.max_object_rates.iter().enumerate() {
             if !rate_ok(r) {
-                return bad(format!("object coordinate {j} has rate {r}; need a positive rate"));
+                return bad(format!(
+                    "object coordinate {j} has rate {r}; need a positive rate"
+                ));
             }
         }
         for (j, drivers) in self.object_drivers.iter().enumerate() {
@@ -153,7 +166,11 @@ impl ReferenceSpace {
     /// Largest change of each component in one segment of `horizon` seconds at maximum
     /// velocity; the base x and y entries both hold the planar reach `v_max·T`.
     pub fn reach(&self, horizon: f64) -> Vec<f64> {
-        let mut r = vec![self.max_base_speed * horizon, self.max_base_speed * horizon, self.max_yaw_rate * horizon];
+        let mut r = vec![
+            self.max_base_speed * horizon,
+            self.max_base_speed * horizon,
+            self.max_yaw_rate * horizon,
+        ];
         r.extend(self.max_object_rates.iter().map(|v| v * horizon));
         r
     }
@@ -172,7 +189,9 @@ impl ReferenceSpace {
     /// from the next segment on, a break releases it: the conservative reading keeps the
     /// reference on the object still whenever contact is not certain for the whole segment.
     pub fn driven(&self, from: &ContactState, to: &ContactState) -> Vec<bool> {
-        (0..self.n_objects()).map(|j| self.held(j, from) && self.held(j, to)).collect()
+        (0..self.n_objects())
+            .map(|j| self.held(j, from) && self.held(j, to))
+            .collect()
     }
 
     /// Clamps a point into the bounds (yaw is wrapped instead).
@@ -214,7 +233,11 @@ pub struct GoalRegion {
 impl GoalRegion {
     /// Interval of component `i`.
     pub fn interval(&self, i: usize) -> Option<[f64; 2]> {
-        if i < FIRST_OBJECT { self.base[i] } else { self.objects[i - FIRST_OBJECT] }
+        if i < FIRST_OBJECT {
+            self.base[i]
+        } else {
+            self.objects[i - FIRST_OBJECT]
+        }
     }
 
     /// Number of components.
@@ -235,10 +258,15 @@ impl GoalRegion {
         for i in 0..self.dim() {
             if let Some([lo, hi]) = self.interval(i) {
                 if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-                    return bad(format!("{} has the interval [{lo}, {hi}]", component_name(i)));
+                    return bad(format!(
+                        "{} has the interval [{lo}, {hi}]",
+                        component_name(i)
+                    ));
                 }
                 if i == BASE_YAW && hi - lo > 2.0 * PI {
-                    return bad(format!("base yaw interval [{lo}, {hi}] is wider than a turn"));
+                    return bad(format!(
+                        "base yaw interval [{lo}, {hi}] is wider than a turn"
+                    ));
                 }
             }
         }
@@ -366,7 +394,15 @@ mod tests {
 
     #[test]
     fn metric_wraps_yaw_and_scales_by_reach() {
-        let m = Metric::new(&space(), 2.0, MetricWeights { position: 1.0, yaw: 1.0, object: 1.0 });
+        let m = Metric::new(
+            &space(),
+            2.0,
+            MetricWeights {
+                position: 1.0,
+                yaw: 1.0,
+                object: 1.0,
+            },
+        );
         let a = RefPoint::new([0.0, 0.0, PI - 0.1], vec![0.0]);
         let b = RefPoint::new([0.0, 0.0, -PI + 0.1], vec![0.0]);
         // 0.2 rad across the cut, reach 2 rad per segment.
@@ -378,7 +414,10 @@ mod tests {
 
     #[test]
     fn goal_gap_and_segments() {
-        let g = GoalRegion { base: [Some([2.0, 3.0]), None, Some([3.0, -3.0 + 2.0 * PI])], objects: vec![Some([1.0, 1.5])] };
+        let g = GoalRegion {
+            base: [Some([2.0, 3.0]), None, Some([3.0, -3.0 + 2.0 * PI])],
+            objects: vec![Some([1.0, 1.5])],
+        };
         let p = RefPoint::new([0.0, 7.0, PI], vec![1.2]);
         assert_eq!(g.gap(&p, BASE_X), 2.0);
         assert_eq!(g.gap(&p, BASE_Y), 0.0);
@@ -410,7 +449,9 @@ mod tests {
     fn validation_names_the_problem() {
         let mut s = space();
         s.object_bounds[0] = [1.0, 1.0];
-        assert!(matches!(s.validate(1), Err(SearchError::ReferenceSpace(m)) if m.contains("object coordinate 0")));
+        assert!(
+            matches!(s.validate(1), Err(SearchError::ReferenceSpace(m)) if m.contains("object coordinate 0"))
+        );
         let mut s = space();
         s.object_drivers[0] = vec![AffordanceId(3)];
         assert!(s.validate(1).is_err());

@@ -121,7 +121,11 @@ pub struct Tree<S, G> {
 impl<S, G> Tree<S, G> {
     /// A tree holding only the root.
     pub fn new(root: Node<S>) -> Self {
-        Tree { nodes: vec![root], edges: Vec::new(), edge_cost_sum: 0.0 }
+        Tree {
+            nodes: vec![root],
+            edges: Vec::new(),
+            edge_cost_sum: 0.0,
+        }
     }
 
     /// The root's id.
@@ -185,7 +189,13 @@ impl<S, G> Tree<S, G> {
 
     /// The extendable node nearest to `point` under `metric`, counting only components where
     /// `mask` is true; ties go to the lower id.
-    pub fn nearest(&self, point: &RefPoint, metric: &Metric, mask: Option<&[bool]>, g_best: f64) -> Option<NodeId> {
+    pub fn nearest(
+        &self,
+        point: &RefPoint,
+        metric: &Metric,
+        mask: Option<&[bool]>,
+        g_best: f64,
+    ) -> Option<NodeId> {
         let mut best: Option<(f64, NodeId)> = None;
         for (i, n) in self.nodes.iter().enumerate() {
             if !n.extendable() || n.g >= g_best {

@@ -3,14 +3,17 @@
 
 use std::path::PathBuf;
 
-use locoman_model::{load_urdf, LoadOptions};
+use locoman_model::{LoadOptions, load_urdf};
 use locoman_planner::ocp::{CentroidalModel, ContactKind};
 use nalgebra::{DVector, Vector3};
 
 pub const FEET: [&str; 4] = ["LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"];
 
 pub fn workspace() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 /// locobot with its four feet (point contacts) and the gripper (wrench contact).
@@ -33,8 +36,20 @@ pub fn nominal_joints(model: &CentroidalModel) -> Vec<f64> {
             let front = n.starts_with("LF") || n.starts_with("RF");
             match () {
                 _ if n.ends_with("HAA") => 0.0,
-                _ if n.ends_with("HFE") => if front { 0.6 } else { -0.6 },
-                _ if n.ends_with("KFE") => if front { -1.2 } else { 1.2 },
+                _ if n.ends_with("HFE") => {
+                    if front {
+                        0.6
+                    } else {
+                        -0.6
+                    }
+                }
+                _ if n.ends_with("KFE") => {
+                    if front {
+                        -1.2
+                    } else {
+                        1.2
+                    }
+                }
                 _ if n == "arm_j2" => -0.3,
                 _ if n == "arm_j3" => 2.4,
                 _ if n == "arm_j5" => -0.5,
@@ -47,8 +62,18 @@ pub fn nominal_joints(model: &CentroidalModel) -> Vec<f64> {
 /// A random-ish but deterministic state and input near the nominal posture, with motion.
 pub fn generic_point(model: &CentroidalModel) -> (DVector<f64>, DVector<f64>) {
     let lay = model.layout();
-    let qj: Vec<f64> = nominal_joints(model).iter().enumerate().map(|(i, q)| q + 0.1 * ((i as f64) * 1.7).sin()).collect();
-    let mut x = model.state_at_rest(Vector3::new(0.3, -0.2, 0.5), Vector3::new(0.4, 0.1, -0.15), &qj).unwrap();
+    let qj: Vec<f64> = nominal_joints(model)
+        .iter()
+        .enumerate()
+        .map(|(i, q)| q + 0.1 * ((i as f64) * 1.7).sin())
+        .collect();
+    let mut x = model
+        .state_at_rest(
+            Vector3::new(0.3, -0.2, 0.5),
+            Vector3::new(0.4, 0.1, -0.15),
+            &qj,
+        )
+        .unwrap();
     for i in 0..6 {
         x[i] = 0.2 * ((i as f64) * 0.9 + 0.3).cos();
     }
@@ -72,20 +97,42 @@ pub const MU: f64 = 0.6;
 /// The standing state: nominal posture with the feet on the ground at z = 0, zero momentum.
 pub fn standing_state(model: &CentroidalModel) -> DVector<f64> {
     let qj = nominal_joints(model);
-    let x = model.state_at_rest(Vector3::zeros(), Vector3::zeros(), &qj).unwrap();
+    let x = model
+        .state_at_rest(Vector3::zeros(), Vector3::zeros(), &qj)
+        .unwrap();
     let mut ws = model.workspace();
     let mut ev = model.node_eval();
     let u = DVector::zeros(model.layout().nu());
-    model.evaluate(&mut ws, x.as_slice(), u.as_slice(), Derivatives::None, &mut ev).unwrap();
+    model
+        .evaluate(
+            &mut ws,
+            x.as_slice(),
+            u.as_slice(),
+            Derivatives::None,
+            &mut ev,
+        )
+        .unwrap();
     let lowest = (0..4).map(|e| ev.ee_pos[e].z).fold(f64::INFINITY, f64::min);
-    model.state_at_rest(Vector3::new(0.0, 0.0, -lowest), Vector3::zeros(), &qj).unwrap()
+    model
+        .state_at_rest(Vector3::new(0.0, 0.0, -lowest), Vector3::zeros(), &qj)
+        .unwrap()
 }
 
 /// A segment structure: feet follow `feet` phases, the arm is free; target `target`.
-pub fn structure(model: &CentroidalModel, horizon: f64, dt: f64, feet: Vec<Vec<Phase>>, target: Se2) -> OcpStructure {
+pub fn structure(
+    model: &CentroidalModel,
+    horizon: f64,
+    dt: f64,
+    feet: Vec<Vec<Phase>>,
+    target: Se2,
+) -> OcpStructure {
     let x0 = standing_state(model);
     let mut contacts = feet;
-    contacts.push(vec![Phase { t0: 0.0, t1: horizon, kind: PhaseKind::Free }]);
+    contacts.push(vec![Phase {
+        t0: 0.0,
+        t1: horizon,
+        kind: PhaseKind::Free,
+    }]);
     OcpStructure {
         horizon,
         dt,
@@ -103,14 +150,29 @@ pub fn structure(model: &CentroidalModel, horizon: f64, dt: f64, feet: Vec<Vec<P
 
 /// All four feet in stance over the horizon.
 pub fn standing_structure(model: &CentroidalModel, horizon: f64, dt: f64) -> OcpStructure {
-    let stance = vec![Phase { t0: 0.0, t1: horizon, kind: PhaseKind::Stance { ground_height: 0.0, mu: MU } }];
+    let stance = vec![Phase {
+        t0: 0.0,
+        t1: horizon,
+        kind: PhaseKind::Stance {
+            ground_height: 0.0,
+            mu: MU,
+        },
+    }];
     structure(model, horizon, dt, vec![stance; 4], Se2::default())
 }
 
 /// A trot (period 0.7 s: LF+RH swing, then RF+LH) starting at `t_start`, towards `target`.
-pub fn trot_structure(model: &CentroidalModel, horizon: f64, dt: f64, t_start: f64, target: Se2) -> OcpStructure {
+pub fn trot_structure(
+    model: &CentroidalModel,
+    horizon: f64,
+    dt: f64,
+    t_start: f64,
+    target: Se2,
+) -> OcpStructure {
     let gait = PeriodicGait::trot(0.7);
-    let feet = (0..4).map(|f| gait.phases(f, t_start, horizon, 0.0, MU)).collect();
+    let feet = (0..4)
+        .map(|f| gait.phases(f, t_start, horizon, 0.0, MU))
+        .collect();
     structure(model, horizon, dt, feet, target)
 }
 
@@ -133,21 +195,83 @@ pub fn kinematics(model: &CentroidalModel, x: &DVector<f64>) -> (Vector3<f64>, V
     let mut data = locoman_model::KinematicsData::new(robot);
     robot.forward_kinematics(&mut data, &configuration(model, x));
     robot.centroidal_momentum_matrix(&mut data);
-    let feet = model.end_effectors().iter().map(|e| *data.frame_position(e.frame)).collect();
+    let feet = model
+        .end_effectors()
+        .iter()
+        .map(|e| *data.frame_position(e.frame))
+        .collect();
     (*data.com(), feet)
+}
+
+/// An independent implementation of `ẋ = f(x, u)` on locoman-model (no OCP code): forces and
+/// CoM lever arms from forward kinematics; the base twist from `A_G v = m h̄` solved in the
+/// model's own velocity coordinates, then mapped to ZYX Euler rates through
+/// `ω_W = [e_z, Rz e_y, Rz Ry e_x] ė` built from nalgebra rotations.
+pub fn independent_rate(
+    model: &CentroidalModel,
+    x: &DVector<f64>,
+    u: &DVector<f64>,
+) -> DVector<f64> {
+    let robot = model.robot();
+    let lay = model.layout();
+    let nj = lay.nj;
+    let m = model.mass();
+    let mut data = locoman_model::KinematicsData::new(robot);
+    robot.forward_kinematics(&mut data, &configuration(model, x));
+    robot.centroidal_momentum_matrix(&mut data);
+    let com = *data.com();
+    let ag = data.centroidal_momentum_matrix().clone();
+    let mut f_sum = Vector3::zeros();
+    let mut tau = Vector3::zeros();
+    for (e, ee) in model.end_effectors().iter().enumerate() {
+        let o = lay.wrench(e);
+        let f = Vector3::new(u[o], u[o + 1], u[o + 2]);
+        f_sum += f;
+        tau += (data.frame_position(ee.frame) - com).cross(&f);
+        if lay.contacts[e].dim() == 6 {
+            tau += Vector3::new(u[o + 3], u[o + 4], u[o + 5]);
+        }
+    }
+    let vj = u.rows(lay.joint_velocities(), nj);
+    let ab = ag.columns(0, 6).into_owned();
+    let rhs = DVector::from_fn(6, |i, _| m * x[i]) - ag.columns(6, nj) * vj;
+    let vb = nalgebra::DMatrix::from_fn(6, 6, |r, c| ab[(r, c)])
+        .lu()
+        .solve(&rhs)
+        .expect("regular A_b");
+    let rot = UnitQuaternion::from_euler_angles(x[11], x[10], x[9]);
+    let pdot = rot * Vector3::new(vb[0], vb[1], vb[2]);
+    let w_world = rot * Vector3::new(vb[3], vb[4], vb[5]);
+    let rz = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), x[9]);
+    let ry = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), x[10]);
+    let ew =
+        nalgebra::Matrix3::from_columns(&[Vector3::z(), rz * Vector3::y(), rz * ry * Vector3::x()]);
+    let edot = ew.lu().solve(&w_world).expect("regular Euler map");
+    let mut f = DVector::zeros(lay.nx());
+    f.fixed_rows_mut::<3>(0)
+        .copy_from(&(model.gravity() + f_sum / m));
+    f.fixed_rows_mut::<3>(3).copy_from(&(tau / m));
+    f.fixed_rows_mut::<3>(6).copy_from(&pdot);
+    f.fixed_rows_mut::<3>(9).copy_from(&edot);
+    f.rows_mut(12, nj).copy_from(&vj);
+    f
 }
 
 /// What the physical checks measured.
 #[derive(Debug, Default)]
 pub struct Physics {
+    /// Defects re-integrated with a fresh `Shooting` of the library.
     pub max_defect: f64,
+    /// `|m Δv_com/dt − (Σ f + m g)|` with the independent rate (Heun), N.
     pub max_linear_balance: f64,
+    /// `|ΔL/dt − mean Σ (p_i − c) × f_i|` with the independent rate (Heun), N·m.
     pub max_angular_balance: f64,
+    /// Base pose and joint steps against the independent kinematics, (m|rad)/s.
+    pub max_kinematic_mismatch: f64,
     pub max_cone_violation: f64,
     pub min_normal_force: f64,
     pub max_swing_force: f64,
     pub max_stance_speed: f64,
-    pub max_momentum_mismatch: f64,
     pub max_joint_limit_violation: f64,
     pub max_swing_height: f64,
 }
@@ -155,73 +279,102 @@ pub struct Physics {
 /// The physical-consistency checks of issue 5 on a solved segment, each by an evaluation
 /// separate from the solver's residuals:
 /// - defects re-integrated with a fresh [`Shooting`];
-/// - Newton–Euler: `m Δv_com / dt = Σ f + m g` and `ΔL / dt = Σ (p_i − c) × f_i` (trapezoid over
-///   the node configurations, from locoman-model's FK), whose residual is O(dt²);
-/// - cones and unilaterality on the stance forces; zero force in swing;
-/// - stance-foot speed from finite differences of locoman-model foot positions between nodes;
-/// - the momentum state against `A_G`'s linear part: `m v_com = m · dc/dt` by central differences
-///   of the CoM (O(dt²));
-/// - joint limits.
+/// - Newton–Euler and kinematics: each interval re-integrated (Heun, as the transcription) with
+///   [`independent_rate`]; `m Δh̄ / dt` against the mean contact wrench plus gravity, and the
+///   base/joint steps against the independently recovered base twist;
+/// - cones and unilaterality on the stance forces; zero wrench in swing and free phases;
+/// - stance-foot speed from locoman-model foot positions at consecutive nodes;
+/// - joint limits at every node.
 pub fn check_physics(model: &CentroidalModel, s: &OcpStructure, r: &SegmentResult) -> Physics {
     let tr = &r.trajectory;
     let n = tr.u.len();
     let m = model.mass();
     let lay = model.layout();
-    let mut p = Physics { min_normal_force: f64::INFINITY, ..Default::default() };
+    let mut p = Physics {
+        min_normal_force: f64::INFINITY,
+        ..Default::default()
+    };
     let mut ws = model.workspace();
     let mut sh = Shooting::new(model);
     let kin: Vec<_> = tr.x.iter().map(|x| kinematics(model, x)).collect();
     for k in 0..n {
         let (x, u) = (&tr.x[k], &tr.u[k]);
-        sh.step(model, &mut ws, s.scheme, x, u, s.dt, Derivatives::None).unwrap();
+        sh.step(model, &mut ws, s.scheme, x, u, s.dt, Derivatives::None)
+            .unwrap();
         p.max_defect = p.max_defect.max((&sh.x_next - &tr.x[k + 1]).amax());
-        let mut f_sum = Vector3::zeros();
-        let mut tau0 = Vector3::zeros();
-        let mut tau1 = Vector3::zeros();
+        let f1 = independent_rate(model, x, u);
+        let x_pred = x + &f1 * s.dt;
+        let f2 = independent_rate(model, &x_pred, u);
+        let mean = (&f1 + &f2) * 0.5;
+        let step = (&tr.x[k + 1] - x) / s.dt;
+        let res = &step - &mean;
+        p.max_linear_balance = p.max_linear_balance.max(res.rows(0, 3).amax() * m);
+        p.max_angular_balance = p.max_angular_balance.max(res.rows(3, 3).amax() * m);
+        p.max_kinematic_mismatch = p
+            .max_kinematic_mismatch
+            .max(res.rows(6, res.len() - 6).amax());
         for e in 0..lay.n_ee() {
             let o = lay.wrench(e);
             let f = Vector3::new(u[o], u[o + 1], u[o + 2]);
-            f_sum += f;
-            tau0 += (kin[k].1[e] - kin[k].0).cross(&f);
-            tau1 += (kin[k + 1].1[e] - kin[k + 1].0).cross(&f);
             match s.phase(e, k).kind {
                 PhaseKind::Stance { mu, .. } => {
                     p.max_cone_violation = p.max_cone_violation.max(f.x.hypot(f.y) - mu * f.z);
                     p.min_normal_force = p.min_normal_force.min(f.z);
-                    if matches!(s.phase(e, k + 1).kind, PhaseKind::Stance { .. }) {
-                        let v = (kin[k + 1].1[e] - kin[k].1[e]).norm() / s.dt;
-                        p.max_stance_speed = p.max_stance_speed.max(v);
-                    }
+                    let v = (kin[k + 1].1[e] - kin[k].1[e]).norm() / s.dt;
+                    p.max_stance_speed = p.max_stance_speed.max(v);
                 }
                 PhaseKind::Swing { .. } => {
                     p.max_swing_force = p.max_swing_force.max(f.amax());
                     p.max_swing_height = p.max_swing_height.max(kin[k].1[e].z);
                 }
-                PhaseKind::Free => p.max_swing_force = p.max_swing_force.max(u.rows(o, lay.contacts[e].dim()).amax()),
+                PhaseKind::Free => {
+                    p.max_swing_force = p
+                        .max_swing_force
+                        .max(u.rows(o, lay.contacts[e].dim()).amax())
+                }
             }
-        }
-        let x1 = &tr.x[k + 1];
-        let dv = Vector3::new(x1[0] - x[0], x1[1] - x[1], x1[2] - x[2]) * (m / s.dt);
-        let lin = dv - f_sum - model.gravity() * m;
-        p.max_linear_balance = p.max_linear_balance.max(lin.amax());
-        let dl = Vector3::new(x1[3] - x[3], x1[4] - x[4], x1[5] - x[5]) * (m / s.dt);
-        let ang = dl - (tau0 + tau1) * 0.5;
-        p.max_angular_balance = p.max_angular_balance.max(ang.amax());
-        if k > 0 {
-            let vc = (kin[k + 1].0 - kin[k - 1].0) / (2.0 * s.dt);
-            let mismatch = (vc - Vector3::new(x[0], x[1], x[2])).amax();
-            p.max_momentum_mismatch = p.max_momentum_mismatch.max(mismatch);
         }
     }
     let robot = model.robot();
     for x in &tr.x {
         for (j, joint) in robot.joints.iter().enumerate() {
             let q = x[12 + j];
-            let v = (joint.limits.lower - q).max(q - joint.limits.upper).max(0.0);
-            if joint.limits.lower.is_finite() && joint.limits.upper.is_finite() {
+            if joint.limits.lower.is_finite()
+                && joint.limits.upper.is_finite()
+                && joint.limits.lower < joint.limits.upper
+            {
+                let v = (joint.limits.lower - q)
+                    .max(q - joint.limits.upper)
+                    .max(0.0);
                 p.max_joint_limit_violation = p.max_joint_limit_violation.max(v);
             }
         }
     }
     p
+}
+
+/// The bounds every converged segment must meet (issue 5, "Physical consistency"): defects
+/// ≤ 1e-6, so the re-integrated balances hold to `1e-6 · m / dt`-level residuals.
+pub fn assert_physical(model: &CentroidalModel, dt: f64, p: &Physics) {
+    let tol_rate = 2e-6 / dt;
+    assert!(p.max_defect <= 1e-6, "defects: {p:?}");
+    assert!(
+        p.max_linear_balance <= tol_rate * model.mass(),
+        "linear Newton–Euler: {p:?}"
+    );
+    assert!(
+        p.max_angular_balance <= tol_rate * model.mass(),
+        "angular Newton–Euler: {p:?}"
+    );
+    assert!(
+        p.max_kinematic_mismatch <= tol_rate,
+        "base/joint kinematics: {p:?}"
+    );
+    assert!(
+        p.max_cone_violation <= 1e-9 && p.min_normal_force >= -1e-9,
+        "friction cones: {p:?}"
+    );
+    assert!(p.max_swing_force <= 1e-9, "zero wrench off contact: {p:?}");
+    assert!(p.max_stance_speed <= 1e-3, "stance feet still: {p:?}");
+    assert!(p.max_joint_limit_violation <= 1e-9, "joint limits: {p:?}");
 }

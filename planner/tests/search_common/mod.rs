@@ -17,13 +17,13 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
 use locoman_compiler::{
-    Action, Affordance, AffordanceId, AffordanceKind, Catalog, ContactState, ContactType, EndEffector, LimbCategory,
-    RuleConfig, RuleSet, RuleTable, StateIndex,
+    Action, Affordance, AffordanceId, AffordanceKind, Catalog, ContactState, ContactType,
+    EndEffector, LimbCategory, RuleConfig, RuleSet, RuleTable, StateIndex,
 };
 use locoman_planner::search::space::wrap_angle;
 use locoman_planner::search::{
-    GatePositions, GoalRegion, ModeSolver, RefPoint, ReferenceSpace, SearchProblem, SegmentFailure, SegmentOutcome,
-    SegmentRequest,
+    GatePositions, GoalRegion, ModeSolver, RefPoint, ReferenceSpace, SearchProblem, SegmentFailure,
+    SegmentOutcome, SegmentRequest,
 };
 
 /// Test-model state: base (x, y, yaw) and object coordinates.
@@ -45,7 +45,13 @@ pub struct PlanarSegment {
 pub enum Attach {
     Fixed([f64; 2]),
     /// hinge + radius·(cos φ, sin φ), φ = angle0 + sign·q[coordinate].
-    Hinge { coordinate: usize, hinge: [f64; 2], radius: f64, angle0: f64, sign: f64 },
+    Hinge {
+        coordinate: usize,
+        hinge: [f64; 2],
+        radius: f64,
+        angle0: f64,
+        sign: f64,
+    },
 }
 
 /// A wall along x = `x`, passable for y in `opening` while q[gate.0] ≥ gate.1.
@@ -89,7 +95,13 @@ impl PlanarTestModel {
     pub fn contact_position(&self, c: usize, objects: &[f64]) -> [f64; 2] {
         match self.attach[c] {
             Attach::Fixed(p) => p,
-            Attach::Hinge { coordinate, hinge, radius, angle0, sign } => {
+            Attach::Hinge {
+                coordinate,
+                hinge,
+                radius,
+                angle0,
+                sign,
+            } => {
                 let phi = angle0 + sign * objects[coordinate];
                 [hinge[0] + radius * phi.cos(), hinge[1] + radius * phi.sin()]
             }
@@ -154,7 +166,10 @@ impl ModeSolver for PlanarTestModel {
         })
     }
 
-    fn solve(&self, req: SegmentRequest<'_, PlanarState, PlanarSegment>) -> Result<SegmentOutcome<PlanarState, PlanarSegment>, SegmentFailure> {
+    fn solve(
+        &self,
+        req: SegmentRequest<'_, PlanarState, PlanarSegment>,
+    ) -> Result<SegmentOutcome<PlanarState, PlanarSegment>, SegmentFailure> {
         self.solves.fetch_add(1, Ordering::Relaxed);
         if let Some(d) = self.delay {
             std::thread::sleep(d);
@@ -189,12 +204,25 @@ impl ModeSolver for PlanarTestModel {
             }
             // Keep every held contact within reach: try the full step, then objects only,
             // then the base only, else stand still.
-            let candidates = [(base, objects.clone()), (x.base, objects), (base, x.objects.clone())];
-            let next = candidates.into_iter().find(|(b, o)| self.within_reach(&held, *b, o));
+            let candidates = [
+                (base, objects.clone()),
+                (x.base, objects),
+                (base, x.objects.clone()),
+            ];
+            let next = candidates
+                .into_iter()
+                .find(|(b, o)| self.within_reach(&held, *b, o));
             if let Some((b, o)) = next {
                 path += (b[0] - x.base[0]).hypot(b[1] - x.base[1]);
-                object_travel += o.iter().zip(&x.objects).map(|(a, b)| (a - b).abs()).sum::<f64>();
-                x = PlanarState { base: b, objects: o };
+                object_travel += o
+                    .iter()
+                    .zip(&x.objects)
+                    .map(|(a, b)| (a - b).abs())
+                    .sum::<f64>();
+                x = PlanarState {
+                    base: b,
+                    objects: o,
+                };
             }
             if (k + 1) % knot_every == 0 || k + 1 == n {
                 knots.push(x.clone());
@@ -208,26 +236,46 @@ impl ModeSolver for PlanarTestModel {
         }
         // Merit: a time term, effort, and the tracking residual in per-segment units.
         let reach = self.space.reach(req.horizon);
-        let mut tracking = ((r.base[0] - x.base[0]).powi(2) + (r.base[1] - x.base[1]).powi(2)) / reach[0].powi(2);
+        let mut tracking =
+            ((r.base[0] - x.base[0]).powi(2) + (r.base[1] - x.base[1]).powi(2)) / reach[0].powi(2);
         tracking += (wrap_angle(r.base[2] - x.base[2]) / reach[2]).powi(2);
         for j in 0..x.objects.len() {
             tracking += ((r.objects[j] - x.objects[j]) / reach[3 + j]).powi(2);
         }
         let merit = 0.1 + 0.2 * path / reach[0] + 0.2 * object_travel + tracking;
-        Ok(SegmentOutcome { terminal: x, merit, violation: 0.0, segment: PlanarSegment { knots } })
+        Ok(SegmentOutcome {
+            terminal: x,
+            merit,
+            violation: 0.0,
+            segment: PlanarSegment { knots },
+        })
     }
 }
 
 fn foot(name: &str) -> EndEffector {
-    EndEffector { name: name.into(), category: LimbCategory::Foot, contact: ContactType::Nonprehensile, reach_radius: None }
+    EndEffector {
+        name: name.into(),
+        category: LimbCategory::Foot,
+        contact: ContactType::Nonprehensile,
+        reach_radius: None,
+    }
 }
 
 fn arm(reach: f64) -> EndEffector {
-    EndEffector { name: "arm".into(), category: LimbCategory::Arm, contact: ContactType::Prehensile, reach_radius: Some(reach) }
+    EndEffector {
+        name: "arm".into(),
+        category: LimbCategory::Arm,
+        contact: ContactType::Prehensile,
+        reach_radius: Some(reach),
+    }
 }
 
 fn affordance(name: &str, object: &str, kind: AffordanceKind) -> Affordance {
-    Affordance { name: name.into(), object: object.into(), kind }
+    Affordance {
+        name: name.into(),
+        object: object.into(),
+        kind,
+    }
 }
 
 fn table(ees: Vec<EndEffector>, affs: Vec<Affordance>) -> RuleTable {
@@ -242,13 +290,33 @@ fn table(ees: Vec<EndEffector>, affs: Vec<Affordance>) -> RuleTable {
 pub fn door_world(with_panel: bool) -> PlanarTestModel {
     let mut ees: Vec<EndEffector> = ["LF", "RF", "LH", "RH"].into_iter().map(foot).collect();
     ees.push(arm(1.0));
-    let mut affs = vec![affordance("handle", "door", AffordanceKind::PrehensilePoint)];
+    let mut affs = vec![affordance(
+        "handle",
+        "door",
+        AffordanceKind::PrehensilePoint,
+    )];
     let hinge = [0.0, -0.6];
-    let mut attach = vec![Attach::Hinge { coordinate: 0, hinge, radius: 1.0, angle0: PI / 2.0, sign: -1.0 }];
+    let mut attach = vec![Attach::Hinge {
+        coordinate: 0,
+        hinge,
+        radius: 1.0,
+        angle0: PI / 2.0,
+        sign: -1.0,
+    }];
     let mut drivers = vec![AffordanceId(0)];
     if with_panel {
-        affs.push(affordance("panel", "door", AffordanceKind::NonprehensileSurface));
-        attach.push(Attach::Hinge { coordinate: 0, hinge, radius: 0.6, angle0: PI / 2.0, sign: -1.0 });
+        affs.push(affordance(
+            "panel",
+            "door",
+            AffordanceKind::NonprehensileSurface,
+        ));
+        attach.push(Attach::Hinge {
+            coordinate: 0,
+            hinge,
+            radius: 0.6,
+            angle0: PI / 2.0,
+            sign: -1.0,
+        });
         drivers.push(AffordanceId(1));
     }
     let table = table(ees, affs);
@@ -263,12 +331,22 @@ pub fn door_world(with_panel: bool) -> PlanarTestModel {
             max_object_rates: vec![0.5],
             object_drivers: vec![drivers],
         },
-        goal: GoalRegion { base: [Some([1.5, 2.5]), Some([-1.0, 1.0]), None], objects: vec![None] },
-        start: PlanarState { base: [-1.5, 0.0, 0.0], objects: vec![0.0] },
+        goal: GoalRegion {
+            base: [Some([1.5, 2.5]), Some([-1.0, 1.0]), None],
+            objects: vec![None],
+        },
+        start: PlanarState {
+            base: [-1.5, 0.0, 0.0],
+            objects: vec![0.0],
+        },
         start_contacts,
         attach,
         reach: vec![0.6, 0.6, 0.6, 0.6, 1.0],
-        barriers: vec![Barrier { x: 0.0, opening: [-0.5, 0.5], gate: Some((0, 1.0)) }],
+        barriers: vec![Barrier {
+            x: 0.0,
+            opening: [-0.5, 0.5],
+            gate: Some((0, 1.0)),
+        }],
         substeps: 40,
         delay: None,
         solves: AtomicU64::new(0),
@@ -278,7 +356,14 @@ pub fn door_world(with_panel: bool) -> PlanarTestModel {
 /// A valve at (1.5, 0) whose angle must reach [1.5, 1.7] rad; only the arm can turn it.
 pub fn valve_world() -> PlanarTestModel {
     let ees = vec![foot("LF"), foot("RF"), arm(1.0)];
-    let table = table(ees, vec![affordance("wheel", "valve", AffordanceKind::PrehensilePoint)]);
+    let table = table(
+        ees,
+        vec![affordance(
+            "wheel",
+            "valve",
+            AffordanceKind::PrehensilePoint,
+        )],
+    );
     let start_contacts = table.space().index(&ContactState::all_open(3)).unwrap();
     PlanarTestModel {
         table,
@@ -290,10 +375,22 @@ pub fn valve_world() -> PlanarTestModel {
             max_object_rates: vec![0.6],
             object_drivers: vec![vec![AffordanceId(0)]],
         },
-        goal: GoalRegion { base: [None, None, None], objects: vec![Some([1.5, 1.7])] },
-        start: PlanarState { base: [-1.0, 0.0, 0.0], objects: vec![0.0] },
+        goal: GoalRegion {
+            base: [None, None, None],
+            objects: vec![Some([1.5, 1.7])],
+        },
+        start: PlanarState {
+            base: [-1.0, 0.0, 0.0],
+            objects: vec![0.0],
+        },
         start_contacts,
-        attach: vec![Attach::Hinge { coordinate: 0, hinge: [1.5, 0.0], radius: 0.2, angle0: 0.0, sign: 1.0 }],
+        attach: vec![Attach::Hinge {
+            coordinate: 0,
+            hinge: [1.5, 0.0],
+            radius: 0.2,
+            angle0: 0.0,
+            sign: 1.0,
+        }],
         reach: vec![0.6, 0.6, 1.0],
         barriers: vec![],
         substeps: 40,

@@ -11,12 +11,20 @@ use crate::ocp::structure::Se2;
 /// The interpolated reference at fraction `s ∈ [0, 1]` of the horizon.
 pub fn interpolate(start: &Se2, target: &Se2, s: f64) -> Se2 {
     let dyaw = wrap_angle(target.yaw - start.yaw);
-    Se2 { x: start.x + s * (target.x - start.x), y: start.y + s * (target.y - start.y), yaw: start.yaw + s * dyaw }
+    Se2 {
+        x: start.x + s * (target.x - start.x),
+        y: start.y + s * (target.y - start.y),
+        yaw: start.yaw + s * dyaw,
+    }
 }
 
 /// Add `½ w_xy ‖p_xy − r_xy‖² + ½ w_yaw wrap(ψ − r_yaw)²` for state `x`.
 pub fn add(x: &[f64], r: &Se2, w_xy: f64, w_yaw: f64, out: &mut Quadratic) {
     out.add_x(Layout::BASE_POS, w_xy, x[Layout::BASE_POS] - r.x);
     out.add_x(Layout::BASE_POS + 1, w_xy, x[Layout::BASE_POS + 1] - r.y);
-    out.add_x(Layout::BASE_EULER, w_yaw, wrap_angle(x[Layout::BASE_EULER] - r.yaw));
+    out.add_x(
+        Layout::BASE_EULER,
+        w_yaw,
+        wrap_angle(x[Layout::BASE_EULER] - r.yaw),
+    );
 }

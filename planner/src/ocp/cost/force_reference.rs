@@ -14,7 +14,15 @@ use crate::ocp::layout::Layout;
 
 /// Write the reference into `u_ref` given which end effectors are in stance, the CoM and the
 /// end-effector positions.
-pub fn write(layout: &Layout, mass: f64, gravity: f64, stance: &[bool], com: &Vector3<f64>, ee_pos: &[Vector3<f64>], u_ref: &mut [f64]) {
+pub fn write(
+    layout: &Layout,
+    mass: f64,
+    gravity: f64,
+    stance: &[bool],
+    com: &Vector3<f64>,
+    ee_pos: &[Vector3<f64>],
+    u_ref: &mut [f64],
+) {
     u_ref.fill(0.0);
     let feet: Vec<usize> = (0..stance.len()).filter(|&e| stance[e]).collect();
     let n = feet.len();
@@ -36,6 +44,10 @@ pub fn write(layout: &Layout, mass: f64, gravity: f64, stance: &[bool], com: &Ve
         Err(_) => f0,
     };
     for (i, &e) in feet.iter().enumerate() {
-        u_ref[layout.wrench(e) + 2] = if f[i].is_finite() { f[i] } else { mg / n as f64 };
+        u_ref[layout.wrench(e) + 2] = if f[i].is_finite() {
+            f[i]
+        } else {
+            mg / n as f64
+        };
     }
 }

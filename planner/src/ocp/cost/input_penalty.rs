@@ -6,7 +6,14 @@ use crate::ocp::layout::{ContactKind, Layout};
 
 /// Add the penalty of input `u` around `u_ref` with weights `(w_force, w_torque, w_vel)`,
 /// each scaled by `scale` (the stage's `dt`).
-pub fn add(layout: &Layout, u: &[f64], u_ref: &[f64], w: (f64, f64, f64), scale: f64, out: &mut Quadratic) {
+pub fn add(
+    layout: &Layout,
+    u: &[f64],
+    u_ref: &[f64],
+    w: (f64, f64, f64),
+    scale: f64,
+    out: &mut Quadratic,
+) {
     for (e, kind) in layout.contacts.iter().enumerate() {
         let o = layout.wrench(e);
         for a in 0..3 {

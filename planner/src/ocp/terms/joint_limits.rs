@@ -13,7 +13,11 @@ pub fn position_limits(robot: &RobotModel) -> Vec<(f64, f64)> {
         .iter()
         .map(|j| {
             let (lo, hi) = (j.limits.lower, j.limits.upper);
-            if lo.is_finite() && hi.is_finite() && lo < hi { (lo, hi) } else { (f64::NEG_INFINITY, f64::INFINITY) }
+            if lo.is_finite() && hi.is_finite() && lo < hi {
+                (lo, hi)
+            } else {
+                (f64::NEG_INFINITY, f64::INFINITY)
+            }
         })
         .collect()
 }
@@ -25,7 +29,11 @@ pub fn velocity_limits(robot: &RobotModel) -> Vec<(f64, f64)> {
         .iter()
         .map(|j| {
             let v = j.limits.velocity;
-            if v.is_finite() && v > 0.0 { (-v, v) } else { (f64::NEG_INFINITY, f64::INFINITY) }
+            if v.is_finite() && v > 0.0 {
+                (-v, v)
+            } else {
+                (f64::NEG_INFINITY, f64::INFINITY)
+            }
         })
         .collect()
 }
@@ -40,5 +48,9 @@ pub fn step_bounds(value: &[f64], limits: &[(f64, f64)], lb: &mut [f64], ub: &mu
 
 /// Largest violation `max(lo − v, v − hi, 0)` over the entries.
 pub fn violation(value: &[f64], limits: &[(f64, f64)]) -> f64 {
-    value.iter().zip(limits).map(|(v, (lo, hi))| (lo - v).max(v - hi).max(0.0)).fold(0.0, f64::max)
+    value
+        .iter()
+        .zip(limits)
+        .map(|(v, (lo, hi))| (lo - v).max(v - hi).max(0.0))
+        .fold(0.0, f64::max)
 }

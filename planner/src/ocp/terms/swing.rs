@@ -10,7 +10,13 @@ use crate::ocp::gait::SwingProfile;
 
 /// Value (and `∂/∂u`, the identity on the wrench; `∂/∂x = 0`) of the zero-wrench rows of the
 /// wrench at `u[offset..offset + dim]`.
-pub fn zero_wrench(u: &[f64], offset: usize, dim: usize, value: &mut [f64], jac: Option<JacobianRows<'_>>) {
+pub fn zero_wrench(
+    u: &[f64],
+    offset: usize,
+    dim: usize,
+    value: &mut [f64],
+    jac: Option<JacobianRows<'_>>,
+) {
     value[..dim].copy_from_slice(&u[offset..offset + dim]);
     if let Some((mut jx, mut ju)) = jac {
         jx.fill(0.0);
@@ -35,6 +41,7 @@ pub struct Swing {
 }
 
 /// Value (and Jacobians) of the swing-height row of end effector `e` at time `t`.
+#[allow(clippy::too_many_arguments)]
 pub fn swing_height(
     ev: &NodeEval,
     e: usize,
@@ -45,7 +52,13 @@ pub fn swing_height(
     value: &mut [f64],
     jac: Option<JacobianRows<'_>>,
 ) {
-    let (z, dz) = profile.height(t, swing.start, swing.end, swing.liftoff_height, swing.touchdown_height);
+    let (z, dz) = profile.height(
+        t,
+        swing.start,
+        swing.end,
+        swing.liftoff_height,
+        swing.touchdown_height,
+    );
     value[0] = ev.ee_vel[e][2] - dz - gain * (z - ev.ee_pos[e][2]);
     if let Some((mut jx, mut ju)) = jac {
         let row = ev.ee_vel_x[e].row(2) + ev.ee_pos_x[e].row(2) * gain;

@@ -1,0 +1,666 @@
+//! The robot plant: the URDF robot as a rapier3d-f64 reduced-coordinate multibody on a ground
+//! plane, driven by joint torques.
+//!
+//! Why rapier's multibody: it integrates the robot in joint coordinates (no joint drift), like
+//! the rigid-body model the controller uses, while contacts come from the engine's solver rather
+//! than from anything the controller assumes.
+//!
+//! Construction: one dynamic rigid body per body of the merged [`RobotModel`] tree (frame = the
+//! body frame; mass, CoM and inertia set from the model, colliders massless), one multibody joint
+//! per actuated joint (free axis = the URDF axis; the base is the free root). Every URDF collision
+//! shape becomes a collider that collides with the environment only (robot self-collision is off:
+//! the planner keeps the robot collision-free, and adjacent links overlap by design). Contact
+//! frames (the feet) get a ball of the configured radius unless their link already has a sphere.
+//!
+//! Actuation: a joint torque τ is applied as a pure couple τ·axis on the child body and −τ·axis
+//! on the parent (a force pair at the joint origin for prismatic joints), which maps to exactly τ
+//! on that joint and zero on every other coordinate. Torques are clamped to the URDF effort limit.
+//!
+//! State read-out: (q, v) in the model's conventions (Pinocchio free flyer), computed from the
+//! rigid-body poses and velocities, so it is independent of rapier's internal coordinates.
+//! Invariant: `step` advances exactly `config.dt`, in `config.substeps` engine steps.
+
+use locoman_model::nalgebra::{
+    Isometry3, Matrix3, Point3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3,
+};
+use locoman_model::{JointKind, RobotModel, Shape};
+use rapier3d_f64::prelude::*;
+
+/// Plant settings.
+#[derive(Debug, Clone)]
+pub struct PlantConfig {
+    /// Controller period: one [`RobotPlant::step`] advances this much time (default 1/400 s).
+    pub dt: f64,
+    /// Engine steps per controller period (default 2).
+    pub substeps: usize,
+    /// Coulomb friction coefficient between contact frames and the ground (default 0.8).
+    pub ground_friction: f64,
+    /// Friction of other robot colliders against the ground (default 0.5).
+    pub link_friction: f64,
+    /// Frames in contact with the ground (feet), in the order contact forces are reported.
+    pub contact_frames: Vec<String>,
+    /// Radius of the ball added at a contact frame whose link has no sphere (default 0.03 m).
+    pub contact_radius: f64,
+    /// Gravity in world axes (default (0, 0, −9.81)).
+    pub gravity: Vector3<f64>,
+    /// Viscous damping on each joint coordinate, N·m·s/rad (default 0).
+    pub joint_damping: f64,
+    /// Whether joint torques are clamped to the URDF effort limits (default true).
+    pub clamp_torques: bool,
+}
+
+impl Default for PlantConfig {
+    fn default() -> Self {
+        PlantConfig {
+            dt: 1.0 / 400.0,
+            substeps: 2,
+            ground_friction: 0.8,
+            link_friction: 0.5,
+            contact_frames: Vec::new(),
+            contact_radius: 0.03,
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+            joint_damping: 0.0,
+            clamp_torques: true,
+        }
+    }
+}
+
+/// Why a plant could not be built or driven.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum PlantError {
+    #[error("contact frame \"{0}\" is not a frame of the robot")]
+    UnknownFrame(String),
+    #[error("{what} has length {got}, expected {expected}")]
+    Dimension {
+        what: &'static str,
+        got: usize,
+        expected: usize,
+    },
+    #[error("body \"{0}\" has zero mass; rapier multibody links need positive mass")]
+    MasslessBody(String),
+    #[error("invalid plant setting: {0}")]
+    Setting(String),
+    #[error("rapier refused the multibody joint of \"{0}\"")]
+    Joint(String),
+}
+
+/// A push on the base: a world force applied at the base origin during a time window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Push {
+    pub force: Vector3<f64>,
+    pub start: f64,
+    pub duration: f64,
+}
+
+/// The simulated robot on flat ground.
+pub struct RobotPlant {
+    config: PlantConfig,
+    pipeline: PhysicsPipeline,
+    params: IntegrationParameters,
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    ccd: CCDSolver,
+    ground: ColliderHandle,
+    /// Rigid body of each model body.
+    handles: Vec<RigidBodyHandle>,
+    /// Per contact frame: its colliders.
+    contact_colliders: Vec<Vec<ColliderHandle>>,
+    contact_forces: Vec<Vector3<f64>>,
+    // Model data copied for read-out and actuation.
+    parent: Vec<usize>,
+    joint_rot: Vec<Matrix3<f64>>,
+    joint_pos: Vec<Vector3<f64>>,
+    axis: Vec<Vector3<f64>>,
+    kind: Vec<JointKind>,
+    effort: Vec<f64>,
+    torques: Vec<f64>,
+    pushes: Vec<Push>,
+    last_q: Vec<f64>,
+    time: f64,
+    /// Collision shapes that could not be represented (meshes), as (link, kind).
+    pub skipped_shapes: Vec<(String, &'static str)>,
+}
+
+/// The rotation taking the x axis onto `axis` (rapier's free revolute/prismatic axis is local x).
+fn x_to(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::rotation_between(&Vector3::x(), axis).unwrap_or_else(|| {
+        // axis = −x: any half turn about an axis orthogonal to x.
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
+    })
+}
+
+fn shape_collider(shape: &Shape) -> Option<(ColliderBuilder, Isometry3<f64>)> {
+    let upright = Isometry3::identity();
+    // rapier cylinders lie along y; URDF cylinders along z.
+    let z_to_y = Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2);
+    match shape {
+        Shape::Box { size } => Some((
+            ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
+            upright,
+        )),
+        Shape::Sphere { radius } => Some((ColliderBuilder::ball(*radius), upright)),
+        Shape::Cylinder { radius, length } => {
+            Some((ColliderBuilder::cylinder(length / 2.0, *radius), z_to_y))
+        }
+        Shape::Capsule { radius, length } => {
+            Some((ColliderBuilder::capsule_z(length / 2.0, *radius), upright))
+        }
+        Shape::Mesh { .. } => None,
+    }
+}
+
+impl RobotPlant {
+    /// Builds the plant with the robot at configuration `q0` and at rest.
+    pub fn new(model: &RobotModel, q0: &[f64], config: PlantConfig) -> Result<Self, PlantError> {
+        if !(config.dt > 0.0 && config.dt.is_finite()) || config.substeps == 0 {
+            return Err(PlantError::Setting(format!(
+                "dt {} must be positive and substeps {} at least 1",
+                config.dt, config.substeps
+            )));
+        }
+        if q0.len() != model.nq() {
+            return Err(PlantError::Dimension {
+                what: "q0",
+                got: q0.len(),
+                expected: model.nq(),
+            });
+        }
+        let mut bodies = RigidBodySet::new();
+        let mut colliders = ColliderSet::new();
+        let mut multibody_joints = MultibodyJointSet::new();
+        let robot_groups = InteractionGroups::new(Group::GROUP_1, Group::GROUP_2);
+        let env_groups = InteractionGroups::new(Group::GROUP_2, Group::GROUP_1);
+
+        // Poses at q0 from the model's kinematics.
+        let mut kin = locoman_model::KinematicsData::new(model);
+        model.forward_kinematics(&mut kin, q0);
+        let body_pose = |b: usize| -> Isometry3<f64> {
+            let link = &model.bodies[b].link;
+            let f = model.frame_id(link).expect("every body's link is a frame");
+            let r = locoman_model::nalgebra::Rotation3::from_matrix_unchecked(
+                *kin.frame_rotation(f),
+            );
+            Isometry3::from_parts(
+                Translation3::from(*kin.frame_position(f)),
+                UnitQuaternion::from_rotation_matrix(&r),
+            )
+        };
+
+        let mut handles = Vec::with_capacity(model.bodies.len());
+        for (b, body) in model.bodies.iter().enumerate() {
+            if body.mass <= 0.0 {
+                return Err(PlantError::MasslessBody(body.link.clone()));
+            }
+            let mprops = MassProperties::with_inertia_matrix(
+                Point3::from(body.com),
+                body.mass,
+                body.inertia,
+            );
+            let rb = RigidBodyBuilder::dynamic()
+                .pose(body_pose(b))
+                .additional_mass_properties(mprops)
+                .can_sleep(false)
+                .build();
+            handles.push(bodies.insert(rb));
+        }
+
+        // Colliders of every link, placed in their body's frame.
+        let mut skipped_shapes = Vec::new();
+        let mut link_colliders: Vec<Vec<(ColliderHandle, bool)>> = vec![Vec::new(); model.links.len()];
+        for (li, link) in model.links.iter().enumerate() {
+            let frame = &model.frames[link.frame];
+            for geom in &link.collisions {
+                let Some((builder, fix)) = shape_collider(&geom.shape) else {
+                    skipped_shapes.push((link.name.clone(), geom.shape.kind()));
+                    continue;
+                };
+                let pose = frame.placement * geom.origin * fix;
+                let c = builder
+                    .position(pose)
+                    .density(0.0)
+                    .friction(config.link_friction)
+                    .collision_groups(robot_groups)
+                    .build();
+                let h = colliders.insert_with_parent(c, handles[frame.body], &mut bodies);
+                let is_sphere = matches!(geom.shape, Shape::Sphere { .. });
+                link_colliders[li].push((h, is_sphere));
+            }
+        }
+        let mut contact_colliders = Vec::with_capacity(config.contact_frames.len());
+        for name in &config.contact_frames {
+            let f = model
+                .frame_id(name)
+                .ok_or_else(|| PlantError::UnknownFrame(name.clone()))?;
+            let frame = &model.frames[f];
+            let link = model.links.iter().position(|l| l.frame == f);
+            let spheres: Vec<ColliderHandle> = link
+                .map(|l| {
+                    link_colliders[l]
+                        .iter()
+                        .filter(|(_, s)| *s)
+                        .map(|(h, _)| *h)
+                        .collect()
+                })
+                .unwrap_or_default();
+            let handles_here = if spheres.is_empty() {
+                let c = ColliderBuilder::ball(config.contact_radius)
+                    .position(frame.placement)
+                    .density(0.0)
+                    .collision_groups(robot_groups)
+                    .build();
+                vec![colliders.insert_with_parent(c, handles[frame.body], &mut bodies)]
+            } else {
+                spheres
+            };
+            for h in &handles_here {
+                colliders[*h].set_friction(config.ground_friction);
+                colliders[*h].set_friction_combine_rule(CoefficientCombineRule::Min);
+            }
+            contact_colliders.push(handles_here);
+        }
+
+        // The ground: a fixed half-space z ≤ 0.
+        let ground_body = bodies.insert(RigidBodyBuilder::fixed().build());
+        let ground = colliders.insert_with_parent(
+            ColliderBuilder::halfspace(Vector3::z_axis())
+                .friction(config.ground_friction.max(config.link_friction))
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .collision_groups(env_groups)
+                .build(),
+            ground_body,
+            &mut bodies,
+        );
+
+        // Joints: frame1 in the parent body = placement · (x → axis), frame2 in the child = (x → axis).
+        for (k, joint) in model.joints.iter().enumerate() {
+            let b = joint.body;
+            let body = &model.bodies[b];
+            let parent = body.parent.expect("a joint's body has a parent");
+            let align = Isometry3::from_parts(Translation3::identity(), x_to(&joint.axis));
+            let mask = match joint.kind {
+                JointKind::Prismatic => JointAxesMask::LOCKED_PRISMATIC_AXES,
+                JointKind::Revolute | JointKind::Continuous => JointAxesMask::LOCKED_REVOLUTE_AXES,
+            };
+            let data = GenericJointBuilder::new(mask)
+                .local_frame1(body.placement * align)
+                .local_frame2(align)
+                .build();
+            multibody_joints
+                .insert(handles[parent], handles[b], data, true)
+                .ok_or_else(|| PlantError::Joint(model.joints[k].name.clone()))?;
+        }
+
+        let nb = model.bodies.len();
+        let mut plant = RobotPlant {
+            pipeline: PhysicsPipeline::new(),
+            params: IntegrationParameters {
+                dt: config.dt / config.substeps as f64,
+                ..IntegrationParameters::default()
+            },
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            bodies,
+            colliders,
+            impulse_joints: ImpulseJointSet::new(),
+            multibody_joints,
+            ccd: CCDSolver::new(),
+            ground,
+            handles,
+            contact_forces: vec![Vector3::zeros(); contact_colliders.len()],
+            contact_colliders,
+            parent: model.bodies.iter().map(|b| b.parent.unwrap_or(0)).collect(),
+            joint_rot: model
+                .bodies
+                .iter()
+                .map(|b| *b.placement.rotation.to_rotation_matrix().matrix())
+                .collect(),
+            joint_pos: model
+                .bodies
+                .iter()
+                .map(|b| b.placement.translation.vector)
+                .collect(),
+            axis: (0..nb)
+                .map(|b| model.bodies[b].joint.map_or(Vector3::zeros(), |j| model.joints[j].axis))
+                .collect(),
+            kind: model.joints.iter().map(|j| j.kind).collect(),
+            effort: model.joints.iter().map(|j| j.limits.effort).collect(),
+            torques: vec![0.0; model.joints.len()],
+            pushes: Vec::new(),
+            last_q: q0.to_vec(),
+            time: 0.0,
+            skipped_shapes,
+            config,
+        };
+        plant.set_state(q0, &vec![0.0; model.nv()])?;
+        Ok(plant)
+    }
+
+    /// Simulated time since construction.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The settings the plant was built with.
+    pub fn config(&self) -> &PlantConfig {
+        &self.config
+    }
+
+    fn multibody_mut(&mut self) -> &mut Multibody {
+        let link = *self
+            .multibody_joints
+            .rigid_body_link(self.handles[0])
+            .expect("the base is a multibody root");
+        self.multibody_joints
+            .get_multibody_mut(link.multibody)
+            .expect("the robot multibody exists")
+    }
+
+    /// Puts the robot in state (q, v) (model conventions).
+    pub fn set_state(&mut self, q: &[f64], v: &[f64]) -> Result<(), PlantError> {
+        let nq = 7 + self.kind.len();
+        let nv = 6 + self.kind.len();
+        if q.len() != nq {
+            return Err(PlantError::Dimension {
+                what: "q",
+                got: q.len(),
+                expected: nq,
+            });
+        }
+        if v.len() != nv {
+            return Err(PlantError::Dimension {
+                what: "v",
+                got: v.len(),
+                expected: nv,
+            });
+        }
+        let rot = UnitQuaternion::from_quaternion(Quaternion::new(q[6], q[3], q[4], q[5]));
+        let base = Isometry3::from_parts(Translation3::new(q[0], q[1], q[2]), rot);
+        self.bodies[self.handles[0]].set_position(base, true);
+        // Joint displacements relative to the current joint coordinates.
+        let mut current_q = vec![0.0; nq];
+        let mut current_v = vec![0.0; nv];
+        self.read_state(&mut current_q, &mut current_v, false);
+        let mut disp = vec![0.0; nv];
+        for k in 0..self.kind.len() {
+            disp[6 + k] = q[7 + k] - current_q[7 + k];
+        }
+        let damping = self.config.joint_damping;
+        let handles = self.handles.clone();
+        let (bodies, mb_set) = (&mut self.bodies, &mut self.multibody_joints);
+        let link = *mb_set.rigid_body_link(handles[0]).expect("root");
+        let mb = mb_set.get_multibody_mut(link.multibody).expect("multibody");
+        mb.apply_displacements(&disp);
+        mb.forward_kinematics(bodies, true);
+        mb.update_rigid_bodies(bodies, true);
+        {
+            let d = mb.damping_mut();
+            d.fill(damping);
+            d.fixed_rows_mut::<6>(0).fill(0.0);
+        }
+        // Generalised velocity: root = (CoM linear velocity, angular velocity), world; then joints.
+        let rb0 = &bodies[handles[0]];
+        let r = rot.to_rotation_matrix();
+        let w = r * Vector3::new(v[3], v[4], v[5]);
+        let v_origin = r * Vector3::new(v[0], v[1], v[2]);
+        let com = rb0.center_of_mass().coords;
+        let v_com = v_origin + w.cross(&(com - base.translation.vector));
+        let mut gv = mb.generalized_velocity_mut();
+        gv.fixed_rows_mut::<3>(0).copy_from(&v_com);
+        gv.fixed_rows_mut::<3>(3).copy_from(&w);
+        for k in 0..self.kind.len() {
+            gv[6 + k] = v[6 + k];
+        }
+        let _ = self.multibody_mut();
+        // Propagate the velocities to the rigid bodies through one kinematic pass.
+        self.sync_body_velocities(v);
+        self.last_q.copy_from_slice(q);
+        Ok(())
+    }
+
+    /// Writes rigid-body velocities consistent with the generalised velocity `v` so that read-out
+    /// right after `set_state` returns `v`.
+    fn sync_body_velocities(&mut self, v: &[f64]) {
+        let nb = self.handles.len();
+        let mut lin = vec![Vector3::zeros(); nb]; // velocity of each body origin
+        let mut ang = vec![Vector3::zeros(); nb];
+        let rb0 = &self.bodies[self.handles[0]];
+        let r0 = rb0.position().rotation;
+        lin[0] = r0 * Vector3::new(v[0], v[1], v[2]);
+        ang[0] = r0 * Vector3::new(v[3], v[4], v[5]);
+        for b in 1..nb {
+            let p = self.parent[b];
+            let pp = *self.bodies[self.handles[p]].position();
+            let pb = *self.bodies[self.handles[b]].position();
+            let a = pb.rotation * self.axis[b];
+            let d = pb.translation.vector - pp.translation.vector;
+            let qd = v[5 + b];
+            let (dl, da) = match self.kind[b - 1] {
+                JointKind::Prismatic => (a * qd, Vector3::zeros()),
+                _ => (Vector3::zeros(), a * qd),
+            };
+            lin[b] = lin[p] + ang[p].cross(&d) + dl;
+            ang[b] = ang[p] + da;
+        }
+        for b in 0..nb {
+            let rb = &mut self.bodies[self.handles[b]];
+            let com = rb.center_of_mass().coords;
+            let origin = rb.position().translation.vector;
+            let vc = lin[b] + ang[b].cross(&(com - origin));
+            rb.set_linvel(vc, true);
+            rb.set_angvel(ang[b], true);
+        }
+    }
+
+    /// Joint torques to apply from now on (model joint order), clamped to effort limits if
+    /// configured.
+    pub fn set_joint_torques(&mut self, tau: &[f64]) -> Result<(), PlantError> {
+        if tau.len() != self.torques.len() {
+            return Err(PlantError::Dimension {
+                what: "joint torques",
+                got: tau.len(),
+                expected: self.torques.len(),
+            });
+        }
+        for (k, t) in tau.iter().enumerate() {
+            let lim = self.effort[k];
+            self.torques[k] = if self.config.clamp_torques && lim > 0.0 {
+                t.clamp(-lim, lim)
+            } else {
+                *t
+            };
+        }
+        Ok(())
+    }
+
+    /// The torques currently applied (after clamping).
+    pub fn joint_torques(&self) -> &[f64] {
+        &self.torques
+    }
+
+    /// Schedules a push on the base.
+    pub fn add_push(&mut self, push: Push) {
+        self.pushes.push(push);
+    }
+
+    fn apply_forces(&mut self, t: f64) {
+        for h in &self.handles {
+            let rb = &mut self.bodies[*h];
+            rb.reset_forces(true);
+            rb.reset_torques(true);
+        }
+        for b in 1..self.handles.len() {
+            let k = b - 1;
+            let tau = self.torques[k];
+            if tau == 0.0 {
+                continue;
+            }
+            let p = self.parent[b];
+            let pose = *self.bodies[self.handles[b]].position();
+            let a = pose.rotation * self.axis[b];
+            match self.kind[k] {
+                JointKind::Prismatic => {
+                    let at = Point3::from(pose.translation.vector);
+                    self.bodies[self.handles[b]].add_force_at_point(a * tau, at, true);
+                    self.bodies[self.handles[p]].add_force_at_point(-a * tau, at, true);
+                }
+                _ => {
+                    self.bodies[self.handles[b]].add_torque(a * tau, true);
+                    self.bodies[self.handles[p]].add_torque(-a * tau, true);
+                }
+            }
+        }
+        let base = self.handles[0];
+        for push in &self.pushes {
+            if t >= push.start && t < push.start + push.duration {
+                let at = Point3::from(self.bodies[base].position().translation.vector);
+                self.bodies[base].add_force_at_point(push.force, at, true);
+            }
+        }
+    }
+
+    /// Advances the simulation by one controller period.
+    pub fn step(&mut self) {
+        let h = self.params.dt;
+        for f in &mut self.contact_forces {
+            *f = Vector3::zeros();
+        }
+        for _ in 0..self.config.substeps {
+            let t = self.time;
+            self.apply_forces(t);
+            self.pipeline.step(
+                &self.config.gravity,
+                &self.params,
+                &mut self.islands,
+                &mut self.broad_phase,
+                &mut self.narrow_phase,
+                &mut self.bodies,
+                &mut self.colliders,
+                &mut self.impulse_joints,
+                &mut self.multibody_joints,
+                &mut self.ccd,
+                &(),
+                &(),
+            );
+            self.time += h;
+            self.accumulate_contact_forces(h);
+        }
+        let n = self.config.substeps as f64;
+        for f in &mut self.contact_forces {
+            *f /= n;
+        }
+    }
+
+    fn accumulate_contact_forces(&mut self, h: f64) {
+        for pair in self.narrow_phase.contact_pairs_with(self.ground) {
+            let other = if pair.collider1 == self.ground {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            let Some(i) = self.contact_colliders.iter().position(|cs| cs.contains(&other)) else {
+                continue;
+            };
+            // The manifold normal points from collider1 to collider2; the force on the robot
+            // collider is along the normal pointing into it.
+            let sign = if pair.collider1 == self.ground { 1.0 } else { -1.0 };
+            for m in &pair.manifolds {
+                let n = m.data.normal * sign;
+                let mut tangent = Vector3::zeros();
+                // Friction impulses in rapier's tangent basis for this normal.
+                let basis = n.orthonormal_basis_for_friction();
+                for p in &m.points {
+                    self.contact_forces[i] += n * (p.data.impulse / h);
+                    tangent += (basis[0] * p.data.tangent_impulse[0]
+                        + basis[1] * p.data.tangent_impulse[1])
+                        / h;
+                }
+                let _ = tangent;
+            }
+        }
+    }
+
+    /// Ground reaction force on each contact frame (world axes, averaged over the last period),
+    /// in the order of [`PlantConfig::contact_frames`]: the normal part from the contact solver.
+    pub fn contact_forces(&self) -> &[Vector3<f64>] {
+        &self.contact_forces
+    }
+
+    /// Reads the state (q, v) in the model's conventions.
+    pub fn state(&mut self, q: &mut [f64], v: &mut [f64]) {
+        self.read_state(q, v, true);
+    }
+
+    fn read_state(&mut self, q: &mut [f64], v: &mut [f64], unwrap: bool) {
+        let nb = self.handles.len();
+        let rb0 = &self.bodies[self.handles[0]];
+        let pose0 = *rb0.position();
+        let r0 = pose0.rotation.to_rotation_matrix();
+        q[..3].copy_from_slice(pose0.translation.vector.as_slice());
+        let quat = pose0.rotation;
+        q[3] = quat.i;
+        q[4] = quat.j;
+        q[5] = quat.k;
+        q[6] = quat.w;
+        let w0 = *rb0.angvel();
+        let v0 = rb0.linvel() + w0.cross(&(pose0.translation.vector - rb0.center_of_mass().coords));
+        let rt = r0.transpose();
+        v[..3].copy_from_slice((rt * v0).as_slice());
+        v[3..6].copy_from_slice((rt * w0).as_slice());
+        for b in 1..nb {
+            let k = b - 1;
+            let parent = &self.bodies[self.handles[self.parent[b]]];
+            let child = &self.bodies[self.handles[b]];
+            let pp = parent.position();
+            let pc = child.position();
+            let frame_rot = pp.rotation.to_rotation_matrix().matrix() * self.joint_rot[b];
+            let a = pc.rotation * self.axis[b];
+            match self.kind[k] {
+                JointKind::Prismatic => {
+                    let origin =
+                        pp.translation.vector + pp.rotation * self.joint_pos[b];
+                    q[7 + k] = a.dot(&(pc.translation.vector - origin));
+                    let vel = |rb: &RigidBody, x: &Vector3<f64>| {
+                        rb.linvel() + rb.angvel().cross(&(x - rb.center_of_mass().coords))
+                    };
+                    let x = pc.translation.vector;
+                    v[6 + k] = a.dot(&(vel(child, &x) - vel(parent, &x)));
+                }
+                _ => {
+                    let rel = frame_rot.transpose() * pc.rotation.to_rotation_matrix().matrix();
+                    let rq = UnitQuaternion::from_matrix(&rel);
+                    let s = Vector3::new(rq.i, rq.j, rq.k).dot(&self.axis[b]);
+                    let mut angle = 2.0 * s.atan2(rq.w);
+                    if angle > std::f64::consts::PI {
+                        angle -= 2.0 * std::f64::consts::PI;
+                    }
+                    if unwrap {
+                        let prev = self.last_q[7 + k];
+                        let tau = 2.0 * std::f64::consts::PI;
+                        angle += tau * ((prev - angle) / tau).round();
+                    }
+                    q[7 + k] = angle;
+                    v[6 + k] = a.dot(&(child.angvel() - parent.angvel()));
+                }
+            }
+        }
+        if unwrap {
+            self.last_q.copy_from_slice(q);
+        }
+    }
+
+    /// World pose of a model body in the plant (for logging and tests).
+    pub fn body_pose(&self, body: usize) -> Isometry3<f64> {
+        *self.bodies[self.handles[body]].position()
+    }
+}
+
+#[allow(dead_code)]
+fn unit(v: Vector3<f64>) -> Unit<Vector3<f64>> {
+    Unit::new_normalize(v)
+}
