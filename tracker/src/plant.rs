@@ -21,7 +21,7 @@
 //! Invariant: `step` advances exactly `config.dt`, in `config.substeps` engine steps.
 
 use locoman_model::nalgebra::{
-    Isometry3, Matrix3, Point3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3,
+    Isometry3, Matrix3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3,
 };
 use locoman_model::{JointKind, RobotModel, Shape};
 use rapier3d_f64::prelude::*;
@@ -351,16 +351,6 @@ impl RobotPlant {
         &self.config
     }
 
-    fn multibody_mut(&mut self) -> &mut Multibody {
-        let link = *self
-            .multibody_joints
-            .rigid_body_link(self.handles[0])
-            .expect("the base is a multibody root");
-        self.multibody_joints
-            .get_multibody_mut(link.multibody)
-            .expect("the robot multibody exists")
-    }
-
     /// Puts the robot in state (q, v) (model conventions).
     pub fn set_state(&mut self, q: &[f64], v: &[f64]) -> Result<(), PlantError> {
         let nq = 7 + self.kind.len();
@@ -416,7 +406,6 @@ impl RobotPlant {
         for k in 0..self.kind.len() {
             gv[6 + k] = v[6 + k];
         }
-        let _ = self.multibody_mut();
         // Propagate the velocities to the rigid bodies through one kinematic pass.
         self.sync_body_velocities(v);
         self.last_q.copy_from_slice(q);
@@ -571,16 +560,9 @@ impl RobotPlant {
             let sign = if pair.collider1 == self.ground { 1.0 } else { -1.0 };
             for m in &pair.manifolds {
                 let n = m.data.normal * sign;
-                let mut tangent = Vector3::zeros();
-                // Friction impulses in rapier's tangent basis for this normal.
-                let basis = n.orthonormal_basis_for_friction();
                 for p in &m.points {
                     self.contact_forces[i] += n * (p.data.impulse / h);
-                    tangent += (basis[0] * p.data.tangent_impulse[0]
-                        + basis[1] * p.data.tangent_impulse[1])
-                        / h;
                 }
-                let _ = tangent;
             }
         }
     }
@@ -638,6 +620,8 @@ impl RobotPlant {
                     let mut angle = 2.0 * s.atan2(rq.w);
                     if angle > std::f64::consts::PI {
                         angle -= 2.0 * std::f64::consts::PI;
+                    } else if angle <= -std::f64::consts::PI {
+                        angle += 2.0 * std::f64::consts::PI;
                     }
                     if unwrap {
                         let prev = self.last_q[7 + k];
@@ -658,9 +642,4 @@ impl RobotPlant {
     pub fn body_pose(&self, body: usize) -> Isometry3<f64> {
         *self.bodies[self.handles[body]].position()
     }
-}
-
-#[allow(dead_code)]
-fn unit(v: Vector3<f64>) -> Unit<Vector3<f64>> {
-    Unit::new_normalize(v)
 }

@@ -1255,7 +1255,8 @@ impl IpmSolver {
             }
             // Newton-system accuracy needed: well below the current residuals.
             let inexact = 1e-3 * r.primal.min(r.dual).min(r.gap);
-            self.solve_newton(qp, inexact);
+            // The predictor only sets the centring and the second-order term: no refinement.
+            self.solve_newton(qp, f64::INFINITY);
             let alpha_aff = self.max_step(1.0);
             let mu = if degree > 0.0 { r.gap / degree } else { 0.0 };
             let sigma = (1.0 - alpha_aff).clamp(0.0, 1.0).powi(3);
