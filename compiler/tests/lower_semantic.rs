@@ -15,7 +15,12 @@ fn corpus_matches_snapshots() {
         .expect("tests/semantic")
         .map(|e| e.expect("entry").path())
         .filter(|p| p.extension().is_some_and(|e| e == "loco"))
-        .map(|p| format!("compiler/tests/semantic/{}", p.file_name().unwrap().to_str().unwrap()))
+        .map(|p| {
+            format!(
+                "compiler/tests/semantic/{}",
+                p.file_name().unwrap().to_str().unwrap()
+            )
+        })
         .collect();
     cases.sort();
     assert!(cases.len() >= 10, "only {} semantic cases", cases.len());
@@ -24,13 +29,27 @@ fn corpus_matches_snapshots() {
     for case in &cases {
         let (doc, c) = compile(case);
         // The dsl accepts every case: the errors are the compiler's.
-        let dsl_errors: Vec<_> = doc.check(&FsLoader).into_iter().filter(|d| d.is_error()).collect();
-        assert!(dsl_errors.is_empty(), "{case}: the dsl already rejects it:\n{}", render(&doc.sources, &dsl_errors));
+        let dsl_errors: Vec<_> = doc
+            .check(&FsLoader)
+            .into_iter()
+            .filter(|d| d.is_error())
+            .collect();
+        assert!(
+            dsl_errors.is_empty(),
+            "{case}: the dsl already rejects it:\n{}",
+            render(&doc.sources, &dsl_errors)
+        );
         assert!(c.has_errors(), "{case}: no semantic error found");
-        assert!(c.variants.iter().any(|v| v.ir.is_none()), "{case}: every variant has an IR");
+        assert!(
+            c.variants.iter().any(|v| v.ir.is_none()),
+            "{case}: every variant has an IR"
+        );
         for d in &c.diagnostics {
             let len = doc.sources.get(d.span.file).text.len() as u32;
-            assert!(d.span.start <= d.span.end && d.span.end <= len, "{case}: span out of bounds {d:?}");
+            assert!(
+                d.span.start <= d.span.end && d.span.end <= len,
+                "{case}: span out of bounds {d:?}"
+            );
         }
         let rendered = render(&doc.sources, &c.diagnostics);
         let snap = root.join(case).with_extension("expected");
@@ -40,5 +59,9 @@ fn corpus_matches_snapshots() {
             failures.push(format!("--- {}\n+++ actual\n{rendered}", snap.display()));
         }
     }
-    assert!(failures.is_empty(), "snapshots differ (UPDATE_EXPECT=1 to accept):\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "snapshots differ (UPDATE_EXPECT=1 to accept):\n{}",
+        failures.join("\n")
+    );
 }

@@ -9,7 +9,11 @@ use sha2::{Digest, Sha256};
 
 fn valid() -> Vec<u8> {
     let (doc, c) = compile("examples/valve.loco");
-    let files: Vec<(String, Vec<u8>)> = doc.sources.files().map(|(_, f)| (f.path.clone(), f.text.clone().into_bytes())).collect();
+    let files: Vec<(String, Vec<u8>)> = doc
+        .sources
+        .files()
+        .map(|(_, f)| (f.path.clone(), f.text.clone().into_bytes()))
+        .collect();
     Pack::build(&c, &files).expect("packable").to_bytes()
 }
 
@@ -33,7 +37,13 @@ fn corrupt_corpus_is_refused_with_clear_errors() {
     let n = good.len();
 
     for cut in [0, 7, 8, 20, HEADER_LEN - 1] {
-        assert!(matches!(err(&good[..cut]), PackError::TooShort { .. } | PackError::BadMagic), "cut {cut}");
+        assert!(
+            matches!(
+                err(&good[..cut]),
+                PackError::TooShort { .. } | PackError::BadMagic
+            ),
+            "cut {cut}"
+        );
     }
     for cut in [HEADER_LEN, HEADER_LEN + 1, n / 2, n - 1] {
         let e = err(&good[..cut]);
@@ -81,14 +91,19 @@ fn corrupt_corpus_is_refused_with_clear_errors() {
     let mut b = good.clone();
     b[at + 1..at + 6].copy_from_slice(b"rob0t");
     let e = err(&reseal(b));
-    assert!(matches!(e, PackError::Decode(ref m) if m.contains("URDF")), "{e}");
+    assert!(
+        matches!(e, PackError::Decode(ref m) if m.contains("URDF")),
+        "{e}"
+    );
 }
 
 #[test]
 fn every_single_byte_flip_is_caught() {
     let good = valid();
     // Every header byte and a stride of payload bytes.
-    let positions: Vec<usize> = (0..HEADER_LEN).chain((HEADER_LEN..good.len()).step_by(97)).collect();
+    let positions: Vec<usize> = (0..HEADER_LEN)
+        .chain((HEADER_LEN..good.len()).step_by(97))
+        .collect();
     for i in positions {
         let mut b = good.clone();
         b[i] ^= 0x10;

@@ -8,12 +8,25 @@ use locoman_compiler::pack::Pack;
 
 /// The examples that compile without errors (the dishwasher's `close` variant starts in
 /// collision, see lower_examples.rs, so it cannot be packed).
-const PACKABLE: &[&str] = &["examples/door.loco", "examples/obstacle.loco", "examples/sliding_door.loco", "examples/valve.loco"];
+const PACKABLE: &[&str] = &[
+    "examples/door.loco",
+    "examples/obstacle.loco",
+    "examples/sliding_door.loco",
+    "examples/valve.loco",
+];
 
 fn pack(path: &str) -> Pack {
     let (doc, c) = compile(path);
-    assert!(!c.has_errors(), "{path}:\n{}", render(&doc.sources, &c.diagnostics));
-    let files: Vec<(String, Vec<u8>)> = doc.sources.files().map(|(_, f)| (f.path.clone(), f.text.clone().into_bytes())).collect();
+    assert!(
+        !c.has_errors(),
+        "{path}:\n{}",
+        render(&doc.sources, &c.diagnostics)
+    );
+    let files: Vec<(String, Vec<u8>)> = doc
+        .sources
+        .files()
+        .map(|(_, f)| (f.path.clone(), f.text.clone().into_bytes()))
+        .collect();
     Pack::build(&c, &files).expect("packable")
 }
 
@@ -33,7 +46,11 @@ fn packs_load_without_sources_and_round_trip() {
         let bytes = built.to_bytes();
         let loaded = Pack::from_bytes(&bytes).expect("loads");
         assert_eq!(loaded, built, "{p}");
-        assert_eq!(loaded.to_bytes(), bytes, "{p}: re-encoding changes the bytes");
+        assert_eq!(
+            loaded.to_bytes(),
+            bytes,
+            "{p}: re-encoding changes the bytes"
+        );
         for (a, b) in loaded.variants.iter().zip(&built.variants) {
             // The models are rebuilt from the embedded URDF; compare them too.
             let (ma, mb) = (a.ir.robot_model(), b.ir.robot_model());
@@ -52,7 +69,11 @@ fn every_variant_fits_the_one_megabyte_budget() {
     for p in PACKABLE {
         for v in &pack(p).variants {
             let size = Pack::variant_size(v);
-            assert!(size <= 1_000_000, "{p} {:?}: {size} bytes", v.ir.data().variant);
+            assert!(
+                size <= 1_000_000,
+                "{p} {:?}: {size} bytes",
+                v.ir.data().variant
+            );
         }
     }
 }
@@ -60,13 +81,25 @@ fn every_variant_fits_the_one_megabyte_budget() {
 #[test]
 fn the_source_hash_changes_with_any_source() {
     let (doc, c) = compile("examples/door.loco");
-    let mut files: Vec<(String, Vec<u8>)> = doc.sources.files().map(|(_, f)| (f.path.clone(), f.text.clone().into_bytes())).collect();
+    let mut files: Vec<(String, Vec<u8>)> = doc
+        .sources
+        .files()
+        .map(|(_, f)| (f.path.clone(), f.text.clone().into_bytes()))
+        .collect();
     let a = Pack::build(&c, &files).unwrap();
     files[0].1.push(b'\n');
     let b = Pack::build(&c, &files).unwrap();
     assert_ne!(a.source_hash, b.source_hash);
-    assert!(a.sources.iter().any(|s| s.path.ends_with("locobot.urdf")), "{:?}", a.sources);
-    assert!(a.sources.iter().any(|s| s.path.ends_with("(SRDF)")), "{:?}", a.sources);
+    assert!(
+        a.sources.iter().any(|s| s.path.ends_with("locobot.urdf")),
+        "{:?}",
+        a.sources
+    );
+    assert!(
+        a.sources.iter().any(|s| s.path.ends_with("(SRDF)")),
+        "{:?}",
+        a.sources
+    );
 }
 
 /// (file, variant, n_contacts, n_states, n_actions, reachable states from the all-open start).
@@ -104,9 +137,16 @@ fn counts_match_hand_derived_numbers() {
         let summary = pack(p).summary();
         for v in &summary.variants {
             let name = v.variant.as_deref().unwrap_or("");
-            let want = COUNTS.iter().find(|c| c.0 == *p && c.1 == name).unwrap_or_else(|| panic!("no expected counts for {p} {name:?}"));
+            let want = COUNTS
+                .iter()
+                .find(|c| c.0 == *p && c.1 == name)
+                .unwrap_or_else(|| panic!("no expected counts for {p} {name:?}"));
             assert_eq!(v.n_end_effectors, 5, "{p} {name}");
-            assert_eq!((v.n_contacts, v.n_states, v.n_actions, v.reachable_states), (want.2, want.3, want.4, want.5), "{p} {name}");
+            assert_eq!(
+                (v.n_contacts, v.n_states, v.n_actions, v.reachable_states),
+                (want.2, want.3, want.4, want.5),
+                "{p} {name}"
+            );
             checked += 1;
         }
     }
@@ -120,7 +160,14 @@ fn counts_match_hand_derived_numbers() {
 #[test]
 fn admitted_pairs_match_hand_derived_numbers() {
     let summary = pack("examples/valve.loco").summary();
-    let by = |n: &str| summary.variants.iter().find(|v| v.variant.as_deref().unwrap_or("") == n).unwrap().admitted_pairs;
+    let by = |n: &str| {
+        summary
+            .variants
+            .iter()
+            .find(|v| v.variant.as_deref().unwrap_or("") == n)
+            .unwrap()
+            .admitted_pairs
+    };
     assert_eq!(by(""), 1);
     assert_eq!(by("nonprehensile"), 113);
     assert_eq!(by("prehensile_low"), 113);
@@ -129,7 +176,87 @@ fn admitted_pairs_match_hand_derived_numbers() {
 #[test]
 fn a_document_with_errors_is_not_packed() {
     let (doc, c) = compile("examples/dishwasher.loco");
-    let files: Vec<(String, Vec<u8>)> = doc.sources.files().map(|(_, f)| (f.path.clone(), f.text.clone().into_bytes())).collect();
+    let files: Vec<(String, Vec<u8>)> = doc
+        .sources
+        .files()
+        .map(|(_, f)| (f.path.clone(), f.text.clone().into_bytes()))
+        .collect();
     let e = Pack::build(&c, &files).expect_err("the `close` variant starts in collision");
     assert!(e.to_string().contains("close"), "{e}");
+}
+
+/// A task whose rule table exceeds the pack's table budget: 12 pushable points on a panel give
+/// 13^5 = 371 293 states x 2 words = 5.9 MB of bits, so the pack stores the rule set and the
+/// loader rebuilds the table; the variant still fits in 1 MB.
+#[test]
+fn tables_over_budget_are_rebuilt_on_load() {
+    use locoman_compiler::ir::compile_document;
+    use locoman_dsl::{Document, MemoryLoader};
+    let root = repo_root().join("examples");
+    let mut loader = MemoryLoader::new();
+    for rel in [
+        "robots/locobot.loco",
+        "robots/locobot/locobot.urdf",
+        "robots/locobot/locobot.srdf",
+    ] {
+        loader.insert(
+            &format!("examples/{rel}"),
+            std::fs::read(root.join(rel)).unwrap(),
+        );
+    }
+    let task = r#"
+use "robots/locobot.loco"
+object panel {
+  joint slide {
+    type = prismatic
+    anchor = [1.5 m, 0 m, 0 m]
+    axis = [0, 1, 0]
+    range = 0 m..1 m
+  }
+  mass = 5 kg
+  inertia = 1 kg*m*m
+  box plate {
+    size = [0.02 m, 1.2 m, 1.0 m]
+    position = [1.5 m, 0 m, 0.5 m]
+  }
+  repeat i in 0..12 {
+    affordance button[i] {
+      type = nonprehensile_point
+      position = [1.49 m, -0.55 m + i * 0.1 m, 0.5 m]
+      normal = [-1, 0, 0]
+      friction = 0.5
+    }
+  }
+}
+task {
+  start {
+    base {
+      x = 0 m
+      y = 0 m
+    }
+  }
+  goal {
+    object panel {
+      slide = 0.5 m..1 m
+    }
+  }
+}
+"#;
+    loader.insert("examples/big.loco", task.as_bytes().to_vec());
+    let doc = Document::load("examples/big.loco", &loader).unwrap();
+    let c = compile_document(&doc, &loader);
+    assert!(!c.has_errors(), "{}", render(&doc.sources, &c.diagnostics));
+    let pack = Pack::build(&c, &[]).unwrap();
+    let v = &pack.variants[0];
+    assert_eq!(v.ir.rules().space().n_states(), 13u32.pow(5));
+    assert!(
+        !v.table_stored,
+        "a {} byte table should not be stored",
+        v.table.bits().len() * 8
+    );
+    assert!(Pack::variant_size(v) <= 1_000_000);
+    let bytes = pack.to_bytes();
+    let loaded = Pack::from_bytes(&bytes).unwrap();
+    assert_eq!(loaded, pack);
+    assert_eq!(loaded.variants[0].table.bits(), v.table.bits());
 }

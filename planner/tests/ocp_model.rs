@@ -156,3 +156,29 @@ fn base_velocity_reproduces_momentum_and_positions() {
         );
     }
 }
+
+/// Interval sensitivities `A = ∂F/∂x`, `B = ∂F/∂u` of both Runge–Kutta schemes.
+#[test]
+fn shooting_sensitivities_match_finite_differences() {
+    use locoman_planner::ocp::{Scheme, Shooting};
+    let model = locobot();
+    let lay = model.layout().clone();
+    let (x, u) = generic_point(&model);
+    let dt = 0.05;
+    for scheme in [Scheme::Rk2, Scheme::Rk4] {
+        let mut ws = model.workspace();
+        let mut sh = Shooting::new(&model);
+        sh.step(&model, &mut ws, scheme, &x, &u, dt, Derivatives::First)
+            .unwrap();
+        let (a, b) = (sh.a.clone(), sh.b.clone());
+        let mut step = |x: &DVector<f64>, u: &DVector<f64>| {
+            sh.step(&model, &mut ws, scheme, x, u, dt, Derivatives::None)
+                .unwrap();
+            sh.x_next.clone()
+        };
+        let fa = fd(&x, lay.nx(), 1e-6, |xp| step(xp, &u));
+        let fb = fd(&u, lay.nx(), 1e-6, |up| step(&x, up));
+        assert_close(&format!("{scheme:?} A"), &a, &fa, 1e-6);
+        assert_close(&format!("{scheme:?} B"), &b, &fb, 1e-6);
+    }
+}

@@ -244,13 +244,7 @@ fn joint_limits_bound_the_step_exactly() {
 type CostTerm<'a> = &'a dyn Fn(&DVector<f64>, &DVector<f64>, &mut Quadratic);
 
 /// Gradient and (diagonal, exact) Hessian of a cost term against finite differences.
-fn check_cost(
-    nx: usize,
-    nu: usize,
-    x: &DVector<f64>,
-    u: &DVector<f64>,
-    add: CostTerm<'_>,
-) {
+fn check_cost(nx: usize, nu: usize, x: &DVector<f64>, u: &DVector<f64>, add: CostTerm<'_>) {
     let mut q = Quadratic::new(nx, nu);
     q.clear(true);
     add(x, u, &mut q);

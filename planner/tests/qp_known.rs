@@ -231,6 +231,8 @@ fn violated_bound_on_the_initial_state_is_primal_infeasible() {
     assert_eq!(ipm.status, QpStatus::PrimalInfeasible);
     assert_eq!(cl.status, QpStatus::PrimalInfeasible);
     assert_eq!(ipm.info.iterations, 0);
+    assert_eq!(ipm.objective, f64::INFINITY);
+    assert_eq!(ipm.x[0], qp.x0);
 }
 
 #[test]
@@ -353,9 +355,7 @@ fn varying_stage_dimensions_agree_with_clarabel() {
             n_ineq: 2,
             x_bounded: vec![0],
             u_bounded: if nus[k] > 0 { vec![nus[k] - 1] } else { vec![] },
-            cones: if k == 3 {
-                vec![2]
-            } else if nus[k] >= 2 {
+            cones: if k == 3 || nus[k] >= 2 {
                 vec![2]
             } else {
                 vec![]
@@ -455,4 +455,38 @@ fn horizon_zero_returns_the_initial_state() {
     assert_eq!(ipm.x[0], qp.x0);
     assert!((ipm.objective - 2.5).abs() < 1e-12);
     assert!((cl.objective - 2.5).abs() < 1e-12, "{:?}", cl.status);
+}
+
+/// A nonconvex QP (negative input weight) is outside the solver's contract: it must still
+/// come back without a panic, with finite numbers and without claiming an optimum it did not
+/// verify (a `Solved` status must satisfy the KKT residuals it reports).
+#[test]
+fn nonconvex_cost_never_panics_or_returns_nan() {
+    let mut dims = plain(1, 1, 3);
+    for d in dims.iter_mut().take(3) {
+        d.u_bounded = vec![0];
+    }
+    let mut qp = OcpQp::new(&dims).unwrap();
+    qp.x0 = dvector![0.3];
+    for k in 0..3 {
+        qp.stages[k].q = dmatrix![1.0];
+        qp.stages[k].r = dmatrix![-1.0];
+        qp.stages[k].u_bounds.lb = vec![-1.0];
+        qp.stages[k].u_bounds.ub = vec![1.0];
+        let d = qp.stages[k].dynamics.as_mut().unwrap();
+        d.a = dmatrix![1.0];
+        d.b = dmatrix![0.1];
+    }
+    let mut ipm = IpmSolver::new(&qp, IpmSettings::default()).unwrap();
+    let s = ipm.solve(&qp).unwrap();
+    assert!(
+        s.x.iter()
+            .chain(&s.u)
+            .all(|v| v.iter().all(|x| x.is_finite())),
+        "{s:?}"
+    );
+    assert!(s.objective.is_finite() || s.status != QpStatus::Solved);
+    if s.status == QpStatus::Solved {
+        assert!(s.info.primal_residual < 1e-6 && s.info.dual_residual < 1e-6);
+    }
 }

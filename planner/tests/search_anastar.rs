@@ -11,7 +11,7 @@ struct Graph {
 }
 
 impl ExplicitGraph for Graph {
-    fn len(&self) -> usize {
+    fn node_count(&self) -> usize {
         self.h.len()
     }
     fn successors(&self, n: usize) -> Vec<(usize, f64)> {
@@ -59,7 +59,7 @@ fn graph() -> Graph {
 /// 8. Pop GOAL: solution S-B-C-GOAL, G = 6, ε = 1.5. Open empties: done.
 #[test]
 fn hand_traced_order_solutions_and_bounds() {
-    let run = ana_star(&graph(), S, 100);
+    let run = ana_star(&graph(), S, 100, f64::INFINITY);
     assert_eq!(run.expansions, vec![S, A, C, B, C]);
     assert_eq!(
         run.solutions,
@@ -96,7 +96,7 @@ fn hand_traced_order_solutions_and_bounds() {
 #[test]
 fn pop_limit_stops_anytime_with_the_solutions_so_far() {
     // Three pops: S, A, then GOAL — the greedy first solution only.
-    let run = ana_star(&graph(), S, 3);
+    let run = ana_star(&graph(), S, 3, f64::INFINITY);
     assert_eq!(run.expansions, vec![S, A]);
     assert_eq!(run.solutions.len(), 1);
     assert_eq!(run.solutions[0].cost, 11.0);
@@ -118,7 +118,7 @@ fn greedy_solution_first_then_the_optimum() {
         h: vec![3.0, 2.0, 1.0, 0.0],
         goal: 3,
     };
-    let run = ana_star(&g, 0, 100);
+    let run = ana_star(&g, 0, 100, f64::INFINITY);
     // G = ∞: pop 0; open 1 (h 2) and 3 (g 5, h 0) → 3 first (smaller h): solution 5.
     // Then e(1) = (5 − 1)/2 = 2: pop 1, ε = 2; 2 (g 2, h 1): e = 3, ε stays 2; goal g 3.
     assert_eq!(run.expansions, vec![0, 1, 2]);
@@ -126,4 +126,34 @@ fn greedy_solution_first_then_the_optimum() {
     assert_eq!(costs, vec![5.0, 3.0]);
     assert_eq!(run.solutions[1].bound, 2.0);
     assert_eq!(run.solutions[1].path, vec![0, 1, 2, 3]);
+}
+
+/// With an initial weight the first phase is weighted A*: w = 1 is A*, which on the same
+/// graph finds the optimum first. Hand trace by f = g + h: S(3); A(2), B(6), D(11.5) → pop A;
+/// GOAL(f 11), C(f 7) → pop B (6); C improves to g 5 (f 6) → pop C; GOAL improves to g 6 →
+/// pop GOAL: cost 6, bound w = 1; D pruned (11.5 ≥ 6).
+#[test]
+fn initial_weight_one_is_a_star() {
+    let run = ana_star(&graph(), S, 100, 1.0);
+    assert_eq!(run.expansions, vec![S, A, B, C]);
+    assert_eq!(
+        run.solutions,
+        vec![AnaSolution {
+            cost: 6.0,
+            path: vec![S, B, C, GOAL],
+            bound: 1.0
+        }]
+    );
+    assert_eq!(run.pruned, vec![D]);
+}
+
+/// w = 3: f = g + 3h. S(9); A(4), B(10), D(30.5) → pop A; GOAL(11), C(9) → pop C (9);
+/// GOAL improves to g 7 → pop GOAL: cost 7, bound 3. Then ANA*: e(B) = 3/2 → pop B, bound
+/// 1.5; C g 5 → e = 2 → pop C; GOAL g 6 → pop GOAL: cost 6, bound 1.5.
+#[test]
+fn weight_three_then_ana_star() {
+    let run = ana_star(&graph(), S, 100, 3.0);
+    assert_eq!(run.expansions, vec![S, A, C, B, C]);
+    let got: Vec<(f64, f64)> = run.solutions.iter().map(|s| (s.cost, s.bound)).collect();
+    assert_eq!(got, vec![(7.0, 3.0), (6.0, 1.5)]);
 }

@@ -238,3 +238,121 @@ fn budget_mode_keeps_improving() {
     );
     assert_rules_respected(&world, &r);
 }
+
+#[test]
+fn goal_bias_zero_explores_uniformly_and_still_records_goals() {
+    let world = valve_world();
+    let r = plan(
+        &world,
+        SearchSettings {
+            goal_bias: 0.0,
+            max_extensions: 20_000,
+            ..settings(1)
+        },
+    );
+    assert!(r.solved(), "{:?}", r.failure());
+    assert_eq!(r.stats.goal_samples, 0);
+    assert_path_reaches_goal(&world, &r);
+    let half = plan(
+        &world,
+        SearchSettings {
+            goal_bias: 0.5,
+            ..settings(1)
+        },
+    );
+    assert!(half.solved());
+    assert!(half.stats.goal_samples > 0);
+}
+
+#[test]
+fn initial_weight_solves_and_bounds_the_first_solution_by_it() {
+    let world = door_world(false);
+    for seed in 0..3 {
+        let r = plan(
+            &world,
+            SearchSettings {
+                initial_weight: Some(3.0),
+                ..settings(seed)
+            },
+        );
+        assert!(r.solved(), "seed {seed}: {:?}", r.failure());
+        assert_path_reaches_goal(&world, &r);
+        assert_rules_respected(&world, &r);
+        assert_eq!(r.best().unwrap().bound, 3.0);
+    }
+}
+
+/// Delegates to the test model but reports a NaN merit: a broken solver contract.
+struct NanMerit(PlanarTestModel);
+
+impl ModeSolver for NanMerit {
+    type State = PlanarState;
+    type Segment = PlanarSegment;
+    fn reference_point(&self, x: &PlanarState) -> locoman_planner::search::RefPoint {
+        self.0.reference_point(x)
+    }
+    fn gate(&self, x: &PlanarState) -> Option<locoman_planner::search::GatePositions> {
+        self.0.gate(x)
+    }
+    fn solve(
+        &self,
+        request: locoman_planner::search::SegmentRequest<'_, PlanarState, PlanarSegment>,
+    ) -> Result<
+        locoman_planner::search::SegmentOutcome<PlanarState, PlanarSegment>,
+        locoman_planner::search::SegmentFailure,
+    > {
+        self.0.solve(request).map(|mut o| {
+            o.merit = f64::NAN;
+            o
+        })
+    }
+}
+
+#[test]
+fn broken_solver_contract_is_an_error_not_a_plan() {
+    let bad = NanMerit(valve_world());
+    let err = Planner::new(bad.0.problem(), &bad, settings(0))
+        .unwrap()
+        .run(SearchControl::new())
+        .unwrap_err();
+    assert!(
+        matches!(&err, locoman_planner::search::SearchError::Solver(m) if m.contains("merit NaN")),
+        "{err}"
+    );
+}
+
+#[test]
+fn malformed_problems_are_rejected_up_front() {
+    use locoman_planner::search::SearchError;
+    let world = valve_world();
+    let mut p = world.problem();
+    p.goal.objects.push(None);
+    assert!(matches!(
+        Planner::new(p, &world, settings(0)),
+        Err(SearchError::Goal(_))
+    ));
+    let mut p = world.problem();
+    p.start.objects.clear();
+    assert!(matches!(
+        Planner::new(p, &world, settings(0)),
+        Err(SearchError::Start(_))
+    ));
+    let mut p = world.problem();
+    p.space.max_base_speed = 0.0;
+    assert!(matches!(
+        Planner::new(p, &world, settings(0)),
+        Err(SearchError::ReferenceSpace(_))
+    ));
+    let p = world.problem();
+    let s = SearchSettings {
+        horizon: -1.0,
+        ..settings(0)
+    };
+    assert!(matches!(
+        Planner::new(p, &world, s),
+        Err(SearchError::Settings {
+            field: "horizon",
+            ..
+        })
+    ));
+}

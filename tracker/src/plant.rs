@@ -47,6 +47,8 @@ pub struct PlantConfig {
     pub joint_damping: f64,
     /// Whether joint torques are clamped to the URDF effort limits (default true).
     pub clamp_torques: bool,
+    /// rapier's solver iterations (TGS substeps) per engine step (default 4).
+    pub solver_iterations: usize,
 }
 
 impl Default for PlantConfig {
@@ -61,6 +63,7 @@ impl Default for PlantConfig {
             gravity: Vector3::new(0.0, 0.0, -9.81),
             joint_damping: 0.0,
             clamp_torques: true,
+            solver_iterations: 4,
         }
     }
 }
@@ -176,15 +179,17 @@ impl RobotPlant {
         let robot_groups = InteractionGroups::new(Group::GROUP_1, Group::GROUP_2);
         let env_groups = InteractionGroups::new(Group::GROUP_2, Group::GROUP_1);
 
-        // Poses at q0 from the model's kinematics.
+        // Bodies start where rapier's joint coordinates (all zero) put them: q0's base pose with
+        // every joint at 0; `set_state(q0)` below then moves the joints.
+        let mut q_zero = model.neutral();
+        q_zero[..7].copy_from_slice(&q0[..7]);
         let mut kin = locoman_model::KinematicsData::new(model);
-        model.forward_kinematics(&mut kin, q0);
+        model.forward_kinematics(&mut kin, &q_zero);
         let body_pose = |b: usize| -> Isometry3<f64> {
             let link = &model.bodies[b].link;
             let f = model.frame_id(link).expect("every body's link is a frame");
-            let r = locoman_model::nalgebra::Rotation3::from_matrix_unchecked(
-                *kin.frame_rotation(f),
-            );
+            let r =
+                locoman_model::nalgebra::Rotation3::from_matrix_unchecked(*kin.frame_rotation(f));
             Isometry3::from_parts(
                 Translation3::from(*kin.frame_position(f)),
                 UnitQuaternion::from_rotation_matrix(&r),
@@ -211,7 +216,8 @@ impl RobotPlant {
 
         // Colliders of every link, placed in their body's frame.
         let mut skipped_shapes = Vec::new();
-        let mut link_colliders: Vec<Vec<(ColliderHandle, bool)>> = vec![Vec::new(); model.links.len()];
+        let mut link_colliders: Vec<Vec<(ColliderHandle, bool)>> =
+            vec![Vec::new(); model.links.len()];
         for (li, link) in model.links.iter().enumerate() {
             let frame = &model.frames[link.frame];
             for geom in &link.collisions {
@@ -300,6 +306,7 @@ impl RobotPlant {
             pipeline: PhysicsPipeline::new(),
             params: IntegrationParameters {
                 dt: config.dt / config.substeps as f64,
+                num_solver_iterations: config.solver_iterations.max(1),
                 ..IntegrationParameters::default()
             },
             islands: IslandManager::new(),
@@ -326,7 +333,11 @@ impl RobotPlant {
                 .map(|b| b.placement.translation.vector)
                 .collect(),
             axis: (0..nb)
-                .map(|b| model.bodies[b].joint.map_or(Vector3::zeros(), |j| model.joints[j].axis))
+                .map(|b| {
+                    model.bodies[b]
+                        .joint
+                        .map_or(Vector3::zeros(), |j| model.joints[j].axis)
+                })
                 .collect(),
             kind: model.joints.iter().map(|j| j.kind).collect(),
             effort: model.joints.iter().map(|j| j.limits.effort).collect(),
@@ -369,13 +380,13 @@ impl RobotPlant {
                 expected: nv,
             });
         }
-        let rot = UnitQuaternion::from_quaternion(Quaternion::new(q[6], q[3], q[4], q[5]));
-        let base = Isometry3::from_parts(Translation3::new(q[0], q[1], q[2]), rot);
-        self.bodies[self.handles[0]].set_position(base, true);
-        // Joint displacements relative to the current joint coordinates.
+        // Joint displacements relative to the current joint coordinates (read before moving).
         let mut current_q = vec![0.0; nq];
         let mut current_v = vec![0.0; nv];
         self.read_state(&mut current_q, &mut current_v, false);
+        let rot = UnitQuaternion::from_quaternion(Quaternion::new(q[6], q[3], q[4], q[5]));
+        let base = Isometry3::from_parts(Translation3::new(q[0], q[1], q[2]), rot);
+        self.bodies[self.handles[0]].set_position(base, true);
         let mut disp = vec![0.0; nv];
         for k in 0..self.kind.len() {
             disp[6 + k] = q[7 + k] - current_q[7 + k];
@@ -552,16 +563,30 @@ impl RobotPlant {
             } else {
                 pair.collider1
             };
-            let Some(i) = self.contact_colliders.iter().position(|cs| cs.contains(&other)) else {
+            let Some(i) = self
+                .contact_colliders
+                .iter()
+                .position(|cs| cs.contains(&other))
+            else {
                 continue;
             };
             // The manifold normal points from collider1 to collider2; the force on the robot
             // collider is along the normal pointing into it.
-            let sign = if pair.collider1 == self.ground { 1.0 } else { -1.0 };
+            let sign = if pair.collider1 == self.ground {
+                1.0
+            } else {
+                -1.0
+            };
             for m in &pair.manifolds {
                 let n = m.data.normal * sign;
                 for p in &m.points {
-                    self.contact_forces[i] += n * (p.data.impulse / h);
+                    // rapier 0.30's `impulse` also counts the warm-start impulse it started the
+                    // step from (measured: it reports (k + 1)/k × the weight at rest with k
+                    // solver substeps); that warm start is the last substep's impulse of the
+                    // previous step, which `warmstart_impulse` (this step's last substep)
+                    // approximates to within one substep's change.
+                    let impulse = p.data.impulse - p.data.warmstart_impulse;
+                    self.contact_forces[i] += n * (impulse / h);
                 }
             }
         }
@@ -604,8 +629,7 @@ impl RobotPlant {
             let a = pc.rotation * self.axis[b];
             match self.kind[k] {
                 JointKind::Prismatic => {
-                    let origin =
-                        pp.translation.vector + pp.rotation * self.joint_pos[b];
+                    let origin = pp.translation.vector + pp.rotation * self.joint_pos[b];
                     q[7 + k] = a.dot(&(pc.translation.vector - origin));
                     let vel = |rb: &RigidBody, x: &Vector3<f64>| {
                         rb.linvel() + rb.angvel().cross(&(x - rb.center_of_mass().coords))
@@ -636,6 +660,11 @@ impl RobotPlant {
         if unwrap {
             self.last_q.copy_from_slice(q);
         }
+    }
+
+    /// Total mass as rapier sees it (diagnostics).
+    pub fn engine_mass(&self) -> f64 {
+        self.handles.iter().map(|h| self.bodies[*h].mass()).sum()
     }
 
     /// World pose of a model body in the plant (for logging and tests).

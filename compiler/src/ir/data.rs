@@ -237,13 +237,26 @@ pub struct ShapeIr {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum GeometryIr {
     /// Full edge lengths.
-    Box { size: [f64; 3] },
-    Cylinder { radius: f64, length: f64 },
-    Sphere { radius: f64 },
+    Box {
+        size: [f64; 3],
+    },
+    Cylinder {
+        radius: f64,
+        length: f64,
+    },
+    Sphere {
+        radius: f64,
+    },
     /// `length` between the sphere centres.
-    Capsule { radius: f64, length: f64 },
+    Capsule {
+        radius: f64,
+        length: f64,
+    },
     /// A mesh file (not read by the compiler: no collision or on-shape checks for it).
-    Mesh { file: String, scale: [f64; 3] },
+    Mesh {
+        file: String,
+        scale: [f64; 3],
+    },
 }
 
 /// An object contact, body frame.
@@ -265,7 +278,10 @@ pub enum AffordanceKindIr {
         approach: Option<[f64; 3]>,
     },
     /// Outward unit normal.
-    NonprehensilePoint { position: [f64; 3], normal: [f64; 3] },
+    NonprehensilePoint {
+        position: [f64; 3],
+        normal: [f64; 3],
+    },
     /// A rectangle: centre, outward unit normal, first side direction, half extents along
     /// the first and second side, m.
     NonprehensileSurface {

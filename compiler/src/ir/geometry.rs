@@ -18,7 +18,10 @@ pub(crate) fn signed_distance(shape: &ShapeIr, p: [f64; 3]) -> Option<f64> {
             outside + q.max().min(0.0)
         }
         GeometryIr::Cylinder { radius, length } => {
-            let d = [(v.x * v.x + v.y * v.y).sqrt() - radius, v.z.abs() - 0.5 * length];
+            let d = [
+                (v.x * v.x + v.y * v.y).sqrt() - radius,
+                v.z.abs() - 0.5 * length,
+            ];
             let outside = (d[0].max(0.0).powi(2) + d[1].max(0.0).powi(2)).sqrt();
             outside + d[0].max(d[1]).min(0.0)
         }
@@ -39,7 +42,9 @@ pub(crate) fn volume_and_centroid(shape: &ShapeIr) -> Option<(f64, [f64; 3])> {
         GeometryIr::Box { size } => size[0] * size[1] * size[2],
         GeometryIr::Cylinder { radius, length } => PI * radius * radius * length,
         GeometryIr::Sphere { radius } => 4.0 / 3.0 * PI * radius.powi(3),
-        GeometryIr::Capsule { radius, length } => PI * radius * radius * (length + 4.0 / 3.0 * radius),
+        GeometryIr::Capsule { radius, length } => {
+            PI * radius * radius * (length + 4.0 / 3.0 * radius)
+        }
         GeometryIr::Mesh { .. } => return None,
     };
     // Every primitive is symmetric about its origin.
@@ -64,12 +69,23 @@ mod tests {
     use super::*;
 
     fn shape(geometry: GeometryIr, position: [f64; 3], rpy: [f64; 3]) -> ShapeIr {
-        ShapeIr { name: "s".into(), geometry, position, rpy }
+        ShapeIr {
+            name: "s".into(),
+            geometry,
+            position,
+            rpy,
+        }
     }
 
     #[test]
     fn box_distances() {
-        let b = shape(GeometryIr::Box { size: [2.0, 2.0, 2.0] }, [1.0, 0.0, 0.0], [0.0; 3]);
+        let b = shape(
+            GeometryIr::Box {
+                size: [2.0, 2.0, 2.0],
+            },
+            [1.0, 0.0, 0.0],
+            [0.0; 3],
+        );
         assert!((signed_distance(&b, [1.0, 0.0, 0.0]).unwrap() + 1.0).abs() < 1e-12);
         assert!((signed_distance(&b, [3.0, 0.0, 0.0]).unwrap() - 1.0).abs() < 1e-12);
         assert!((signed_distance(&b, [3.0, 2.0, 0.0]).unwrap() - 2f64.sqrt()).abs() < 1e-12);
@@ -78,7 +94,14 @@ mod tests {
     #[test]
     fn rotated_cylinder_distance() {
         // Axis along world x after a 90° pitch.
-        let c = shape(GeometryIr::Cylinder { radius: 0.5, length: 0.2 }, [0.0; 3], [0.0, std::f64::consts::FRAC_PI_2, 0.0]);
+        let c = shape(
+            GeometryIr::Cylinder {
+                radius: 0.5,
+                length: 0.2,
+            },
+            [0.0; 3],
+            [0.0, std::f64::consts::FRAC_PI_2, 0.0],
+        );
         assert!((signed_distance(&c, [0.3, 0.0, 0.0]).unwrap() - 0.2).abs() < 1e-9);
         assert!((signed_distance(&c, [0.0, 0.0, 0.7]).unwrap() - 0.2).abs() < 1e-9);
         assert!((signed_distance(&c, [0.0, 0.0, 0.0]).unwrap() + 0.1).abs() < 1e-9);
@@ -86,16 +109,39 @@ mod tests {
 
     #[test]
     fn capsule_and_sphere() {
-        let c = shape(GeometryIr::Capsule { radius: 0.1, length: 1.0 }, [0.0; 3], [0.0; 3]);
+        let c = shape(
+            GeometryIr::Capsule {
+                radius: 0.1,
+                length: 1.0,
+            },
+            [0.0; 3],
+            [0.0; 3],
+        );
         assert!((signed_distance(&c, [0.0, 0.0, 0.8]).unwrap() - 0.2).abs() < 1e-12);
-        let s = shape(GeometryIr::Sphere { radius: 1.0 }, [0.0, 0.0, 1.0], [0.0; 3]);
+        let s = shape(
+            GeometryIr::Sphere { radius: 1.0 },
+            [0.0, 0.0, 1.0],
+            [0.0; 3],
+        );
         assert!((signed_distance(&s, [0.0, 0.0, 3.0]).unwrap() - 1.0).abs() < 1e-12);
     }
 
     #[test]
     fn centroid_weights_by_volume() {
-        let a = shape(GeometryIr::Box { size: [1.0, 1.0, 1.0] }, [0.0; 3], [0.0; 3]);
-        let b = shape(GeometryIr::Box { size: [1.0, 1.0, 3.0] }, [4.0, 0.0, 0.0], [0.0; 3]);
+        let a = shape(
+            GeometryIr::Box {
+                size: [1.0, 1.0, 1.0],
+            },
+            [0.0; 3],
+            [0.0; 3],
+        );
+        let b = shape(
+            GeometryIr::Box {
+                size: [1.0, 1.0, 3.0],
+            },
+            [4.0, 0.0, 0.0],
+            [0.0; 3],
+        );
         assert_eq!(centroid(&[a, b]), Some([3.0, 0.0, 0.0]));
     }
 }

@@ -16,12 +16,12 @@ use locoman_dsl::ast::{self, Problem};
 use locoman_dsl::diagnostic::dedup;
 use locoman_dsl::{Code, Diagnostic, Document, SourceLoader, Span};
 
+use super::ProblemIr;
 use super::data::*;
 use super::geometry::{centroid, signed_distance};
 use super::models::{object_model, rpy_rotation};
 use super::robot::{RobotCache, lower_robot};
 use super::start::{check_collisions, check_joints, configuration, object_coordinates};
-use super::ProblemIr;
 use crate::contact::{Affordance, AffordanceKind, Catalog, ContactState, EndEffector};
 use crate::rules::{ContactCap, ForbidPairing, RuleConfig, RuleSet};
 
@@ -94,9 +94,16 @@ pub fn compile_document(doc: &Document, loader: &dyn SourceLoader) -> CompiledDo
             ir = l.ir;
         }
         all.extend(diagnostics.iter().cloned());
-        variants.push(VariantLowering { variant: name, ir, diagnostics: dedup(diagnostics) });
+        variants.push(VariantLowering {
+            variant: name,
+            ir,
+            diagnostics: dedup(diagnostics),
+        });
     }
-    CompiledDocument { variants, diagnostics: dedup(all) }
+    CompiledDocument {
+        variants,
+        diagnostics: dedup(all),
+    }
 }
 
 /// Lowers one problem (as built by [`Document::lower`] without errors).
@@ -107,35 +114,79 @@ pub fn lower(problem: &Problem, loader: &dyn SourceLoader) -> Lowering {
 fn lower_cached(problem: &Problem, loader: &dyn SourceLoader, cache: &mut RobotCache) -> Lowering {
     let mut diags = Vec::new();
     let ir = build(problem, loader, cache, &mut diags);
-    let ir = if diags.iter().any(Diagnostic::is_error) { None } else { ir };
-    Lowering { ir, diagnostics: diags }
+    let ir = if diags.iter().any(Diagnostic::is_error) {
+        None
+    } else {
+        ir
+    };
+    Lowering {
+        ir,
+        diagnostics: diags,
+    }
 }
 
-fn build(problem: &Problem, loader: &dyn SourceLoader, cache: &mut RobotCache, diags: &mut Vec<Diagnostic>) -> Option<ProblemIr> {
+fn build(
+    problem: &Problem,
+    loader: &dyn SourceLoader,
+    cache: &mut RobotCache,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<ProblemIr> {
     let (Some(robot), Some(task)) = (&problem.robot, &problem.task) else {
         return None; // the dsl has reported the missing block
     };
     let (robot_ir, model) = lower_robot(robot, task, &problem.rules.reach, loader, cache, diags)?;
-    let mut objects: Vec<ObjectIr> = problem.objects.iter().map(|o| lower_object(o, diags)).collect();
+    let mut objects: Vec<ObjectIr> = problem
+        .objects
+        .iter()
+        .map(|o| lower_object(o, diags))
+        .collect();
     qualify_affordance_names(&mut objects);
     let environment = EnvironmentIr {
         ground_height: problem.environment.ground_height.value,
         ground_friction: problem.environment.ground_friction.value,
-        obstacles: problem.environment.obstacles.iter().map(|s| shape(s, [0.0; 3])).collect(),
+        obstacles: problem
+            .environment
+            .obstacles
+            .iter()
+            .map(|s| shape(s, [0.0; 3]))
+            .collect(),
     };
     let goal = lower_goal(&task.goal, problem, &objects, diags);
     let gait = gait_index(robot, task, diags)?;
-    let posture = robot.postures.iter().position(|p| p.name.value == task.start.posture.value)?;
+    let posture = robot
+        .postures
+        .iter()
+        .position(|p| p.name.value == task.start.posture.value)?;
     let start_span = task.start.posture.span;
-    check_joints(&robot.postures[posture], &robot_ir.postures[posture], &robot_ir.joint_limits, &model, start_span, diags);
-    let base = [task.start.base.x.value, task.start.base.y.value, task.start.base.yaw.value];
-    let q = configuration(&model, base, environment.ground_height, &robot_ir.postures[posture]);
+    check_joints(
+        &robot.postures[posture],
+        &robot_ir.postures[posture],
+        &robot_ir.joint_limits,
+        &model,
+        start_span,
+        diags,
+    );
+    let base = [
+        task.start.base.x.value,
+        task.start.base.y.value,
+        task.start.base.yaw.value,
+    ];
+    let q = configuration(
+        &model,
+        base,
+        environment.ground_height,
+        &robot_ir.postures[posture],
+    );
     let start_objects = object_coordinates(task, problem, &objects, diags);
     let rules = lower_rules(&problem.rules, robot, &robot_ir, &objects, diags)?;
     let rule_set = match RuleSet::new(rules.catalog.clone(), rules.config.clone()) {
         Ok(s) => s,
         Err(e) => {
-            diags.push(Diagnostic::error(Code::Inconsistent, problem.rules.span, format!("the rules do not resolve: {e}")));
+            diags.push(Diagnostic::error(
+                Code::Inconsistent,
+                problem.rules.span,
+                format!("the rules do not resolve: {e}"),
+            ));
             return None;
         }
     };
@@ -147,7 +198,14 @@ fn build(problem: &Problem, loader: &dyn SourceLoader, cache: &mut RobotCache, d
         robot: robot_ir,
         objects,
         environment,
-        start: StartIr { base, posture, q, objects: start_objects, contacts, state },
+        start: StartIr {
+            base,
+            posture,
+            q,
+            objects: start_objects,
+            contacts,
+            state,
+        },
         goal,
         gait,
         rules,
@@ -168,11 +226,20 @@ fn build(problem: &Problem, loader: &dyn SourceLoader, cache: &mut RobotCache, d
     let ir = match ProblemIr::with_robot(data, model) {
         Ok(ir) => ir,
         Err(e) => {
-            diags.push(Diagnostic::error(Code::Inconsistent, problem_span(problem, robot), format!("the problem does not validate: {e}")));
+            diags.push(Diagnostic::error(
+                Code::Inconsistent,
+                problem_span(problem, robot),
+                format!("the problem does not validate: {e}"),
+            ));
             return None;
         }
     };
-    let obstacle_spans: Vec<Span> = problem.environment.obstacles.iter().map(|s| s.span).collect();
+    let obstacle_spans: Vec<Span> = problem
+        .environment
+        .obstacles
+        .iter()
+        .map(|s| s.span)
+        .collect();
     check_collisions(&ir, start_span, &obstacle_spans, diags);
     Some(ir)
 }
@@ -183,12 +250,19 @@ fn problem_span(problem: &Problem, robot: &ast::Robot) -> Span {
 
 fn gait_index(robot: &ast::Robot, task: &ast::Task, diags: &mut Vec<Diagnostic>) -> Option<usize> {
     if robot.gaits.is_empty() {
-        diags.push(Diagnostic::error(Code::Missing, robot.span, "the robot has no `gait` blocks").with_help("add `gait stand { standing = true }`"));
+        diags.push(
+            Diagnostic::error(Code::Missing, robot.span, "the robot has no `gait` blocks")
+                .with_help("add `gait stand { standing = true }`"),
+        );
         return None;
     }
     Some(match &task.gait {
         Some(g) => robot.gaits.iter().position(|x| x.name.value == g.value)?,
-        None => robot.gaits.iter().position(|x| x.name.value == "stand").unwrap_or(0),
+        None => robot
+            .gaits
+            .iter()
+            .position(|x| x.name.value == "stand")
+            .unwrap_or(0),
     })
 }
 
@@ -199,12 +273,28 @@ fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 fn shape(s: &ast::Shape, offset: [f64; 3]) -> ShapeIr {
     let geometry = match &s.geometry {
         ast::Geometry::Box { size } => GeometryIr::Box { size: size.value },
-        ast::Geometry::Cylinder { radius, length } => GeometryIr::Cylinder { radius: radius.value, length: length.value },
-        ast::Geometry::Sphere { radius } => GeometryIr::Sphere { radius: radius.value },
-        ast::Geometry::Capsule { radius, length } => GeometryIr::Capsule { radius: radius.value, length: length.value },
-        ast::Geometry::Mesh { file, scale } => GeometryIr::Mesh { file: file.value.clone(), scale: scale.value },
+        ast::Geometry::Cylinder { radius, length } => GeometryIr::Cylinder {
+            radius: radius.value,
+            length: length.value,
+        },
+        ast::Geometry::Sphere { radius } => GeometryIr::Sphere {
+            radius: radius.value,
+        },
+        ast::Geometry::Capsule { radius, length } => GeometryIr::Capsule {
+            radius: radius.value,
+            length: length.value,
+        },
+        ast::Geometry::Mesh { file, scale } => GeometryIr::Mesh {
+            file: file.value.clone(),
+            scale: scale.value,
+        },
     };
-    ShapeIr { name: s.name.value.clone(), geometry, position: sub(s.pose.position.value, offset), rpy: s.pose.rpy.value }
+    ShapeIr {
+        name: s.name.value.clone(),
+        geometry,
+        position: sub(s.pose.position.value, offset),
+        rpy: s.pose.rpy.value,
+    }
 }
 
 /// The body-frame origin in the task file's frame (see the module doc of [`super`]).
@@ -228,7 +318,11 @@ fn lower_object(o: &ast::Object, diags: &mut Vec<Diagnostic>) -> ObjectIr {
         },
         ast::ObjectKind::Planar(p) => ObjectKindIr::Planar {
             ground_friction: p.ground_friction.value,
-            support_points: p.contact_points.iter().map(|c| [c.value[0], c.value[1]]).collect(),
+            support_points: p
+                .contact_points
+                .iter()
+                .map(|c| [c.value[0], c.value[1]])
+                .collect(),
         },
     };
     let affordances = o
@@ -255,33 +349,87 @@ fn lower_object(o: &ast::Object, diags: &mut Vec<Diagnostic>) -> ObjectIr {
         affordances,
     };
     if let Err(e) = object_model(&ir) {
-        diags.push(Diagnostic::error(Code::Inconsistent, o.name.span, format!("object `{}` is not a valid model: {e}", o.name.value)).with_span_label("this object"));
+        diags.push(
+            Diagnostic::error(
+                Code::Inconsistent,
+                o.name.span,
+                format!("object `{}` is not a valid model: {e}", o.name.value),
+            )
+            .with_span_label("this object"),
+        );
     }
     ir
 }
 
-fn lower_affordance(o: &ast::Object, a: &ast::Affordance, shapes: &[ShapeIr], offset: [f64; 3], diags: &mut Vec<Diagnostic>) -> Option<AffordanceIr> {
+fn lower_affordance(
+    o: &ast::Object,
+    a: &ast::Affordance,
+    shapes: &[ShapeIr],
+    offset: [f64; 3],
+    diags: &mut Vec<Diagnostic>,
+) -> Option<AffordanceIr> {
     let (kind, points, tolerance, at) = match &a.kind {
         ast::AffordanceKind::PrehensilePoint { position, approach } => {
             let p = sub(position.value, offset);
-            (AffordanceKindIr::PrehensilePoint { position: p, approach: approach.map(|v| v.value) }, vec![p], HANDLE_STANDOFF, position.span)
+            (
+                AffordanceKindIr::PrehensilePoint {
+                    position: p,
+                    approach: approach.map(|v| v.value),
+                },
+                vec![p],
+                HANDLE_STANDOFF,
+                position.span,
+            )
         }
         ast::AffordanceKind::NonprehensilePoint { position, normal } => {
             let p = sub(position.value, offset);
-            (AffordanceKindIr::NonprehensilePoint { position: p, normal: normal.value }, vec![p], ON_SURFACE_TOLERANCE, position.span)
+            (
+                AffordanceKindIr::NonprehensilePoint {
+                    position: p,
+                    normal: normal.value,
+                },
+                vec![p],
+                ON_SURFACE_TOLERANCE,
+                position.span,
+            )
         }
         ast::AffordanceKind::NonprehensileSurface(ast::Surface::Face { shape, face }) => {
             let Some(s) = o.shapes.iter().find(|s| s.name.value == shape.value) else {
                 return None; // the dsl reported the unknown shape
             };
             let ast::Geometry::Box { size } = &s.geometry else {
-                diags.push(Diagnostic::error(Code::Inconsistent, shape.span, format!("`{}` is not a box: only box faces can be surfaces", shape.value)).with_label(s.span, "this shape"));
+                diags.push(
+                    Diagnostic::error(
+                        Code::Inconsistent,
+                        shape.span,
+                        format!(
+                            "`{}` is not a box: only box faces can be surfaces",
+                            shape.value
+                        ),
+                    )
+                    .with_label(s.span, "this shape"),
+                );
                 return None;
             };
             // A box face lies on its box by construction: nothing to check.
-            (face_surface(size.value, sub(s.pose.position.value, offset), s.pose.rpy.value, face.value), Vec::new(), ON_SURFACE_TOLERANCE, a.span)
+            (
+                face_surface(
+                    size.value,
+                    sub(s.pose.position.value, offset),
+                    s.pose.rpy.value,
+                    face.value,
+                ),
+                Vec::new(),
+                ON_SURFACE_TOLERANCE,
+                a.span,
+            )
         }
-        ast::AffordanceKind::NonprehensileSurface(ast::Surface::Rectangle { center, normal, width_axis, size }) => {
+        ast::AffordanceKind::NonprehensileSurface(ast::Surface::Rectangle {
+            center,
+            normal,
+            width_axis,
+            size,
+        }) => {
             let c = sub(center.value, offset);
             let (n, w) = (normal.value, width_axis.value);
             let h = cross(n, w);
@@ -290,20 +438,39 @@ fn lower_affordance(o: &ast::Object, a: &ast::Affordance, shapes: &[ShapeIr], of
             for (sw, sh) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)] {
                 pts.push([0, 1, 2].map(|k| c[k] + sw * hw * w[k] + sh * hh * h[k]));
             }
-            let kind = AffordanceKindIr::NonprehensileSurface { centre: c, normal: n, first_side: w, half_extents: [hw, hh] };
+            let kind = AffordanceKindIr::NonprehensileSurface {
+                centre: c,
+                normal: n,
+                first_side: w,
+                half_extents: [hw, hh],
+            };
             (kind, pts, ON_SURFACE_TOLERANCE, center.span)
         }
     };
     check_on_shapes(o, a, shapes, &points, tolerance, at, diags);
-    Some(AffordanceIr { name: a.name.value.clone(), catalog_name: a.name.value.clone(), kind, friction: a.friction.value })
+    Some(AffordanceIr {
+        name: a.name.value.clone(),
+        catalog_name: a.name.value.clone(),
+        kind,
+        friction: a.friction.value,
+    })
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 /// The rectangle of one face of a box with full `size`, posed at `position`, `rpy`.
-fn face_surface(size: [f64; 3], position: [f64; 3], rpy: [f64; 3], face: ast::Face) -> AffordanceKindIr {
+fn face_surface(
+    size: [f64; 3],
+    position: [f64; 3],
+    rpy: [f64; 3],
+    face: ast::Face,
+) -> AffordanceKindIr {
     use ast::Face::*;
     let (k, sign) = match face {
         PosX => (0, 1.0),
@@ -334,7 +501,15 @@ fn face_surface(size: [f64; 3], position: [f64; 3], rpy: [f64; 3], face: ast::Fa
     }
 }
 
-fn check_on_shapes(o: &ast::Object, a: &ast::Affordance, shapes: &[ShapeIr], points: &[[f64; 3]], tolerance: f64, at: Span, diags: &mut Vec<Diagnostic>) {
+fn check_on_shapes(
+    o: &ast::Object,
+    a: &ast::Affordance,
+    shapes: &[ShapeIr],
+    points: &[[f64; 3]],
+    tolerance: f64,
+    at: Span,
+    diags: &mut Vec<Diagnostic>,
+) {
     if points.is_empty() {
         return;
     }
@@ -361,7 +536,11 @@ fn check_on_shapes(o: &ast::Object, a: &ast::Affordance, shapes: &[ShapeIr], poi
     if d <= tolerance {
         return;
     }
-    let what = if points.len() > 1 { "a corner or the centre of the surface" } else { "the point" };
+    let what = if points.len() > 1 {
+        "a corner or the centre of the surface"
+    } else {
+        "the point"
+    };
     diags.push(
         Diagnostic::error(Code::Inconsistent, at, format!("affordance `{}` is {d:.3} m from the surface of object `{}` (tolerance {tolerance} m)", a.name.value, o.name.value))
             .with_span_label(format!("{what} is off the object"))
@@ -374,7 +553,10 @@ fn check_on_shapes(o: &ast::Object, a: &ast::Affordance, shapes: &[ShapeIr], poi
 
 /// Catalog names are unique over all objects: a name used by two objects becomes `object.name`.
 fn qualify_affordance_names(objects: &mut [ObjectIr]) {
-    let names: Vec<String> = objects.iter().flat_map(|o| o.affordances.iter().map(|a| a.name.clone())).collect();
+    let names: Vec<String> = objects
+        .iter()
+        .flat_map(|o| o.affordances.iter().map(|a| a.name.clone()))
+        .collect();
     for o in objects.iter_mut() {
         for a in &mut o.affordances {
             if names.iter().filter(|n| **n == a.name).count() > 1 {
@@ -387,23 +569,36 @@ fn qualify_affordance_names(objects: &mut [ObjectIr]) {
 fn interval(i: &ast::Interval, what: &str, diags: &mut Vec<Diagnostic>) -> [f64; 2] {
     if i.hi <= i.lo {
         diags.push(
-            Diagnostic::error(Code::OutOfRange, i.span, format!("the goal interval for {what} is empty: it has zero width"))
-                .with_span_label("zero width")
-                .with_help("give a tolerance, e.g. `around(x, 0.1 m)` or `lo..hi` with lo < hi"),
+            Diagnostic::error(
+                Code::OutOfRange,
+                i.span,
+                format!("the goal interval for {what} is empty: it has zero width"),
+            )
+            .with_span_label("zero width")
+            .with_help("give a tolerance, e.g. `around(x, 0.1 m)` or `lo..hi` with lo < hi"),
         );
     }
     [i.lo, i.hi]
 }
 
-fn lower_goal(g: &ast::Goal, problem: &Problem, objects: &[ObjectIr], diags: &mut Vec<Diagnostic>) -> GoalIr {
+fn lower_goal(
+    g: &ast::Goal,
+    problem: &Problem,
+    objects: &[ObjectIr],
+    diags: &mut Vec<Diagnostic>,
+) -> GoalIr {
     let base_x = g.base_x.as_ref().map(|i| interval(i, "base x", diags));
     let base_y = g.base_y.as_ref().map(|i| interval(i, "base y", diags));
     let base_yaw = g.base_yaw.as_ref().map(|i| interval(i, "base yaw", diags));
     let mut out = Vec::new();
     for og in &g.objects {
-        let Some(oi) = objects.iter().position(|o| o.name == og.object.value) else { continue };
+        let Some(oi) = objects.iter().position(|o| o.name == og.object.value) else {
+            continue;
+        };
         let coords = objects[oi].coordinates();
-        let Some(ci) = coords.iter().position(|c| *c == og.coordinate.value) else { continue };
+        let Some(ci) = coords.iter().position(|c| *c == og.coordinate.value) else {
+            continue;
+        };
         let what = format!("`{}.{}`", og.object.value, og.coordinate.value);
         let range = interval(&og.range, &what, diags);
         if let Some([lo, hi]) = objects[oi].ranges()[ci]
@@ -411,24 +606,53 @@ fn lower_goal(g: &ast::Goal, problem: &Problem, objects: &[ObjectIr], diags: &mu
         {
             let mut d = Diagnostic::error(Code::OutOfRange, og.range.span, format!("the goal for {what} lies outside its range [{lo:.4}, {hi:.4}]: no state reaches it"))
                 .with_span_label("unreachable goal interval");
-            if let Some(ast::ObjectKind::Articulated(j)) = problem.object(&og.object.value).map(|o| &o.kind) {
+            if let Some(ast::ObjectKind::Articulated(j)) =
+                problem.object(&og.object.value).map(|o| &o.kind)
+            {
                 d = d.with_label(j.range.span, "the coordinate's range");
             }
             diags.push(d);
         }
-        out.push(ObjectGoalIr { object: oi, coordinate: ci, range });
+        out.push(ObjectGoalIr {
+            object: oi,
+            coordinate: ci,
+            range,
+        });
     }
     if base_x.is_none() && base_y.is_none() && base_yaw.is_none() && out.is_empty() {
-        diags.push(Diagnostic::warning(Code::Missing, g.span, "the goal constrains nothing: every state is a goal").with_help("constrain the base (`base { x = ... }`) or an object coordinate"));
+        diags.push(
+            Diagnostic::warning(
+                Code::Missing,
+                g.span,
+                "the goal constrains nothing: every state is a goal",
+            )
+            .with_help("constrain the base (`base { x = ... }`) or an object coordinate"),
+        );
     }
-    GoalIr { base_x, base_y, base_yaw, objects: out }
+    GoalIr {
+        base_x,
+        base_y,
+        base_yaw,
+        objects: out,
+    }
 }
 
-fn lower_rules(r: &ast::Rules, robot: &ast::Robot, robot_ir: &RobotIr, objects: &[ObjectIr], diags: &mut Vec<Diagnostic>) -> Option<RulesIr> {
+fn lower_rules(
+    r: &ast::Rules,
+    robot: &ast::Robot,
+    robot_ir: &RobotIr,
+    objects: &[ObjectIr],
+    diags: &mut Vec<Diagnostic>,
+) -> Option<RulesIr> {
     let end_effectors = robot_ir
         .end_effectors
         .iter()
-        .map(|e| EndEffector { name: e.name.clone(), category: e.category, contact: e.contact, reach_radius: e.reach_radius })
+        .map(|e| EndEffector {
+            name: e.name.clone(),
+            category: e.category,
+            contact: e.contact,
+            reach_radius: e.reach_radius,
+        })
         .collect();
     let affordances = objects
         .iter()
@@ -438,8 +662,12 @@ fn lower_rules(r: &ast::Rules, robot: &ast::Robot, robot_ir: &RobotIr, objects: 
                 object: o.name.clone(),
                 kind: match a.kind {
                     AffordanceKindIr::PrehensilePoint { .. } => AffordanceKind::PrehensilePoint,
-                    AffordanceKindIr::NonprehensilePoint { .. } => AffordanceKind::NonprehensilePoint,
-                    AffordanceKindIr::NonprehensileSurface { .. } => AffordanceKind::NonprehensileSurface,
+                    AffordanceKindIr::NonprehensilePoint { .. } => {
+                        AffordanceKind::NonprehensilePoint
+                    }
+                    AffordanceKindIr::NonprehensileSurface { .. } => {
+                        AffordanceKind::NonprehensileSurface
+                    }
                 },
             })
         })
@@ -447,7 +675,16 @@ fn lower_rules(r: &ast::Rules, robot: &ast::Robot, robot_ir: &RobotIr, objects: 
     let catalog = match Catalog::new(end_effectors, affordances) {
         Ok(c) => c,
         Err(e) => {
-            diags.push(Diagnostic::error(Code::Inconsistent, robot.span, format!("the contact catalog is invalid: {e}")).with_help("see compiler/RULES.md for the limits on end effectors, contacts and names"));
+            diags.push(
+                Diagnostic::error(
+                    Code::Inconsistent,
+                    robot.span,
+                    format!("the contact catalog is invalid: {e}"),
+                )
+                .with_help(
+                    "see compiler/RULES.md for the limits on end effectors, contacts and names",
+                ),
+            );
             return None;
         }
     };
@@ -459,14 +696,30 @@ fn lower_rules(r: &ast::Rules, robot: &ast::Robot, robot_ir: &RobotIr, objects: 
         }
     }
     let catalog_name = |object: &str, aff: &str| {
-        objects.iter().find(|o| o.name == object).and_then(|o| o.affordances.iter().find(|a| a.name == aff)).map(|a| a.catalog_name.clone())
+        objects
+            .iter()
+            .find(|o| o.name == object)
+            .and_then(|o| o.affordances.iter().find(|a| a.name == aff))
+            .map(|a| a.catalog_name.clone())
     };
     let forbid = r
         .forbid
         .iter()
-        .filter_map(|f| Some(ForbidPairing { end_effector: f.end_effector.value.clone(), affordance: catalog_name(&f.object.value, &f.affordance.value)? }))
+        .filter_map(|f| {
+            Some(ForbidPairing {
+                end_effector: f.end_effector.value.clone(),
+                affordance: catalog_name(&f.object.value, &f.affordance.value)?,
+            })
+        })
         .collect();
-    let caps = r.max_closed_contacts.iter().map(|m| ContactCap { object: None, max: u8::try_from(m.value).unwrap_or(u8::MAX) }).collect();
+    let caps = r
+        .max_closed_contacts
+        .iter()
+        .map(|m| ContactCap {
+            object: None,
+            max: u8::try_from(m.value).unwrap_or(u8::MAX),
+        })
+        .collect();
     let config = RuleConfig {
         min_locomoting_feet: u8::try_from(r.min_locomoting_feet.value).unwrap_or(u8::MAX),
         disabled,
@@ -477,22 +730,41 @@ fn lower_rules(r: &ast::Rules, robot: &ast::Robot, robot_ir: &RobotIr, objects: 
     Some(RulesIr { catalog, config })
 }
 
-fn start_contacts(task: &ast::Task, robot: &RobotIr, objects: &[ObjectIr], diags: &mut Vec<Diagnostic>) -> Option<Vec<u8>> {
+fn start_contacts(
+    task: &ast::Task,
+    robot: &RobotIr,
+    objects: &[ObjectIr],
+    diags: &mut Vec<Diagnostic>,
+) -> Option<Vec<u8>> {
     let mut slots = vec![0u8; robot.end_effectors.len()];
     let mut first: Vec<Option<Span>> = vec![None; slots.len()];
     for c in &task.start.contacts {
-        let e = robot.end_effectors.iter().position(|e| e.name == c.end_effector.value)?;
+        let e = robot
+            .end_effectors
+            .iter()
+            .position(|e| e.name == c.end_effector.value)?;
         let mut offset = 0;
         let mut global = None;
         for o in objects {
             if o.name == c.object.value {
-                global = o.affordances.iter().position(|a| a.name == c.affordance.value).map(|k| offset + k);
+                global = o
+                    .affordances
+                    .iter()
+                    .position(|a| a.name == c.affordance.value)
+                    .map(|k| offset + k);
             }
             offset += o.affordances.len();
         }
         let g = global?;
         if let Some(s) = first[e] {
-            diags.push(Diagnostic::error(Code::Duplicate, c.span, format!("`{}` starts in two contacts", c.end_effector.value)).with_label(s, "first contact"));
+            diags.push(
+                Diagnostic::error(
+                    Code::Duplicate,
+                    c.span,
+                    format!("`{}` starts in two contacts", c.end_effector.value),
+                )
+                .with_label(s, "first contact"),
+            );
             continue;
         }
         first[e] = Some(c.span);
@@ -501,14 +773,26 @@ fn start_contacts(task: &ast::Task, robot: &RobotIr, objects: &[ObjectIr], diags
     Some(slots)
 }
 
-fn start_state_index(rules: &RuleSet, slots: &[u8], task: &ast::Task, diags: &mut Vec<Diagnostic>) -> Option<u32> {
+fn start_state_index(
+    rules: &RuleSet,
+    slots: &[u8],
+    task: &ast::Task,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<u32> {
     let state = ContactState::from_slots(slots.to_vec());
     let index = rules.space().index(&state).ok()?;
     if let Ok(Some(v)) = rules.check_state(&state) {
         let span = task.start.contacts.first().map_or(task.span, |c| c.span);
         diags.push(
-            Diagnostic::error(Code::Inconsistent, span, format!("the start contact state breaks a rule: {}", rules.describe_violation(&v)))
-                .with_span_label("start contacts"),
+            Diagnostic::error(
+                Code::Inconsistent,
+                span,
+                format!(
+                    "the start contact state breaks a rule: {}",
+                    rules.describe_violation(&v)
+                ),
+            )
+            .with_span_label("start contacts"),
         );
     }
     Some(index.0)

@@ -33,11 +33,18 @@ pub(crate) fn robot_model(urdf: &str, srdf_text: Option<&str>) -> Result<RobotMo
                 model.warnings.push(Warning {
                     line: Some(p.line),
                     element: "SRDF <disable_collisions>".into(),
-                    message: format!("unknown link in pair (\"{}\", \"{}\"); ignored", p.link1, p.link2),
+                    message: format!(
+                        "unknown link in pair (\"{}\", \"{}\"); ignored",
+                        p.link1, p.link2
+                    ),
                 });
                 continue;
             }
-            let pair = if p.link1 <= p.link2 { (p.link1, p.link2) } else { (p.link2, p.link1) };
+            let pair = if p.link1 <= p.link2 {
+                (p.link1, p.link2)
+            } else {
+                (p.link2, p.link1)
+            };
             if !model.disabled_collisions.contains(&pair) {
                 model.disabled_collisions.push(pair);
             }
@@ -67,11 +74,17 @@ pub(crate) fn check_robot_data(data: &IrData, model: &RobotModel) -> Result<(), 
     let r = &data.robot;
     let nj = model.joints.len();
     if model.bodies[0].link != r.base_link {
-        return Err(format!("base link `{}` is not the URDF root `{}`", r.base_link, model.bodies[0].link));
+        return Err(format!(
+            "base link `{}` is not the URDF root `{}`",
+            r.base_link, model.bodies[0].link
+        ));
     }
     for e in &r.end_effectors {
         if model.frame_id(&e.frame) != Some(e.frame_id) {
-            return Err(format!("end effector `{}`: frame `{}` is not frame {}", e.name, e.frame, e.frame_id));
+            return Err(format!(
+                "end effector `{}`: frame `{}` is not frame {}",
+                e.name, e.frame, e.frame_id
+            ));
         }
         if limb_root_frame(model, e.frame_id) != Some(e.limb_root_frame) {
             return Err(format!("end effector `{}`: wrong limb root", e.name));
@@ -82,7 +95,11 @@ pub(crate) fn check_robot_data(data: &IrData, model: &RobotModel) -> Result<(), 
     }
     for p in &r.postures {
         if p.joints.len() != nj {
-            return Err(format!("posture `{}` has {} joints, the robot {nj}", p.name, p.joints.len()));
+            return Err(format!(
+                "posture `{}` has {} joints, the robot {nj}",
+                p.name,
+                p.joints.len()
+            ));
         }
     }
     let l = &r.joint_limits;
@@ -90,13 +107,22 @@ pub(crate) fn check_robot_data(data: &IrData, model: &RobotModel) -> Result<(), 
         return Err("joint limits do not match the robot's joints".into());
     }
     if data.start.q.len() != model.nq() {
-        return Err(format!("start configuration has {} entries, the robot {}", data.start.q.len(), model.nq()));
+        return Err(format!(
+            "start configuration has {} entries, the robot {}",
+            data.start.q.len(),
+            model.nq()
+        ));
     }
     if data.start.posture >= r.postures.len() || data.gait >= r.gaits.len() {
         return Err("start posture or gait index out of range".into());
     }
     if data.start.objects.len() != data.objects.len()
-        || data.start.objects.iter().zip(&data.objects).any(|(q, o)| q.len() != o.coordinates().len())
+        || data
+            .start
+            .objects
+            .iter()
+            .zip(&data.objects)
+            .any(|(q, o)| q.len() != o.coordinates().len())
     {
         return Err("start object coordinates do not match the objects".into());
     }
@@ -113,7 +139,10 @@ pub(crate) fn rpy_rotation(rpy: [f64; 3]) -> UnitQuaternion<f64> {
 
 /// The pose of a shape in its frame.
 pub(crate) fn shape_pose(s: &ShapeIr) -> Isometry3<f64> {
-    Isometry3::from_parts(Translation3::new(s.position[0], s.position[1], s.position[2]), rpy_rotation(s.rpy))
+    Isometry3::from_parts(
+        Translation3::new(s.position[0], s.position[1], s.position[2]),
+        rpy_rotation(s.rpy),
+    )
 }
 
 fn v3(a: [f64; 3]) -> Vector3<f64> {
@@ -124,10 +153,20 @@ fn v3(a: [f64; 3]) -> Vector3<f64> {
 pub(crate) fn object_model(o: &ObjectIr) -> Result<ObjectModel, ObjectError> {
     let d = &o.dynamics;
     let kind = match &o.kind {
-        ObjectKindIr::Articulated { prismatic, anchor, axis, range, .. } => {
-            let frame = Isometry3::from_parts(Translation3::from(v3(*anchor)), UnitQuaternion::identity());
-            let axis = Unit::try_new(v3(*axis), 1e-12)
-                .ok_or_else(|| ObjectError::Invalid { item: o.name.clone(), field: "axis".into(), reason: "must be non-zero".into() })?;
+        ObjectKindIr::Articulated {
+            prismatic,
+            anchor,
+            axis,
+            range,
+            ..
+        } => {
+            let frame =
+                Isometry3::from_parts(Translation3::from(v3(*anchor)), UnitQuaternion::identity());
+            let axis = Unit::try_new(v3(*axis), 1e-12).ok_or_else(|| ObjectError::Invalid {
+                item: o.name.clone(),
+                field: "axis".into(),
+                reason: "must be non-zero".into(),
+            })?;
             let mut j = if *prismatic {
                 ArticulatedJoint::prismatic(frame, axis, o.mass)
             } else {
@@ -135,23 +174,47 @@ pub(crate) fn object_model(o: &ObjectIr) -> Result<ObjectModel, ObjectError> {
             };
             j.range = Some(*range);
             j.damping = d.damping;
-            j.friction = SmoothFriction { kinetic: d.coulomb, stiction: d.stiction, epsilon: d.smoothing };
-            j.spring = (d.stiffness != 0.0).then_some(Spring { stiffness: d.stiffness, rest: d.rest });
-            j.gravity_load = Some(GravityLoad { mass: o.mass, com: Point3::from(v3(o.com)) });
+            j.friction = SmoothFriction {
+                kinetic: d.coulomb,
+                stiction: d.stiction,
+                epsilon: d.smoothing,
+            };
+            j.spring = (d.stiffness != 0.0).then_some(Spring {
+                stiffness: d.stiffness,
+                rest: d.rest,
+            });
+            j.gravity_load = Some(GravityLoad {
+                mass: o.mass,
+                com: Point3::from(v3(o.com)),
+            });
             ObjectKind::Articulated(j)
         }
-        ObjectKindIr::Planar { ground_friction, support_points } => ObjectKind::Planar(PlanarBody {
+        ObjectKindIr::Planar {
+            ground_friction,
+            support_points,
+        } => ObjectKind::Planar(PlanarBody {
             mass: o.mass,
             yaw_inertia: o.inertia,
             // The task language's planar body frame lies on the ground under the body's (x, y).
             height: 0.0,
-            support_points: support_points.iter().map(|p| Vector2::new(p[0], p[1])).collect(),
-            friction: SmoothFriction { kinetic: *ground_friction, stiction: 0.0, epsilon: d.smoothing },
+            support_points: support_points
+                .iter()
+                .map(|p| Vector2::new(p[0], p[1]))
+                .collect(),
+            friction: SmoothFriction {
+                kinetic: *ground_friction,
+                stiction: 0.0,
+                epsilon: d.smoothing,
+            },
             damping: d.damping,
             gravity: STANDARD_GRAVITY,
         }),
     };
-    let affordances = o.affordances.iter().map(affordance_model).collect::<Result<Vec<_>, _>>()?;
+    let affordances = o
+        .affordances
+        .iter()
+        .map(affordance_model)
+        .collect::<Result<Vec<_>, _>>()?;
     ObjectModel::new(&o.name, kind, affordances)
 }
 
@@ -162,19 +225,35 @@ fn affordance_model(a: &AffordanceIr) -> Result<Affordance, ObjectError> {
         AffordanceKindIr::PrehensilePoint { position, approach } => {
             let local = match approach {
                 Some(ap) => {
-                    let p = Affordance::nonprehensile_point(&a.name, Point3::from(v3(*position)), -v3(*ap))?;
+                    let p = Affordance::nonprehensile_point(
+                        &a.name,
+                        Point3::from(v3(*position)),
+                        -v3(*ap),
+                    )?;
                     p.local
                 }
-                None => Isometry3::from_parts(Translation3::from(v3(*position)), UnitQuaternion::identity()),
+                None => Isometry3::from_parts(
+                    Translation3::from(v3(*position)),
+                    UnitQuaternion::identity(),
+                ),
             };
             Affordance::prehensile_point(&a.name, local)
         }
         AffordanceKindIr::NonprehensilePoint { position, normal } => {
             Affordance::nonprehensile_point(&a.name, Point3::from(v3(*position)), v3(*normal))
         }
-        AffordanceKindIr::NonprehensileSurface { centre, normal, first_side, half_extents } => {
-            Affordance::nonprehensile_surface(&a.name, Point3::from(v3(*centre)), v3(*normal), v3(*first_side), *half_extents)
-        }
+        AffordanceKindIr::NonprehensileSurface {
+            centre,
+            normal,
+            first_side,
+            half_extents,
+        } => Affordance::nonprehensile_surface(
+            &a.name,
+            Point3::from(v3(*centre)),
+            v3(*normal),
+            v3(*first_side),
+            *half_extents,
+        ),
     }
 }
 
@@ -190,11 +269,24 @@ pub(crate) fn collision_geometry(g: &GeometryIr) -> Option<Geometry> {
 }
 
 /// A collision body from shapes in its frame (meshes left out); errors name the shape.
-pub(crate) fn collision_body(name: &str, kind: BodyKind, shapes: &[ShapeIr]) -> Result<CollisionBody, String> {
+pub(crate) fn collision_body(
+    name: &str,
+    kind: BodyKind,
+    shapes: &[ShapeIr],
+) -> Result<CollisionBody, String> {
     let mut out = Vec::new();
     for s in shapes {
-        let Some(g) = collision_geometry(&s.geometry) else { continue };
-        out.push(CollisionShape::new(g, shape_pose(s)).map_err(|e| format!("shape `{}`: {e}", s.name))?);
+        let Some(g) = collision_geometry(&s.geometry) else {
+            continue;
+        };
+        out.push(
+            CollisionShape::new(g, shape_pose(s))
+                .map_err(|e| format!("shape `{}`: {e}", s.name))?,
+        );
     }
-    Ok(CollisionBody { name: name.to_owned(), kind, shapes: out })
+    Ok(CollisionBody {
+        name: name.to_owned(),
+        kind,
+        shapes: out,
+    })
 }

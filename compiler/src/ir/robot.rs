@@ -20,11 +20,21 @@ pub(crate) struct RobotCache {
 }
 
 /// "`typed` is not a {what} of the URDF" with a did-you-mean suggestion.
-pub(crate) fn unknown(span: Span, typed: &str, what: &str, candidates: &[&str], context: &str) -> Diagnostic {
+pub(crate) fn unknown(
+    span: Span,
+    typed: &str,
+    what: &str,
+    candidates: &[&str],
+    context: &str,
+) -> Diagnostic {
     let (best, help) = help_for(typed, candidates, what);
-    let mut d = Diagnostic::error(Code::UnknownReference, span, format!("`{typed}` is not a {what} {context}"))
-        .with_span_label(format!("unknown {what}"))
-        .with_help(help);
+    let mut d = Diagnostic::error(
+        Code::UnknownReference,
+        span,
+        format!("`{typed}` is not a {what} {context}"),
+    )
+    .with_span_label(format!("unknown {what}"))
+    .with_help(help);
     if let Some(b) = best {
         d = d.with_suggestion(span, b);
     }
@@ -32,21 +42,33 @@ pub(crate) fn unknown(span: Span, typed: &str, what: &str, candidates: &[&str], 
 }
 
 /// The URDF and SRDF texts, read through the loader.
-fn read_sources(r: &ast::Robot, loader: &dyn SourceLoader, diags: &mut Vec<Diagnostic>) -> Option<(String, Option<String>)> {
+fn read_sources(
+    r: &ast::Robot,
+    loader: &dyn SourceLoader,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<(String, Option<String>)> {
     let path = &r.urdf.value;
     let bytes = match loader.load(path) {
         Ok(b) => b,
         Err(why) => {
             diags.push(
-                Diagnostic::error(Code::UseNotFound, r.urdf.span, format!("cannot read the URDF `{path}`: {why}"))
-                    .with_span_label("the robot's URDF")
-                    .with_help("the path is relative to the file it is written in"),
+                Diagnostic::error(
+                    Code::UseNotFound,
+                    r.urdf.span,
+                    format!("cannot read the URDF `{path}`: {why}"),
+                )
+                .with_span_label("the robot's URDF")
+                .with_help("the path is relative to the file it is written in"),
             );
             return None;
         }
     };
     let Ok(text) = String::from_utf8(bytes) else {
-        diags.push(Diagnostic::error(Code::InvalidUtf8, r.urdf.span, format!("the URDF `{path}` is not valid UTF-8")));
+        diags.push(Diagnostic::error(
+            Code::InvalidUtf8,
+            r.urdf.span,
+            format!("the URDF `{path}` is not valid UTF-8"),
+        ));
         return None;
     };
     // Where ROS packages put the SRDF: `name.srdf` beside the URDF, or `../srdf/name.srdf`.
@@ -69,35 +91,61 @@ pub(crate) fn lower_robot(
     diags: &mut Vec<Diagnostic>,
 ) -> Option<(RobotIr, RobotModel)> {
     let (urdf_text, srdf_text) = read_sources(r, loader, diags)?;
-    let cached = cache.models.iter().find(|(u, s, _)| *u == urdf_text && *s == srdf_text).map(|(_, _, m)| m.clone());
+    let cached = cache
+        .models
+        .iter()
+        .find(|(u, s, _)| *u == urdf_text && *s == srdf_text)
+        .map(|(_, _, m)| m.clone());
     let built = match cached {
         Some(m) => Ok(m),
         None => robot_model(&urdf_text, srdf_text.as_deref()),
     };
     let model = match built {
         Ok(m) => {
-            if !cache.models.iter().any(|(u, s, _)| *u == urdf_text && *s == srdf_text) {
-                cache.models.push((urdf_text.clone(), srdf_text.clone(), m.clone()));
+            if !cache
+                .models
+                .iter()
+                .any(|(u, s, _)| *u == urdf_text && *s == srdf_text)
+            {
+                cache
+                    .models
+                    .push((urdf_text.clone(), srdf_text.clone(), m.clone()));
             }
             m
         }
         Err(e) => {
             diags.push(
-                Diagnostic::error(Code::Inconsistent, r.urdf.span, format!("the URDF `{}` does not load: {e}", r.urdf.value))
-                    .with_span_label("this URDF"),
+                Diagnostic::error(
+                    Code::Inconsistent,
+                    r.urdf.span,
+                    format!("the URDF `{}` does not load: {e}", r.urdf.value),
+                )
+                .with_span_label("this URDF"),
             );
             return None;
         }
     };
     for w in &model.warnings {
-        diags.push(Diagnostic::warning(Code::Inconsistent, r.urdf.span, format!("URDF: {w}")));
+        diags.push(Diagnostic::warning(
+            Code::Inconsistent,
+            r.urdf.span,
+            format!("URDF: {w}"),
+        ));
     }
     check_base_link(r, &model, diags);
     let end_effectors = end_effectors(r, task, reach, &model, diags);
     // Joints a posture does not name keep their `nominal` value (then 0).
-    let nominal = r.postures.iter().find(|p| p.name.value == "nominal").map(|p| posture(p, &model, vec![0.0; model.joints.len()], &mut Vec::new()).joints);
+    let nominal = r
+        .postures
+        .iter()
+        .find(|p| p.name.value == "nominal")
+        .map(|p| posture(p, &model, vec![0.0; model.joints.len()], &mut Vec::new()).joints);
     let base = nominal.unwrap_or_else(|| vec![0.0; model.joints.len()]);
-    let postures = r.postures.iter().map(|p| posture(p, &model, base.clone(), diags)).collect();
+    let postures = r
+        .postures
+        .iter()
+        .map(|p| posture(p, &model, base.clone(), diags))
+        .collect();
     let gaits = r.gaits.iter().map(|g| gait(g, r)).collect();
     let joint_limits = joint_limits(&r.joint_limits, &model, diags);
     let self_collision = self_collision(&r.self_collision, &model, diags);
@@ -124,14 +172,24 @@ fn check_base_link(r: &ast::Robot, model: &RobotModel, diags: &mut Vec<Diagnosti
     }
     if model.links.iter().any(|l| &l.name == name) {
         diags.push(
-            Diagnostic::error(Code::Inconsistent, r.base_link.span, format!("`{name}` is not the URDF's root link"))
-                .with_span_label("the floating base must be the root")
-                .with_help(format!("the root link of this URDF is `{root}`"))
-                .with_suggestion(r.base_link.span, root.clone()),
+            Diagnostic::error(
+                Code::Inconsistent,
+                r.base_link.span,
+                format!("`{name}` is not the URDF's root link"),
+            )
+            .with_span_label("the floating base must be the root")
+            .with_help(format!("the root link of this URDF is `{root}`"))
+            .with_suggestion(r.base_link.span, root.clone()),
         );
     } else {
         let links: Vec<&str> = model.links.iter().map(|l| l.name.as_str()).collect();
-        diags.push(unknown(r.base_link.span, name, "link", &links, "of the URDF"));
+        diags.push(unknown(
+            r.base_link.span,
+            name,
+            "link",
+            &links,
+            "of the URDF",
+        ));
     }
 }
 
@@ -189,42 +247,81 @@ fn end_effectors(
 
 /// A joint name that is not an actuated joint: a fixed joint gets its own message.
 fn unknown_joint(model: &RobotModel, name: &str, span: Span) -> Diagnostic {
-    if model.frames.iter().any(|f| f.kind == FrameKind::FixedJoint && f.name == name) {
-        return Diagnostic::error(Code::Inconsistent, span, format!("`{name}` is a fixed joint of the URDF; it has no position"))
-            .with_span_label("fixed joint")
-            .with_help("only actuated (revolute, continuous, prismatic) joints can be set");
+    if model
+        .frames
+        .iter()
+        .any(|f| f.kind == FrameKind::FixedJoint && f.name == name)
+    {
+        return Diagnostic::error(
+            Code::Inconsistent,
+            span,
+            format!("`{name}` is a fixed joint of the URDF; it has no position"),
+        )
+        .with_span_label("fixed joint")
+        .with_help("only actuated (revolute, continuous, prismatic) joints can be set");
     }
     let joints: Vec<&str> = model.joint_names().collect();
-    unknown(span, name, "joint", &joints, "of the URDF (actuated joints)")
+    unknown(
+        span,
+        name,
+        "joint",
+        &joints,
+        "of the URDF (actuated joints)",
+    )
 }
 
-fn posture(p: &ast::Posture, model: &RobotModel, mut joints: Vec<f64>, diags: &mut Vec<Diagnostic>) -> PostureIr {
+fn posture(
+    p: &ast::Posture,
+    model: &RobotModel,
+    mut joints: Vec<f64>,
+    diags: &mut Vec<Diagnostic>,
+) -> PostureIr {
     for (name, value) in &p.joints {
         match model.joint_id(&name.value) {
             Some(j) => joints[j] = value.value,
             None => diags.push(unknown_joint(model, &name.value, name.span)),
         }
     }
-    PostureIr { name: p.name.value.clone(), base_height: p.base_height.value, joints }
+    PostureIr {
+        name: p.name.value.clone(),
+        base_height: p.base_height.value,
+        joints,
+    }
 }
 
 fn gait(g: &ast::Gait, r: &ast::Robot) -> GaitIr {
     let kind = match &g.kind {
         ast::GaitKind::Standing => GaitKindIr::Standing,
-        ast::GaitKind::Periodic { period, duty_factor, phases } => GaitKindIr::Periodic {
+        ast::GaitKind::Periodic {
+            period,
+            duty_factor,
+            phases,
+        } => GaitKindIr::Periodic {
             period: period.value,
             duty_factor: duty_factor.value,
             phases: r
                 .end_effectors
                 .iter()
-                .map(|e| phases.iter().find(|(n, _)| n.value == e.name.value).map(|(_, p)| p.value))
+                .map(|e| {
+                    phases
+                        .iter()
+                        .find(|(n, _)| n.value == e.name.value)
+                        .map(|(_, p)| p.value)
+                })
                 .collect(),
         },
     };
-    GaitIr { name: g.name.value.clone(), kind }
+    GaitIr {
+        name: g.name.value.clone(),
+        kind,
+    }
 }
 
-fn joint_limits(l: &ast::JointLimits, model: &RobotModel, diags: &mut Vec<Diagnostic>) -> JointLimitsIr {
+fn joint_limits(
+    l: &ast::JointLimits,
+    model: &RobotModel,
+    diags: &mut Vec<Diagnostic>,
+) -> JointLimitsIr {
     let scale = l.scale.value;
     let mut position: Vec<[f64; 2]> = model
         .joints
@@ -252,8 +349,18 @@ fn joint_limits(l: &ast::JointLimits, model: &RobotModel, diags: &mut Vec<Diagno
         }
         if position[j][0] > position[j][1] {
             diags.push(
-                Diagnostic::error(Code::OutOfRange, o.span, format!("joint `{}`: the limits become [{}, {}], an empty range", o.joint.value, position[j][0], position[j][1]))
-                    .with_help(format!("the URDF range is [{}, {}]", model.joints[j].limits.lower, model.joints[j].limits.upper)),
+                Diagnostic::error(
+                    Code::OutOfRange,
+                    o.span,
+                    format!(
+                        "joint `{}`: the limits become [{}, {}], an empty range",
+                        o.joint.value, position[j][0], position[j][1]
+                    ),
+                )
+                .with_help(format!(
+                    "the URDF range is [{}, {}]",
+                    model.joints[j].limits.lower, model.joints[j].limits.upper
+                )),
             );
         }
     }
@@ -265,7 +372,11 @@ fn joint_limits(l: &ast::JointLimits, model: &RobotModel, diags: &mut Vec<Diagno
     }
 }
 
-fn self_collision(s: &ast::SelfCollision, model: &RobotModel, diags: &mut Vec<Diagnostic>) -> SelfCollisionIr {
+fn self_collision(
+    s: &ast::SelfCollision,
+    model: &RobotModel,
+    diags: &mut Vec<Diagnostic>,
+) -> SelfCollisionIr {
     let links: Vec<&str> = model.links.iter().map(|l| l.name.as_str()).collect();
     let mut excluded = Vec::new();
     let mut margins = Vec::new();
@@ -283,10 +394,18 @@ fn self_collision(s: &ast::SelfCollision, model: &RobotModel, diags: &mut Vec<Di
         let (a, b) = (p.links[0].value.clone(), p.links[1].value.clone());
         let pair = if a <= b { [a, b] } else { [b, a] };
         if p.enabled {
-            margins.push((pair, p.min_distance.map_or(s.min_distance.value, |m| m.value)));
+            margins.push((
+                pair,
+                p.min_distance.map_or(s.min_distance.value, |m| m.value),
+            ));
         } else {
             excluded.push(pair);
         }
     }
-    SelfCollisionIr { enabled: s.enabled.value, min_distance: s.min_distance.value, excluded, margins }
+    SelfCollisionIr {
+        enabled: s.enabled.value,
+        min_distance: s.min_distance.value,
+        excluded,
+        margins,
+    }
 }

@@ -6,7 +6,9 @@
 use locoman_dsl::ast;
 use locoman_dsl::{Code, Diagnostic, Span};
 use locoman_model::collision::{BodyKind, CollisionModel, PairFilter, robot_collision};
-use locoman_model::nalgebra::{DVector, Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use locoman_model::nalgebra::{
+    DVector, Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3,
+};
 use locoman_model::{KinematicsData, RobotModel};
 
 use super::data::*;
@@ -18,16 +20,36 @@ use super::{ProblemIr, StartGate};
 pub const PENETRATION_TOLERANCE: f64 = 1e-3;
 
 /// Robot configuration for a base pose and posture on the ground.
-pub(crate) fn configuration(model: &RobotModel, base: [f64; 3], ground: f64, posture: &PostureIr) -> Vec<f64> {
+pub(crate) fn configuration(
+    model: &RobotModel,
+    base: [f64; 3],
+    ground: f64,
+    posture: &PostureIr,
+) -> Vec<f64> {
     let mut q = model.neutral();
     let (s, c) = (0.5 * base[2]).sin_cos();
-    q[..7].copy_from_slice(&[base[0], base[1], ground + posture.base_height, 0.0, 0.0, s, c]);
+    q[..7].copy_from_slice(&[
+        base[0],
+        base[1],
+        ground + posture.base_height,
+        0.0,
+        0.0,
+        s,
+        c,
+    ]);
     q[7..].copy_from_slice(&posture.joints);
     q
 }
 
 /// Checks the start posture's joints against the limits.
-pub(crate) fn check_joints(p: &ast::Posture, ir: &PostureIr, limits: &JointLimitsIr, model: &RobotModel, start_span: Span, diags: &mut Vec<Diagnostic>) {
+pub(crate) fn check_joints(
+    p: &ast::Posture,
+    ir: &PostureIr,
+    limits: &JointLimitsIr,
+    model: &RobotModel,
+    start_span: Span,
+    diags: &mut Vec<Diagnostic>,
+) {
     if !limits.enabled {
         return;
     }
@@ -38,7 +60,11 @@ pub(crate) fn check_joints(p: &ast::Posture, ir: &PostureIr, limits: &JointLimit
         let name = &model.joints[j].name;
         let at = p.joints.iter().find(|(n, _)| &n.value == name);
         let span = at.map_or(p.name.span, |(_, v)| v.span);
-        let written = if at.is_some() { "" } else { " (not set here: the `nominal` value, or 0)" };
+        let written = if at.is_some() {
+            ""
+        } else {
+            " (not set here: the `nominal` value, or 0)"
+        };
         diags.push(
             Diagnostic::error(Code::OutOfRange, span, format!("joint `{name}` starts at {v:.4}{written}, outside its limits [{lo:.4}, {hi:.4}]"))
                 .with_span_label("outside the joint range")
@@ -49,7 +75,12 @@ pub(crate) fn check_joints(p: &ast::Posture, ir: &PostureIr, limits: &JointLimit
 }
 
 /// Object coordinates at the start (missing ones are 0), checked against their ranges.
-pub(crate) fn object_coordinates(task: &ast::Task, problem: &ast::Problem, objects: &[ObjectIr], diags: &mut Vec<Diagnostic>) -> Vec<Vec<f64>> {
+pub(crate) fn object_coordinates(
+    task: &ast::Task,
+    problem: &ast::Problem,
+    objects: &[ObjectIr],
+    diags: &mut Vec<Diagnostic>,
+) -> Vec<Vec<f64>> {
     objects
         .iter()
         .zip(&problem.objects)
@@ -102,23 +133,47 @@ fn scene(ir: &ProblemIr) -> Result<Scene, String> {
     let rc = robot_collision(model, &|_| None).map_err(|e| e.to_string())?;
     let mut kin = KinematicsData::new(model);
     model.forward_kinematics(&mut kin, &data.start.q);
-    let mut poses: Vec<Isometry3<f64>> = rc.frames.iter().map(|&f| iso(kin.frame_rotation(f), kin.frame_position(f))).collect();
+    let mut poses: Vec<Isometry3<f64>> = rc
+        .frames
+        .iter()
+        .map(|&f| iso(kin.frame_rotation(f), kin.frame_position(f)))
+        .collect();
     let mut bodies = rc.bodies;
-    let mut names: Vec<String> = bodies.iter().map(|b| format!("link `{}`", b.name)).collect();
-    for ((o, om), q) in data.objects.iter().zip(ir.object_models()).zip(&data.start.objects) {
-        bodies.push(collision_body(&format!("object:{}", o.name), BodyKind::Object, &o.shapes)?);
+    let mut names: Vec<String> = bodies
+        .iter()
+        .map(|b| format!("link `{}`", b.name))
+        .collect();
+    for ((o, om), q) in data
+        .objects
+        .iter()
+        .zip(ir.object_models())
+        .zip(&data.start.objects)
+    {
+        bodies.push(collision_body(
+            &format!("object:{}", o.name),
+            BodyKind::Object,
+            &o.shapes,
+        )?);
         poses.push(om.body_pose(&DVector::from_vec(q.clone())));
         names.push(format!("object `{}`", o.name));
     }
     for s in &data.environment.obstacles {
-        bodies.push(collision_body(&format!("obstacle:{}", s.name), BodyKind::Environment, std::slice::from_ref(s))?);
+        bodies.push(collision_body(
+            &format!("obstacle:{}", s.name),
+            BodyKind::Environment,
+            std::slice::from_ref(s),
+        )?);
         // The shape carries its world pose; the body frame is the world.
         poses.push(Isometry3::identity());
         names.push(format!("obstacle `{}`", s.name));
     }
     let sc = &data.robot.self_collision;
     let mut disabled = rc.disabled;
-    let body_of = |link: &str| model.frame_id(link).map(|f| model.bodies[model.frames[f].body].link.clone());
+    let body_of = |link: &str| {
+        model
+            .frame_id(link)
+            .map(|f| model.bodies[model.frames[f].body].link.clone())
+    };
     for [a, b] in &sc.excluded {
         if let (Some(x), Some(y)) = (body_of(a), body_of(b))
             && x != y
@@ -127,24 +182,46 @@ fn scene(ir: &ProblemIr) -> Result<Scene, String> {
         }
     }
     // Only overlaps matter here: pairs certainly apart are skipped before GJK.
-    let filter = PairFilter { robot_self: sc.enabled, disabled, activation_distance: 0.0, ..PairFilter::default() };
+    let filter = PairFilter {
+        robot_self: sc.enabled,
+        disabled,
+        activation_distance: 0.0,
+        ..PairFilter::default()
+    };
     let model = CollisionModel::new(bodies, &filter).map_err(|e| e.to_string())?;
-    Ok(Scene { model, names, poses })
+    Ok(Scene {
+        model,
+        names,
+        poses,
+    })
 }
 
 /// Reports penetrations at the start configuration. `start_span` is where the start is written.
-pub(crate) fn check_collisions(ir: &ProblemIr, start_span: Span, obstacle_spans: &[Span], diags: &mut Vec<Diagnostic>) {
+pub(crate) fn check_collisions(
+    ir: &ProblemIr,
+    start_span: Span,
+    obstacle_spans: &[Span],
+    diags: &mut Vec<Diagnostic>,
+) {
     let scene = match scene(ir) {
         Ok(s) => s,
         Err(e) => {
-            diags.push(Diagnostic::warning(Code::Inconsistent, start_span, format!("the start state was not checked for collisions: {e}")));
+            diags.push(Diagnostic::warning(
+                Code::Inconsistent,
+                start_span,
+                format!("the start state was not checked for collisions: {e}"),
+            ));
             return;
         }
     };
     let results = match scene.model.evaluate(&scene.poses) {
         Ok(r) => r,
         Err(e) => {
-            diags.push(Diagnostic::warning(Code::Inconsistent, start_span, format!("the start state was not checked for collisions: {e}")));
+            diags.push(Diagnostic::warning(
+                Code::Inconsistent,
+                start_span,
+                format!("the start state was not checked for collisions: {e}"),
+            ));
             return;
         }
     };
@@ -168,7 +245,10 @@ pub(crate) fn check_collisions(ir: &ProblemIr, start_span: Span, obstacle_spans:
         .with_span_label("the start state is in collision")
         .with_help("move the robot's start base pose, change the start posture, or move the object or obstacle");
         for b in [p.body_a, p.body_b] {
-            if let Some(&s) = b.checked_sub(n_robot + n_objects).and_then(|k| obstacle_spans.get(k)) {
+            if let Some(&s) = b
+                .checked_sub(n_robot + n_objects)
+                .and_then(|k| obstacle_spans.get(k))
+            {
                 d = d.with_label(s, "this obstacle");
             }
         }
@@ -178,7 +258,10 @@ pub(crate) fn check_collisions(ir: &ProblemIr, start_span: Span, obstacle_spans:
 
 /// `in variant `v`, ` (diagnostics of several variants share the span of the base task).
 fn variant_prefix(ir: &ProblemIr) -> String {
-    ir.data().variant.as_ref().map_or(String::new(), |v| format!("in variant `{v}`, "))
+    ir.data()
+        .variant
+        .as_ref()
+        .map_or(String::new(), |v| format!("in variant `{v}`, "))
 }
 
 /// Limb roots and affordance positions at the start.
@@ -187,7 +270,12 @@ pub(crate) fn gate_at_start(ir: &ProblemIr) -> StartGate {
     let model = ir.robot_model();
     let mut kin = KinematicsData::new(model);
     model.forward_kinematics(&mut kin, &data.start.q);
-    let limb_roots = data.robot.end_effectors.iter().map(|e| (*kin.frame_position(e.limb_root_frame)).into()).collect();
+    let limb_roots = data
+        .robot
+        .end_effectors
+        .iter()
+        .map(|e| (*kin.frame_position(e.limb_root_frame)).into())
+        .collect();
     let mut affordances = Vec::new();
     for (om, q) in ir.object_models().iter().zip(&data.start.objects) {
         let q = DVector::from_vec(q.clone());
@@ -195,5 +283,8 @@ pub(crate) fn gate_at_start(ir: &ProblemIr) -> StartGate {
             affordances.push(om.affordance_pose(&q, k).translation.vector.into());
         }
     }
-    StartGate { limb_roots, affordances }
+    StartGate {
+        limb_roots,
+        affordances,
+    }
 }

@@ -57,7 +57,9 @@ pub enum PackError {
     #[error("not a task pack: the file does not start with `LOCOPACK`")]
     BadMagic,
     /// Written by a newer locoman.
-    #[error("pack format version {found} is newer than this locoman reads (up to {FORMAT_VERSION}); upgrade locoman")]
+    #[error(
+        "pack format version {found} is newer than this locoman reads (up to {FORMAT_VERSION}); upgrade locoman"
+    )]
     NewerFormat {
         /// The pack's version.
         found: u16,
@@ -167,11 +169,16 @@ pub fn variant_label(name: Option<&str>) -> String {
 impl Pack {
     /// Builds a pack from a compiled document and the task files it was loaded from
     /// (`(path, bytes)`; the URDF and SRDF come from the IR). Fails if any variant has errors.
-    pub fn build(compiled: &CompiledDocument, task_files: &[(String, Vec<u8>)]) -> Result<Pack, PackError> {
+    pub fn build(
+        compiled: &CompiledDocument,
+        task_files: &[(String, Vec<u8>)],
+    ) -> Result<Pack, PackError> {
         let mut variants = Vec::new();
         let mut files: Vec<(String, Vec<u8>)> = task_files.to_vec();
         for v in &compiled.variants {
-            let ir = v.ir.as_ref().ok_or_else(|| PackError::HasErrors(variant_label(v.variant.as_deref())))?;
+            let ir =
+                v.ir.as_ref()
+                    .ok_or_else(|| PackError::HasErrors(variant_label(v.variant.as_deref())))?;
             let r = &ir.data().robot;
             files.push((r.urdf_path.clone(), r.urdf_text.as_bytes().to_vec()));
             if let Some(s) = &r.srdf_text {
@@ -179,7 +186,11 @@ impl Pack {
             }
             let table = RuleTable::build(ir.rules().clone());
             let table_stored = table.bits().len() * 8 <= TABLE_BUDGET_BYTES;
-            variants.push(PackVariant { ir: ir.clone(), table, table_stored });
+            variants.push(PackVariant {
+                ir: ir.clone(),
+                table,
+                table_stored,
+            });
         }
         files.sort();
         files.dedup();
@@ -190,14 +201,24 @@ impl Pack {
             all.update(path.as_bytes());
             all.update((bytes.len() as u64).to_le_bytes());
             all.update(bytes);
-            sources.push(SourceEntry { path: path.clone(), sha256: hex(&Sha256::digest(bytes)) });
+            sources.push(SourceEntry {
+                path: path.clone(),
+                sha256: hex(&Sha256::digest(bytes)),
+            });
         }
-        Ok(Pack { compiler_version: COMPILER_VERSION.to_owned(), source_hash: hex(&all.finalize()), sources, variants })
+        Ok(Pack {
+            compiler_version: COMPILER_VERSION.to_owned(),
+            source_hash: hex(&all.finalize()),
+            sources,
+            variants,
+        })
     }
 
     /// The variant called `name` (`None`: the base task).
     pub fn variant(&self, name: Option<&str>) -> Option<&PackVariant> {
-        self.variants.iter().find(|v| v.ir.data().variant.as_deref() == name)
+        self.variants
+            .iter()
+            .find(|v| v.ir.data().variant.as_deref() == name)
     }
 
     /// The pack's bytes (header + payload); deterministic.
@@ -222,9 +243,19 @@ impl Pack {
     /// Reads and validates a pack.
     pub fn from_bytes(bytes: &[u8]) -> Result<Pack, PackError> {
         let payload = check_header(bytes)?;
-        let body: Body = rmp_serde::from_slice(payload).map_err(|e| PackError::Decode(e.to_string()))?;
-        let variants = body.variants.into_iter().map(loaded).collect::<Result<Vec<_>, _>>()?;
-        Ok(Pack { compiler_version: body.compiler_version, source_hash: body.source_hash, sources: body.sources, variants })
+        let body: Body =
+            rmp_serde::from_slice(payload).map_err(|e| PackError::Decode(e.to_string()))?;
+        let variants = body
+            .variants
+            .into_iter()
+            .map(loaded)
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Pack {
+            compiler_version: body.compiler_version,
+            source_hash: body.source_hash,
+            sources: body.sources,
+            variants,
+        })
     }
 
     /// Encoded size of one variant's IR and rules, in bytes (the 1 MB budget's measure).
@@ -234,13 +265,23 @@ impl Pack {
 }
 
 fn stored(v: &PackVariant) -> StoredVariant {
-    let rules = if v.table_stored { StoredRules::Table(v.table.clone()) } else { StoredRules::Set(v.table.rules().clone()) };
-    StoredVariant { ir: v.ir.clone(), rules }
+    let rules = if v.table_stored {
+        StoredRules::Table(v.table.clone())
+    } else {
+        StoredRules::Set(v.table.rules().clone())
+    };
+    StoredVariant {
+        ir: v.ir.clone(),
+        rules,
+    }
 }
 
 fn loaded(v: StoredVariant) -> Result<PackVariant, PackError> {
     let label = variant_label(v.ir.data().variant.as_deref());
-    let bad = |reason: String| PackError::Inconsistent { variant: label.clone(), reason };
+    let bad = |reason: String| PackError::Inconsistent {
+        variant: label.clone(),
+        reason,
+    };
     let (table, table_stored) = match v.rules {
         StoredRules::Table(t) => {
             t.verify().map_err(|e| bad(e.to_string()))?;
@@ -251,7 +292,11 @@ fn loaded(v: StoredVariant) -> Result<PackVariant, PackError> {
     if table.rules() != v.ir.rules() {
         return Err(bad("the stored rules are not the IR's rules".into()));
     }
-    Ok(PackVariant { ir: v.ir, table, table_stored })
+    Ok(PackVariant {
+        ir: v.ir,
+        table,
+        table_stored,
+    })
 }
 
 /// Checks magic, version, flags, length and checksum; returns the payload.

@@ -69,7 +69,11 @@ pub struct PackSummary {
 fn variant_summary(v: &PackVariant) -> VariantSummary {
     let d = v.ir.data();
     let rules = v.ir.rules();
-    let start = rules.space().state(v.ir.start_state()).map(|s| format_state(&s)).unwrap_or_default();
+    let start = rules
+        .space()
+        .state(v.ir.start_state())
+        .map(|s| format_state(&s))
+        .unwrap_or_default();
     let reachable = rules
         .space()
         .state(v.ir.start_state())
@@ -86,7 +90,13 @@ fn variant_summary(v: &PackVariant) -> VariantSummary {
         admitted_pairs: v.table.admitted_pairs(),
         reachable_states: reachable,
         start_state: start,
-        manipulators: d.robot.end_effectors.iter().filter(|e| e.manipulator).map(|e| e.name.clone()).collect(),
+        manipulators: d
+            .robot
+            .end_effectors
+            .iter()
+            .filter(|e| e.manipulator)
+            .map(|e| e.name.clone())
+            .collect(),
         objects: d.objects.iter().map(|o| o.name.clone()).collect(),
         n_obstacles: d.environment.obstacles.len(),
         robot: d.robot.name.clone(),
@@ -115,21 +125,59 @@ impl Pack {
 
 impl fmt::Display for PackSummary {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "task pack, format {}, written by locoman-compiler {}", self.format_version, self.compiler_version)?;
+        writeln!(
+            f,
+            "task pack, format {}, written by locoman-compiler {}",
+            self.format_version, self.compiler_version
+        )?;
         writeln!(f, "sources sha256 {}", self.source_hash)?;
         for s in &self.sources {
             writeln!(f, "  {}  {}", &s.sha256[..16], s.path)?;
         }
         for v in &self.variants {
-            let name = v.variant.as_deref().map_or("(base task)".to_owned(), |n| format!("variant {n}"));
+            let name = v
+                .variant
+                .as_deref()
+                .map_or("(base task)".to_owned(), |n| format!("variant {n}"));
             writeln!(f, "{name}")?;
-            writeln!(f, "  robot {} (nq {}, nv {}), gait {}, objects [{}], {} obstacles", v.robot, v.nq, v.nv, v.gait, v.objects.join(", "), v.n_obstacles)?;
-            writeln!(f, "  n_end_effectors {}  n_contacts {}  manipulators [{}]", v.n_end_effectors, v.n_contacts, v.manipulators.join(", "))?;
-            writeln!(f, "  contact states {}  actions {}  admitted (state, action) pairs {}", v.n_states, v.n_actions, v.admitted_pairs)?;
-            writeln!(f, "  start state {}  reachable states {}", v.start_state, v.reachable_states)?;
+            writeln!(
+                f,
+                "  robot {} (nq {}, nv {}), gait {}, objects [{}], {} obstacles",
+                v.robot,
+                v.nq,
+                v.nv,
+                v.gait,
+                v.objects.join(", "),
+                v.n_obstacles
+            )?;
+            writeln!(
+                f,
+                "  n_end_effectors {}  n_contacts {}  manipulators [{}]",
+                v.n_end_effectors,
+                v.n_contacts,
+                v.manipulators.join(", ")
+            )?;
+            writeln!(
+                f,
+                "  contact states {}  actions {}  admitted (state, action) pairs {}",
+                v.n_states, v.n_actions, v.admitted_pairs
+            )?;
+            writeln!(
+                f,
+                "  start state {}  reachable states {}",
+                v.start_state, v.reachable_states
+            )?;
             writeln!(f, "  rules: {}", v.rules.join(", "))?;
-            let how = if v.table_stored { "stored" } else { "rebuilt on load" };
-            writeln!(f, "  rule table {} bytes ({how}), variant {} bytes in the pack", v.table_bytes, v.encoded_bytes)?;
+            let how = if v.table_stored {
+                "stored"
+            } else {
+                "rebuilt on load"
+            };
+            writeln!(
+                f,
+                "  rule table {} bytes ({how}), variant {} bytes in the pack",
+                v.table_bytes, v.encoded_bytes
+            )?;
         }
         Ok(())
     }

@@ -20,7 +20,10 @@ impl SourceLoader for FsLoader {
 
 /// The repository root (paths in snapshots are relative to it).
 pub fn repo_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").canonicalize().expect("repo root")
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .canonicalize()
+        .expect("repo root")
 }
 
 /// `examples/NAME.loco` for every example, sorted, relative to the repo root.
@@ -60,7 +63,11 @@ pub fn render(sources: &SourceMap, ds: &[Diagnostic]) -> String {
             out += &format!("  = help: {h}\n");
         }
         if let Some(s) = &d.suggestion {
-            out += &format!("  = suggestion: replace `{}` with `{}`\n", sources.snippet(s.span), s.replacement);
+            out += &format!(
+                "  = suggestion: replace `{}` with `{}`\n",
+                sources.snippet(s.span),
+                s.replacement
+            );
         }
     }
     out

@@ -11,6 +11,19 @@
 //! - [`terms`]: constraint terms, one module per kind; [`cost`]: cost terms, one per kind;
 //! - [`sqp`]: multiple-shooting transcription and the Gauss–Newton SQP with a filter line search;
 //! - [`settings`], [`result`]: what the solver takes and returns.
+//!
+//! Choices that differ from OCS2 (formulation.md), each found necessary by a test:
+//! - stance feet are held by their displacement over each shooting interval, not by the node
+//!   velocity ([`terms::stance`]): the node form lets feet slip between nodes;
+//! - the weight-compensating force reference balances the CoM moment
+//!   ([`cost::force_reference`]): the even split makes a robot with an arm sway when told to
+//!   stand;
+//! - wrenches a mode holds at zero (swing feet, a free arm) are removed from the QP's inputs
+//!   instead of being constrained there; their zero value is still reported as a term kind;
+//! - once the cost settles, a projection step restores feasibility at Newton's rate ([`sqp`]).
+//!
+//! Not yet here: the object state `(q_o, v_o)` and its contact-driven dynamics, prehensile and
+//! nonprehensile arm contacts, collision avoidance.
 
 pub mod centroidal;
 pub mod cost;

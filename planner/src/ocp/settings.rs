@@ -13,7 +13,10 @@ pub struct SqpSettings {
     pub tol_feasibility: f64,
     /// Converged when the accepted step is below `tol_step · (1 + ‖z‖∞)`. Default 1e-4.
     pub tol_step: f64,
-    /// … or when a full step changes the cost by less than `tol_cost · (1 + |J|)`. Default 1e-6.
+    /// … or when a full step changes the cost by less than `tol_cost · (1 + |J|)`. Default 1e-4
+    /// (OCS2's cost tolerance, here relative).
+    /// When the cost has settled this way but the point is not yet feasible, the next
+    /// iterations are projection steps onto the constraints (see the solver).
     pub tol_cost: f64,
     /// Smallest line-search step. Default 1e-4.
     pub alpha_min: f64,
@@ -40,7 +43,7 @@ impl Default for SqpSettings {
             max_iter: 30,
             tol_feasibility: 1e-6,
             tol_step: 1e-4,
-            tol_cost: 1e-6,
+            tol_cost: 1e-4,
             alpha_min: 1e-4,
             g_max: 1e-2,
             g_min: 1e-6,

@@ -451,6 +451,11 @@ impl<'m> SegmentSolver<'m> {
         time.line_search += tl.elapsed();
         let mut status = SqpStatus::IterationLimit;
         let mut trial = traj.clone();
+        // Once the cost has settled but the point is not yet feasible, the Gauss–Newton steps
+        // shrink only linearly; a projection step (the same QP without the cost gradient: the
+        // smallest step in the Hessian's metric onto the linearised constraints) restores
+        // feasibility at Newton's rate instead.
+        let mut project = false;
         while iterations < self.settings.max_iter {
             iterations += 1;
             let tm = Instant::now();
@@ -459,6 +464,12 @@ impl<'m> SegmentSolver<'m> {
                 status = SqpStatus::NumericalFailure;
                 message = Some(e.to_string());
                 break;
+            }
+            if project {
+                for st in &mut self.qp.stages {
+                    st.qv.fill(0.0);
+                    st.rv.fill(0.0);
+                }
             }
             time.model += tm.elapsed();
             let tq = Instant::now();
@@ -566,10 +577,11 @@ impl<'m> SegmentSolver<'m> {
             let feasible = current.max_violation() <= self.settings.tol_feasibility;
             let small_step = alpha * step <= self.settings.tol_step * (1.0 + z_norm(&traj));
             let small_dj = alpha == 1.0 && dj <= self.settings.tol_cost * (1.0 + prev_cost.abs());
-            if feasible && (small_step || small_dj) {
+            if feasible && (small_step || small_dj || project) {
                 status = SqpStatus::Converged;
                 break;
             }
+            project = small_dj && !feasible && current.g < self.settings.g_max;
         }
         time.total = t_start.elapsed();
         if status == SqpStatus::IterationLimit {

@@ -143,6 +143,30 @@ pub struct OcpStructure {
 }
 
 impl OcpStructure {
+    /// A structure with default weights, swing profile (gain 10 /s), RK2 and joint limits on.
+    pub fn new(
+        horizon: f64,
+        dt: f64,
+        contacts: Vec<Vec<Phase>>,
+        nominal_joints: Vec<f64>,
+        nominal_height: f64,
+        target: Se2,
+    ) -> Self {
+        OcpStructure {
+            horizon,
+            dt,
+            scheme: Scheme::Rk2,
+            contacts,
+            weights: Weights::default(),
+            nominal_joints,
+            nominal_height,
+            target,
+            swing: SwingProfile::default(),
+            swing_gain: 10.0,
+            joint_limits: true,
+        }
+    }
+
     /// Number of intervals `N`.
     pub fn intervals(&self) -> usize {
         (self.horizon / self.dt).round() as usize

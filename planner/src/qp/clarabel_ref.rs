@@ -84,7 +84,7 @@ impl Triplets {
     }
 }
 
-/// Convert `qp`; `Err(None)`-like infeasibility of constant rows is reported as `Ok(None)`.
+/// Convert `qp`. `Ok(None)`: a constant row is violated, the QP is infeasible as given.
 pub fn convert(qp: &OcpQp, constant_row_tol: f64) -> Result<Option<ClarabelForm>, QpError> {
     qp.validate()?;
     let layout = match Layout::build(qp, constant_row_tol) {
@@ -309,6 +309,7 @@ pub fn solve(qp: &OcpQp, settings: &ReferenceSettings) -> Result<QpSolution, QpE
     sol.x[0].copy_from(&qp.x0);
     let Some(form) = convert(qp, settings.constant_row_tol)? else {
         sol.status = QpStatus::PrimalInfeasible;
+        sol.objective = f64::INFINITY;
         sol.info.solve_time = start.elapsed();
         return Ok(sol);
     };
@@ -363,12 +364,19 @@ pub fn solve(qp: &OcpQp, settings: &ReferenceSettings) -> Result<QpSolution, QpE
             sol.eq_multipliers[k][i] = cl.z[form.eq_rows[k] + j];
         }
     }
-    sol.objective = cl.obj_val + form.constant;
+    sol.objective = match sol.status {
+        QpStatus::PrimalInfeasible => f64::INFINITY,
+        QpStatus::DualInfeasible => f64::NEG_INFINITY,
+        _ => cl.obj_val + form.constant,
+    };
     sol.info = QpInfo {
         iterations: cl.iterations as usize,
         primal_residual: cl.r_prim,
         dual_residual: cl.r_dual,
-        gap: f64::NAN,
+        gap: {
+            let g = (cl.obj_val - cl.obj_val_dual).abs();
+            if g.is_finite() { g } else { f64::INFINITY }
+        },
         solve_time: start.elapsed(),
         regularized_pivots: 0,
         refinement_steps: 0,

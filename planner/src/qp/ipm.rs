@@ -5,15 +5,21 @@
 //! are nonnegative-orthant rows, cones use Nesterov–Todd scaling. Each Newton system is reduced
 //! to an LQ problem — the scaling `Tᵀ(WᵀW)⁻¹T` folded into the stage Hessians, the stage
 //! equalities entered as the penalty `CᵀC/δ` — and solved by the backward Riccati recursion of
-//! [`riccati`](super::riccati), followed by iterative refinement against the exact
-//! (unregularised, equality-exact) reduced KKT system.
+//! [`riccati`](super::riccati). Iterative refinement then works on the *full* Newton system
+//! (stationarity, dynamics, equalities, slack and complementarity rows), which makes the
+//! equalities exact and keeps the dual residual accurate when the barrier weights `λ/s` are
+//! huge. Predictor steps and early iterations skip refinement (inexact Newton).
 //!
 //! Starting point (CVXOPT's): the solution of the QP with the slacks penalised quadratically,
-//! shifted into the cone interior.
+//! shifted into the cone interior. Termination: relative primal/dual residuals and gap
+//! (`Solved`), a Farkas certificate (`PrimalInfeasible`), a recession direction
+//! (`DualInfeasible`); otherwise the best iterate is returned (`AlmostSolved` within 100× of
+//! the tolerances, else `MaxIterations`/`NumericalError`).
 //!
-//! Invariants: every buffer is allocated when the solver is built for a structure; a solve of
-//! a QP with the same structure allocates only the output trajectory's reuse (nothing inside
-//! the iterations). A solve never panics on a validated QP and never returns NaN as `Solved`.
+//! Invariants: every buffer is allocated when the solver is built for a structure (and again
+//! only if a solve sees different sizes); inside the iterations nothing allocates except the
+//! packing buffer matrixmultiply takes in each GEMM call. A solve never panics on a validated
+//! QP and never reports NaN as a result.
 
 use std::time::Instant;
 
@@ -1347,8 +1353,24 @@ impl IpmSolver {
             }
         }
         if status == QpStatus::PrimalInfeasible && sol.info.iterations == 0 {
-            // A violated constant row: report x0 and zero inputs rather than stale values.
+            // A violated constant row: report x0 and zeros rather than stale values.
+            for v in sol
+                .x
+                .iter_mut()
+                .chain(sol.u.iter_mut())
+                .chain(sol.costates.iter_mut())
+            {
+                v.fill(0.0);
+            }
+            for v in sol.eq_multipliers.iter_mut() {
+                v.fill(0.0);
+            }
             sol.x[0].copy_from(&qp.x0);
+        }
+        match status {
+            QpStatus::PrimalInfeasible => sol.objective = f64::INFINITY,
+            QpStatus::DualInfeasible => sol.objective = f64::NEG_INFINITY,
+            _ => {}
         }
     }
 }

@@ -55,7 +55,8 @@ pub struct QpSolution {
     pub x: Vec<DVector<f64>>,
     /// Inputs `u_0..=u_N` (the terminal one is empty).
     pub u: Vec<DVector<f64>>,
-    /// Objective value, including the constant terms in `x_0`.
+    /// Objective value, including the constant terms in `x_0`; `+∞` when primal infeasible,
+    /// `−∞` when dual infeasible (never NaN).
     pub objective: f64,
     /// `costates[k]` multiplies the dynamics defect `A_k x_k + B_k u_k + c_k − x_{k+1}` in the
     /// Lagrangian (`k < N`).

@@ -102,6 +102,20 @@ impl AnaOpen {
         before != self.entries.len()
     }
 
+    /// Removes and returns the cheapest entry with h = 0 (a goal), if any: the one
+    /// [`AnaOpen::pop_best`] would select first.
+    pub fn pop_goal(&mut self) -> Option<OpenEntry> {
+        let best = (0..self.entries.len())
+            .filter(|&i| self.entries[i].h_units == 0.0)
+            .min_by(|&a, &b| {
+                let (a, b) = (&self.entries[a], &self.entries[b]);
+                a.g.total_cmp(&b.g)
+                    .then(a.tie.total_cmp(&b.tie))
+                    .then(a.id.cmp(&b.id))
+            })?;
+        Some(self.entries.remove(best))
+    }
+
     /// Removes and returns every entry with g + h ≥ G, in insertion order.
     pub fn prune(&mut self, g_best: f64, h_scale: f64) -> Vec<OpenEntry> {
         let (pruned, kept) = self
@@ -114,30 +128,48 @@ impl AnaOpen {
 
     /// Removes the node with the largest e(s) and returns it. Nodes found at g + h ≥ G are
     /// removed too and appended to `pruned`.
+    ///
+    /// `initial_weight` applies only before the first solution (G = ∞): ∞ is ANA* proper
+    /// (greedy on h); a finite w ≥ 1 ranks by g + w·h instead (weighted A*, whose first
+    /// solution is within w of the optimum for an admissible h), and the returned key is w.
     pub fn pop_best(
         &mut self,
         g_best: f64,
         h_scale: f64,
+        initial_weight: f64,
         pruned: &mut Vec<OpenEntry>,
     ) -> Option<Popped> {
         pruned.extend(self.prune(g_best, h_scale));
         let best = (0..self.entries.len()).max_by(|&a, &b| {
             let (a, b) = (&self.entries[a], &self.entries[b]);
-            compare(a, b, g_best, h_scale)
+            compare(a, b, g_best, h_scale, initial_weight)
         })?;
         let entry = self.entries.remove(best);
-        Some(Popped {
-            entry,
-            key: ana_key(g_best, entry.g, entry.h_units * h_scale),
-        })
+        let key = if g_best == f64::INFINITY {
+            initial_weight
+        } else {
+            ana_key(g_best, entry.g, entry.h_units * h_scale)
+        };
+        Some(Popped { entry, key })
     }
 }
 
 /// Greater = selected first.
-fn compare(a: &OpenEntry, b: &OpenEntry, g_best: f64, h_scale: f64) -> Ordering {
+fn compare(
+    a: &OpenEntry,
+    b: &OpenEntry,
+    g_best: f64,
+    h_scale: f64,
+    initial_weight: f64,
+) -> Ordering {
     let (ha, hb) = (a.h_units * h_scale, b.h_units * h_scale);
-    ana_key(g_best, a.g, ha)
-        .total_cmp(&ana_key(g_best, b.g, hb))
+    let primary = if g_best == f64::INFINITY && initial_weight.is_finite() {
+        // Smaller g + w·h first.
+        (b.g + initial_weight * hb).total_cmp(&(a.g + initial_weight * ha))
+    } else {
+        ana_key(g_best, a.g, ha).total_cmp(&ana_key(g_best, b.g, hb))
+    };
+    primary
         .then(hb.total_cmp(&ha))
         .then(b.tie.total_cmp(&a.tie))
         .then(b.g.total_cmp(&a.g))
@@ -147,7 +179,7 @@ fn compare(a: &OpenEntry, b: &OpenEntry, g_best: f64, h_scale: f64) -> Ordering 
 /// An explicit graph for [`ana_star`].
 pub trait ExplicitGraph {
     /// Number of nodes (ids 0..n).
-    fn len(&self) -> usize;
+    fn node_count(&self) -> usize;
     /// Outgoing edges (successor, cost ≥ 0).
     fn successors(&self, n: usize) -> Vec<(usize, f64)>;
     /// Heuristic h(n) ≥ 0.
@@ -181,9 +213,15 @@ pub struct AnaRun {
 }
 
 /// ANA* over an explicit graph from `start`, at most `max_pops` pops (van den Berg et al.'s
-/// Algorithm: improve the solution until OPEN empties, pruning after each solution).
-pub fn ana_star(graph: &impl ExplicitGraph, start: usize, max_pops: usize) -> AnaRun {
-    let n = graph.len();
+/// Algorithm: improve the solution until OPEN empties, pruning after each solution), with
+/// `initial_weight` as in [`AnaOpen::pop_best`] (∞ for ANA* proper).
+pub fn ana_star(
+    graph: &impl ExplicitGraph,
+    start: usize,
+    max_pops: usize,
+    initial_weight: f64,
+) -> AnaRun {
+    let n = graph.node_count();
     let mut g = vec![f64::INFINITY; n];
     let mut pred = vec![usize::MAX; n];
     let mut open = AnaOpen::new();
@@ -199,7 +237,7 @@ pub fn ana_star(graph: &impl ExplicitGraph, start: usize, max_pops: usize) -> An
     open.insert(entry(start, 0.0));
     let mut pruned = Vec::new();
     for _ in 0..max_pops {
-        let Some(p) = open.pop_best(g_best, 1.0, &mut pruned) else {
+        let Some(p) = open.pop_best(g_best, 1.0, initial_weight, &mut pruned) else {
             run.exhausted = true;
             break;
         };
@@ -275,7 +313,7 @@ mod tests {
         let mut pruned = Vec::new();
         // G = ∞: smallest h, then the tie-break (equal), then smaller g: id 2.
         assert_eq!(
-            open.pop_best(f64::INFINITY, 1.0, &mut pruned)
+            open.pop_best(f64::INFINITY, 1.0, f64::INFINITY, &mut pruned)
                 .unwrap()
                 .entry
                 .id,
@@ -289,11 +327,11 @@ mod tests {
         });
         // G = 8, scale 2 (h = 4, 6, 4): id 0 has g + h = 9 ≥ 8 and is pruned; of the others
         // e = 7/6 and 7.5/4, so id 2 is popped.
-        let p = open.pop_best(8.0, 2.0, &mut pruned).unwrap();
+        let p = open.pop_best(8.0, 2.0, f64::INFINITY, &mut pruned).unwrap();
         assert_eq!((p.entry.id, p.key), (2, 7.5 / 4.0));
         assert_eq!(pruned.iter().map(|e| e.id).collect::<Vec<_>>(), vec![0]);
         // G = 6, scale 1: id 1 (g + h = 4 < 6, e = 5/3) is popped.
-        let p = open.pop_best(6.0, 1.0, &mut pruned).unwrap();
+        let p = open.pop_best(6.0, 1.0, f64::INFINITY, &mut pruned).unwrap();
         assert_eq!((p.entry.id, p.key), (1, 5.0 / 3.0));
         assert_eq!(pruned.len(), 1);
         assert!(open.is_empty());

@@ -70,12 +70,15 @@ pub struct Progress {
     pub mean_extension: Duration,
 }
 
+/// A progress consumer.
+type ProgressFn<'a> = Box<dyn FnMut(&Progress) + Send + 'a>;
+
 /// Cancellation and progress for one [`run`](super::Planner::run).
 #[derive(Default)]
 pub struct SearchControl<'a> {
     /// Checked between extensions.
     pub cancel: CancelToken,
-    progress: Option<Box<dyn FnMut(&Progress) + Send + 'a>>,
+    progress: Option<ProgressFn<'a>>,
 }
 
 impl<'a> SearchControl<'a> {

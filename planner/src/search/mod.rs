@@ -6,7 +6,7 @@
 //! - [`settings`]: [`SearchSettings`] (seed, horizon, budget, stop rule, weights, radii);
 //! - [`space`]: the reference space SE(2) × Rⁿ, its bounds, the goal region and the metric;
 //! - [`sampling`]: ŷ ~ N around the goal and ŷ ~ U over the bounds (seeded ChaCha8);
-//! - [`reference`]: r̃(s, a, x_T, ŷ), the OCP target of one successor;
+//! - [`reference`](mod@reference): r̃(s, a, x_T, ŷ), the OCP target of one successor;
 //! - [`solver`]: [`ModeSolver`], what the search needs from the inner level;
 //! - [`anastar`]: ANA*'s open set and selection rule (and a reference ANA* on explicit graphs);
 //! - [`tree`]: nodes ⟨s, x_T⟩ and edges holding solved segments;

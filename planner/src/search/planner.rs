@@ -17,6 +17,16 @@
 //!   `min_edge_cost`.
 //! - Random extension grows from the nearest *extendable* node with g < G (not a goal, not
 //!   pruned, superseded or dominated).
+//! - Goal-directed samples draw the object coordinates the goal leaves free uniformly over
+//!   their bounds ([`FreeComponents::UniformObjects`](super::FreeComponents)): on the
+//!   test model's door task (goal on the base only, door free) this cut the median number of
+//!   extensions to a solution from 1519 to 19 over 12 seeds, because the goal-directed
+//!   phase then also tries to move what blocks the way.
+//! - Pruning: a new node is a duplicate when a live node with the same contact state lies
+//!   within `duplicate_radius` (metric units: segments) with no higher g; a cheaper newcomer
+//!   supersedes such nodes instead. It is dominated when a live same-state node within
+//!   `dominance_radius` has no higher g and is no farther from the goal; a newcomer that
+//!   dominates open nodes that way removes them from the open set.
 
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
@@ -225,27 +235,33 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
                 return Ok(stop);
             }
             let mut added = 0usize;
-            // Goal-directed extension.
-            let target = self.sampler.goal_directed(
-                &self.planner.problem.goal,
-                &self.planner.problem.space,
-                settings.goal_sigma,
-                settings.goal_free,
-            );
-            self.stats.goal_samples += 1;
-            for _ in 0..settings.goal_expansions {
-                if let Some(stop) = self.should_stop(control) {
-                    return Ok(stop);
+            // Goal-directed extension (every round unless `goal_bias` < 1). A skipped round
+            // still records a goal node waiting in the open set, as its pop would.
+            if self.sampler.chance(settings.goal_bias) {
+                // Goal-directed extension.
+                let target = self.sampler.goal_directed(
+                    &self.planner.problem.goal,
+                    &self.planner.problem.space,
+                    settings.goal_sigma,
+                    settings.goal_free,
+                );
+                self.stats.goal_samples += 1;
+                for _ in 0..settings.goal_expansions {
+                    if let Some(stop) = self.should_stop(control) {
+                        return Ok(stop);
+                    }
+                    let Some(n) = self.pop_open() else {
+                        break;
+                    };
+                    if self.tree.node(n).in_goal {
+                        self.record_solution(n, control);
+                        break;
+                    }
+                    self.tree.node_mut(n).status = NodeStatus::Expanded;
+                    added += self.extend(n, &target, control)?;
                 }
-                let Some(n) = self.pop_open() else {
-                    break;
-                };
-                if self.tree.node(n).in_goal {
-                    self.record_solution(n, control);
-                    break;
-                }
-                self.tree.node_mut(n).status = NodeStatus::Expanded;
-                added += self.extend(n, &target, control)?;
+            } else if let Some(entry) = self.open.pop_goal() {
+                self.record_solution(NodeId(entry.id), control);
             }
             // Uniformly random extension, until a node is added.
             for _ in 0..settings.random_attempts {
@@ -331,7 +347,14 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
     /// ANA*'s selection; updates the bound and marks nodes pruned on the way.
     fn pop_open(&mut self) -> Option<NodeId> {
         let mut pruned = Vec::new();
-        let popped = self.open.pop_best(self.g_best, self.h_scale(), &mut pruned);
+        let weight = self
+            .planner
+            .settings
+            .initial_weight
+            .unwrap_or(f64::INFINITY);
+        let popped = self
+            .open
+            .pop_best(self.g_best, self.h_scale(), weight, &mut pruned);
         self.mark_pruned(&pruned);
         let p = popped?;
         self.bound = self.bound.min(p.key);
@@ -466,7 +489,7 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
             violation,
             segment,
         } = outcome;
-        if !(merit.is_finite() && merit >= 0.0) || !(violation.is_finite() && violation >= 0.0) {
+        if !(merit.is_finite() && merit >= 0.0 && violation.is_finite() && violation >= 0.0) {
             return Err(SearchError::Solver(format!(
                 "mode {:?} returned merit {merit} and violation {violation}; both must be finite and ≥ 0",
                 job.mode.action

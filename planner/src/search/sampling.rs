@@ -80,6 +80,17 @@ impl Sampler {
         Target { point, free }
     }
 
+    /// True with probability `p` (no draw when p is 0 or 1).
+    pub fn chance(&mut self, p: f64) -> bool {
+        if p >= 1.0 {
+            true
+        } else if p <= 0.0 {
+            false
+        } else {
+            self.rng.random_bool(p)
+        }
+    }
+
     /// ŷ ~ U over the bounds, every component drawn (yaw over its bounds, then wrapped).
     pub fn uniform(&mut self, space: &ReferenceSpace) -> Target {
         let dim = space.dim();

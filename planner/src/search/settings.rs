@@ -79,6 +79,14 @@ pub struct SearchSettings {
     pub stop: StopRule,
     /// Discrete part of the edge cost E, added for every action other than keep. Default 1.
     pub switch_penalty: f64,
+    /// Probability that a round of Algorithm 1 starts with its goal-directed phase (the
+    /// uniformly random phase always runs). Default 1: the paper's strict alternation; the
+    /// task language's `goal_bias` maps here.
+    pub goal_bias: f64,
+    /// ANA*'s behaviour before the first solution: `None` is ANA* proper (greedy on h);
+    /// `Some(w)`, w ≥ 1, ranks by g + w·h (weighted A*) until the first solution, after which
+    /// ANA* takes over. The task language's `heuristic_weight` maps here. Default `None`.
+    pub initial_weight: Option<f64>,
     /// Most node expansions in one goal-directed phase (the "max iterations" of Algorithm 1).
     /// Default 8.
     pub goal_expansions: usize,
@@ -118,6 +126,8 @@ impl Default for SearchSettings {
             max_extensions: 100_000,
             stop: StopRule::FirstSolution,
             switch_penalty: 1.0,
+            goal_bias: 1.0,
+            initial_weight: None,
             goal_expansions: 8,
             random_attempts: 8,
             max_stalled_rounds: 25,
@@ -170,6 +180,17 @@ impl SearchSettings {
                 "switch_penalty",
                 format!("must be finite and ≥ 0, got {}", self.switch_penalty),
             );
+        }
+        if !(self.goal_bias >= 0.0 && self.goal_bias <= 1.0) {
+            return bad(
+                "goal_bias",
+                format!("must lie in [0, 1], got {}", self.goal_bias),
+            );
+        }
+        if let Some(w) = self.initial_weight
+            && !(w.is_finite() && w >= 1.0)
+        {
+            return bad("initial_weight", format!("must be finite and ≥ 1, got {w}"));
         }
         if self.goal_expansions == 0 {
             return bad("goal_expansions", "must be at least 1".into());
@@ -227,7 +248,8 @@ mod tests {
 
     #[test]
     fn each_bad_field_is_named() {
-        let cases: Vec<(&str, Box<dyn Fn(&mut SearchSettings)>)> = vec![
+        type Edit = Box<dyn Fn(&mut SearchSettings)>;
+        let cases: Vec<(&str, Edit)> = vec![
             ("horizon", Box::new(|s| s.horizon = 0.0)),
             ("horizon", Box::new(|s| s.horizon = f64::NAN)),
             ("time_budget", Box::new(|s| s.time_budget = Duration::ZERO)),
@@ -238,6 +260,8 @@ mod tests {
                 Box::new(|s| s.stop = StopRule::Improvement { relative: 1.0 }),
             ),
             ("switch_penalty", Box::new(|s| s.switch_penalty = -1.0)),
+            ("goal_bias", Box::new(|s| s.goal_bias = 1.5)),
+            ("initial_weight", Box::new(|s| s.initial_weight = Some(0.5))),
             ("goal_expansions", Box::new(|s| s.goal_expansions = 0)),
             ("random_attempts", Box::new(|s| s.random_attempts = 0)),
             ("max_stalled_rounds", Box::new(|s| s.max_stalled_rounds = 0)),

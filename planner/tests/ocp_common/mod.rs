@@ -133,19 +133,7 @@ pub fn structure(
         t1: horizon,
         kind: PhaseKind::Free,
     }]);
-    OcpStructure {
-        horizon,
-        dt,
-        scheme: Scheme::Rk2,
-        contacts,
-        weights: Weights::default(),
-        nominal_joints: nominal_joints(model),
-        nominal_height: x0[8],
-        target,
-        swing: SwingProfile::default(),
-        swing_gain: 10.0,
-        joint_limits: true,
-    }
+    OcpStructure::new(horizon, dt, contacts, nominal_joints(model), x0[8], target)
 }
 
 /// All four feet in stance over the horizon.

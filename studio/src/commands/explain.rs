@@ -11,6 +11,7 @@ use locoman_compiler::ir::{ProblemIr, compile_document};
 use locoman_compiler::pack::{MAGIC, Pack};
 use locoman_compiler::{GateContext, RuleTable, Step};
 use locoman_dsl::Document;
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -144,7 +145,8 @@ pub fn run(args: ExplainArgs) -> ExitCode {
     };
     match out {
         Ok(text) => {
-            println!("{}", text.trim_end());
+            // A closed pipe (`| head`) is not an error worth a panic.
+            let _ = writeln!(std::io::stdout().lock(), "{}", text.trim_end());
             ExitCode::SUCCESS
         }
         Err(e) => fail(1, e),

@@ -3,6 +3,7 @@
 
 use clap::{Args, Subcommand};
 use locoman_compiler::pack::Pack;
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -43,14 +44,14 @@ pub fn run(cmd: PackCommand) -> ExitCode {
                 }
             };
             let summary = pack.summary();
-            if args.json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&summary).expect("summaries serialise")
-                );
+            let text = if args.json {
+                let json = serde_json::to_string_pretty(&summary).expect("summaries serialise");
+                format!("{json}\n")
             } else {
-                print!("{summary}");
-            }
+                summary.to_string()
+            };
+            // A closed pipe (`| head`) is not an error worth a panic.
+            let _ = std::io::stdout().lock().write_all(text.as_bytes());
             ExitCode::SUCCESS
         }
     }

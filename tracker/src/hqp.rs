@@ -1,0 +1,294 @@
+//! A hierarchy of prioritised tasks solved as cascaded QPs (lexicographic least squares).
+//!
+//! Level k minimises ‖A_k x − b_k‖² + ‖w_k‖² over its slacks w_k of C_k x ≤ d_k + w_k, subject to
+//! everything above it staying optimal: the equality tasks of higher levels are kept by searching
+//! only their null space (x = x̄ + Z z, Z updated after each level with equality tasks), and their
+//! inequalities are kept as hard constraints relaxed by the optimal slacks found at their level.
+//! This is the cascade of Kanoun et al. / de Lasa et al. that the paper's reactive controller uses
+//! (refs. 93, 94), in null-space form so each QP is only as large as the freedom that is left.
+//!
+//! Fast path: when a level's unconstrained minimiser satisfies every inequality in force it is the
+//! constrained optimum (the problem is convex), so no QP is solved; otherwise clarabel solves it.
+//! This module is the only one that imports clarabel.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use nalgebra::{DMatrix, DVector};
+
+/// One priority level: equality tasks `A x ≈ b` and inequality tasks `C x ≤ d`. Either may have
+/// zero rows.
+#[derive(Debug, Clone)]
+pub struct Level {
+    pub name: &'static str,
+    pub a: DMatrix<f64>,
+    pub b: DVector<f64>,
+    pub c: DMatrix<f64>,
+    pub d: DVector<f64>,
+}
+
+impl Level {
+    /// An empty level over `n` variables.
+    pub fn new(name: &'static str, n: usize) -> Self {
+        Level {
+            name,
+            a: DMatrix::zeros(0, n),
+            b: DVector::zeros(0),
+            c: DMatrix::zeros(0, n),
+            d: DVector::zeros(0),
+        }
+    }
+}
+
+/// Solver settings.
+#[derive(Debug, Clone, Copy)]
+pub struct HqpSettings {
+    /// Tikhonov damping of each level's least squares, relative to its Hessian (default 1e-9):
+    /// keeps rank-deficient levels well posed without changing well-posed ones visibly.
+    pub damping: f64,
+    /// Eigenvalue threshold, relative to the largest, below which a direction is in a task's
+    /// null space (default 1e-9).
+    pub rank_tol: f64,
+    /// Violation below which an inequality counts as satisfied (default 1e-9).
+    pub feas_tol: f64,
+}
+
+impl Default for HqpSettings {
+    fn default() -> Self {
+        HqpSettings {
+            damping: 1e-9,
+            rank_tol: 1e-9,
+            feas_tol: 1e-9,
+        }
+    }
+}
+
+/// Why the hierarchy could not be solved.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum HqpError {
+    #[error("level \"{level}\": matrix sizes do not match ({detail})")]
+    Dimension { level: &'static str, detail: String },
+    #[error("level \"{level}\": the QP solver stopped with status {status}")]
+    Solver { level: &'static str, status: String },
+}
+
+/// The result: the variables, and per level the optimal residual norm and slack norm.
+#[derive(Debug, Clone)]
+pub struct HqpSolution {
+    pub x: DVector<f64>,
+    pub residuals: Vec<f64>,
+    pub slacks: Vec<f64>,
+    /// How many levels needed a QP solve (the rest took the fast path).
+    pub qp_solves: usize,
+}
+
+/// Solves the hierarchy over `n` variables.
+pub fn solve(levels: &[Level], n: usize, settings: &HqpSettings) -> Result<HqpSolution, HqpError> {
+    let mut x = DVector::zeros(n);
+    let mut z_basis = DMatrix::identity(n, n);
+    let mut hard_c = DMatrix::zeros(0, n);
+    let mut hard_d = DVector::zeros(0);
+    let mut residuals = Vec::with_capacity(levels.len());
+    let mut slacks = Vec::with_capacity(levels.len());
+    let mut qp_solves = 0;
+    for level in levels {
+        check(level, n)?;
+        let r = z_basis.ncols();
+        let az = &level.a * &z_basis;
+        let rhs = &level.b - &level.a * &x;
+        let (z, w) = if r == 0 {
+            (DVector::zeros(0), DVector::zeros(level.c.nrows()))
+        } else {
+            let mut hess = az.transpose() * &az;
+            let scale = hess.diagonal().amax().max(1.0);
+            for i in 0..r {
+                hess[(i, i)] += settings.damping * scale;
+            }
+            let grad = az.transpose() * &rhs;
+            let z0 = hess
+                .clone()
+                .cholesky()
+                .map(|ch| ch.solve(&grad))
+                .unwrap_or_else(|| DVector::zeros(r));
+            let x0 = &x + &z_basis * &z0;
+            let hard_ok = max_violation(&hard_c, &hard_d, &x0) <= settings.feas_tol;
+            let soft_ok = max_violation(&level.c, &level.d, &x0) <= settings.feas_tol;
+            if hard_ok && soft_ok {
+                (z0, DVector::zeros(level.c.nrows()))
+            } else {
+                qp_solves += 1;
+                solve_qp(level, &hess, &grad, &x, &z_basis, &hard_c, &hard_d)?
+            }
+        };
+        if r > 0 {
+            x += &z_basis * &z;
+        }
+        residuals.push((&level.a * &x - &level.b).norm());
+        slacks.push(w.norm());
+        if level.c.nrows() > 0 {
+            let relaxed = &level.d + w.map(|v| v.max(0.0) + settings.feas_tol);
+            hard_c = stack(&hard_c, &level.c);
+            hard_d = concat(&hard_d, &relaxed);
+        }
+        if level.a.nrows() > 0 && r > 0 {
+            z_basis = &z_basis * null_space(&az, settings.rank_tol);
+        }
+    }
+    Ok(HqpSolution {
+        x,
+        residuals,
+        slacks,
+        qp_solves,
+    })
+}
+
+fn check(level: &Level, n: usize) -> Result<(), HqpError> {
+    let bad = |detail: String| {
+        Err(HqpError::Dimension {
+            level: level.name,
+            detail,
+        })
+    };
+    if level.a.ncols() != n || level.c.ncols() != n {
+        return bad(format!(
+            "A has {} and C {} columns, expected {n}",
+            level.a.ncols(),
+            level.c.ncols()
+        ));
+    }
+    if level.a.nrows() != level.b.len() || level.c.nrows() != level.d.len() {
+        return bad(format!(
+            "A {}×{} with b of {}, C {}×{} with d of {}",
+            level.a.nrows(),
+            n,
+            level.b.len(),
+            level.c.nrows(),
+            n,
+            level.d.len()
+        ));
+    }
+    Ok(())
+}
+
+fn max_violation(c: &DMatrix<f64>, d: &DVector<f64>, x: &DVector<f64>) -> f64 {
+    if c.nrows() == 0 {
+        return 0.0;
+    }
+    (c * x - d).max().max(0.0)
+}
+
+fn stack(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    let mut out = DMatrix::zeros(a.nrows() + b.nrows(), a.ncols());
+    out.rows_mut(0, a.nrows()).copy_from(a);
+    out.rows_mut(a.nrows(), b.nrows()).copy_from(b);
+    out
+}
+
+fn concat(a: &DVector<f64>, b: &DVector<f64>) -> DVector<f64> {
+    let mut out = DVector::zeros(a.len() + b.len());
+    out.rows_mut(0, a.len()).copy_from(a);
+    out.rows_mut(a.len(), b.len()).copy_from(b);
+    out
+}
+
+/// An orthonormal basis of the null space of `m` (columns), from the eigenvectors of mᵀm.
+fn null_space(m: &DMatrix<f64>, rank_tol: f64) -> DMatrix<f64> {
+    let gram = m.transpose() * m;
+    let eig = gram.symmetric_eigen();
+    let top = eig.eigenvalues.amax();
+    let keep: Vec<usize> = (0..eig.eigenvalues.len())
+        .filter(|&i| eig.eigenvalues[i] <= rank_tol * top.max(1e-300))
+        .collect();
+    let mut out = DMatrix::zeros(m.ncols(), keep.len());
+    for (j, &i) in keep.iter().enumerate() {
+        out.set_column(j, &eig.eigenvectors.column(i));
+    }
+    out
+}
+
+/// Dense upper triangle (or whole matrix) to CSC.
+fn csc(m: &DMatrix<f64>, upper_only: bool) -> CscMatrix<f64> {
+    let (rows, cols) = m.shape();
+    let mut colptr = Vec::with_capacity(cols + 1);
+    let mut rowval = Vec::new();
+    let mut nzval = Vec::new();
+    colptr.push(0);
+    for j in 0..cols {
+        let last = if upper_only { (j + 1).min(rows) } else { rows };
+        for i in 0..last {
+            let v = m[(i, j)];
+            if v != 0.0 {
+                rowval.push(i);
+                nzval.push(v);
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    CscMatrix::new(rows, cols, colptr, rowval, nzval)
+}
+
+/// The level's QP in (z, w): min ½ zᵀ(2H)z − 2gᵀz + ‖w‖², s.t. hard inequalities and the
+/// level's own inequalities with slack w.
+fn solve_qp(
+    level: &Level,
+    hess: &DMatrix<f64>,
+    grad: &DVector<f64>,
+    x: &DVector<f64>,
+    z_basis: &DMatrix<f64>,
+    hard_c: &DMatrix<f64>,
+    hard_d: &DVector<f64>,
+) -> Result<(DVector<f64>, DVector<f64>), HqpError> {
+    let r = z_basis.ncols();
+    let ns = level.c.nrows();
+    let nvar = r + ns;
+    let mut p = DMatrix::zeros(nvar, nvar);
+    p.view_mut((0, 0), (r, r)).copy_from(&(hess * 2.0));
+    for i in 0..ns {
+        p[(r + i, r + i)] = 2.0;
+    }
+    let mut q = vec![0.0; nvar];
+    for i in 0..r {
+        q[i] = -2.0 * grad[i];
+    }
+    let nh = hard_c.nrows();
+    let mut a = DMatrix::zeros(nh + ns, nvar);
+    let mut b = vec![0.0; nh + ns];
+    if nh > 0 {
+        a.view_mut((0, 0), (nh, r)).copy_from(&(hard_c * z_basis));
+        let rhs = hard_d - hard_c * x;
+        b[..nh].copy_from_slice(rhs.as_slice());
+    }
+    if ns > 0 {
+        a.view_mut((nh, 0), (ns, r))
+            .copy_from(&(&level.c * z_basis));
+        for i in 0..ns {
+            a[(nh + i, r + i)] = -1.0;
+        }
+        let rhs = &level.d - &level.c * x;
+        b[nh..].copy_from_slice(rhs.as_slice());
+    }
+    let cones = [SupportedConeT::NonnegativeConeT(nh + ns)];
+    let settings = DefaultSettings {
+        verbose: false,
+        ..DefaultSettings::default()
+    };
+    let mut solver = DefaultSolver::new(&csc(&p, true), &q, &csc(&a, false), &b, &cones, settings)
+        .map_err(|e| HqpError::Solver {
+            level: level.name,
+            status: format!("{e:?}"),
+        })?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+        s => {
+            return Err(HqpError::Solver {
+                level: level.name,
+                status: format!("{s:?}"),
+            });
+        }
+    }
+    let sol = &solver.solution.x;
+    Ok((
+        DVector::from_column_slice(&sol[..r]),
+        DVector::from_column_slice(&sol[r..]),
+    ))
+}

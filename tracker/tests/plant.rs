@@ -1,0 +1,154 @@
+//! The rapier plant: state read-out round trip, actuation by torque, contact forces.
+
+mod common;
+
+use common::{FEET, locobot, standing_q};
+use locoman_model::KinematicsData;
+use locoman_tracker::plant::{PlantConfig, PlantError, RobotPlant};
+
+fn config() -> PlantConfig {
+    PlantConfig {
+        contact_frames: FEET.iter().map(|s| s.to_string()).collect(),
+        ..PlantConfig::default()
+    }
+}
+
+#[test]
+fn state_round_trips_through_the_plant() {
+    let model = locobot();
+    let q0 = standing_q(&model);
+    let mut plant = RobotPlant::new(&model, &q0, config()).unwrap();
+    let mut q = vec![0.0; model.nq()];
+    let mut v = vec![0.0; model.nv()];
+    // Right after construction the plant is at q0, at rest.
+    plant.state(&mut q, &mut v);
+    for i in 0..model.nq() {
+        assert!(
+            (q[i] - q0[i]).abs() < 1e-9,
+            "initial q[{i}] = {} vs {}",
+            q[i],
+            q0[i]
+        );
+    }
+    assert!(v.iter().all(|x| x.abs() < 1e-9), "initial v = {v:?}");
+    // A tilted base, moved joints and a non-zero velocity.
+    let mut q1 = q0.clone();
+    q1[2] += 0.3;
+    let (s, c) = (0.2f64).sin_cos();
+    q1[3..7].copy_from_slice(&[s * 0.6, s * 0.8, 0.0, c]);
+    for k in 0..model.joints.len() {
+        q1[7 + k] += 0.05 * (k as f64 - 8.0) / 8.0;
+    }
+    let v1: Vec<f64> = (0..model.nv())
+        .map(|i| 0.1 * ((i * 7 % 11) as f64 - 5.0))
+        .collect();
+    plant.set_state(&q1, &v1).unwrap();
+    plant.state(&mut q, &mut v);
+    for i in 0..model.nq() {
+        assert!(
+            (q[i] - q1[i]).abs() < 1e-9,
+            "q[{i}] = {} vs {}",
+            q[i],
+            q1[i]
+        );
+    }
+    for i in 0..model.nv() {
+        assert!(
+            (v[i] - v1[i]).abs() < 1e-9,
+            "v[{i}] = {} vs {}",
+            v[i],
+            v1[i]
+        );
+    }
+    // The plant's body poses are the model's forward kinematics.
+    let mut kin = KinematicsData::new(&model);
+    model.forward_kinematics(&mut kin, &q1);
+    for (b, body) in model.bodies.iter().enumerate() {
+        let f = model.frame_id(&body.link).unwrap();
+        let err = (plant.body_pose(b).translation.vector - kin.frame_position(f)).norm();
+        assert!(err < 1e-9, "body {} off by {err}", body.link);
+    }
+}
+
+#[test]
+fn unactuated_robot_collapses_falls_freely_and_pd_holds_it() {
+    let model = locobot();
+    let q0 = standing_q(&model);
+    let mut q = vec![0.0; model.nq()];
+    let mut v = vec![0.0; model.nv()];
+    let mut limp = RobotPlant::new(&model, &q0, config()).unwrap();
+    for _ in 0..200 {
+        limp.step();
+    }
+    limp.state(&mut q, &mut v);
+    let drop_limp = q0[2] - q[2];
+    assert!(
+        drop_limp > 0.05,
+        "a limp robot must sag, dropped {drop_limp}"
+    );
+    // Free fall check: lifted 1 m, it falls ½ g t² in 0.2 s, unaffected by its joints.
+    let mut lifted = q0.clone();
+    lifted[2] += 1.0;
+    let mut fall = RobotPlant::new(&model, &lifted, config()).unwrap();
+    for _ in 0..80 {
+        fall.step();
+    }
+    fall.state(&mut q, &mut v);
+    let t = fall.time();
+    let expected = 0.5 * 9.81 * t * t;
+    assert!(
+        ((lifted[2] - q[2]) - expected).abs() < 0.01,
+        "fell {} in {t} s, expected {expected}",
+        lifted[2] - q[2]
+    );
+    // Joints held by PD sag much less.
+    let mut held = RobotPlant::new(&model, &q0, config()).unwrap();
+    let (mut fz_sum, mut n) = (0.0, 0);
+    for step in 0..1200 {
+        held.state(&mut q, &mut v);
+        // A stand-in for a controller: joint PD around the start posture.
+        let tau: Vec<f64> = (0..model.joints.len())
+            .map(|k| 400.0 * (q0[7 + k] - q[7 + k]) - 10.0 * v[6 + k])
+            .collect();
+        held.set_joint_torques(&tau).unwrap();
+        held.step();
+        if step >= 1000 {
+            fz_sum += held.contact_forces().iter().map(|f| f.z).sum::<f64>();
+            n += 1;
+        }
+    }
+    held.state(&mut q, &mut v);
+    let drop_held = q0[2] - q[2];
+    assert!(
+        drop_held < drop_limp / 2.0,
+        "PD-held dropped {drop_held}, limp {drop_limp}"
+    );
+    // At rest, the ground carries the weight.
+    let fz = fz_sum / n as f64;
+    assert!((held.engine_mass() - model.mass()).abs() < 1e-9);
+    let weight = model.mass() * 9.81;
+    assert!(
+        (fz - weight).abs() < 0.02 * weight,
+        "contact forces {fz} N vs weight {weight} N"
+    );
+}
+
+#[test]
+fn bad_inputs_are_errors() {
+    let model = locobot();
+    let q0 = standing_q(&model);
+    let bad = PlantConfig {
+        contact_frames: vec!["NO_SUCH_FOOT".into()],
+        ..PlantConfig::default()
+    };
+    assert_eq!(
+        RobotPlant::new(&model, &q0, bad).err(),
+        Some(PlantError::UnknownFrame("NO_SUCH_FOOT".into()))
+    );
+    assert!(matches!(
+        RobotPlant::new(&model, &q0[..5], config()),
+        Err(PlantError::Dimension { .. })
+    ));
+    let mut plant = RobotPlant::new(&model, &q0, config()).unwrap();
+    assert!(plant.set_joint_torques(&[1.0]).is_err());
+}
