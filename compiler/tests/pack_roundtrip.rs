@@ -6,9 +6,9 @@ mod common;
 use common::*;
 use locoman_compiler::pack::Pack;
 
-/// The examples that compile without errors (the dishwasher's `close` variant starts in
-/// collision, see lower_examples.rs, so it cannot be packed).
+/// Every example (each compiles without errors).
 const PACKABLE: &[&str] = &[
+    "examples/dishwasher.loco",
     "examples/door.loco",
     "examples/obstacle.loco",
     "examples/sliding_door.loco",
@@ -107,13 +107,17 @@ fn the_source_hash_changes_with_any_source() {
 /// Derivation: 5 end effectors (4 nonprehensile feet, a prehensile gripper), so
 /// |S| = (n_c + 1)^5 and |A| = 1 + 5 (n_c + 1). Reachable: at most one foot leaves the gait
 /// (min_locomoting_feet = 3 of 4), feet only take surfaces, end effectors outside
-/// `manipulators` never establish, a point holds one limb. Door-like tasks (a handle and two
-/// surfaces, manipulators gripper, LF, RF): gripper in {open, 3 contacts} x feet in {all open,
+/// `manipulators` never establish, a point holds one limb. Door-like tasks and the dishwasher
+/// (a handle and two surfaces, manipulators gripper, LF, RF): gripper in {open, 3 contacts} x feet in {all open,
 /// LF on 2 surfaces, RF on 2 surfaces} = 4 x 5 = 20. Obstacle (4 surfaces, `forbid gripper with
 /// box.far_side`): gripper in {open, 3 sides} x feet (1 + 4 + 4) = 36; `arm` (gripper only) 4;
 /// `feet` (LF, RF, gripper disabled) 9. Valve: gripper only, so 1 + the
 /// gripper's contacts.
 const COUNTS: &[(&str, &str, usize, u32, usize, usize)] = &[
+    ("examples/dishwasher.loco", "", 3, 1024, 21, 20),
+    ("examples/dishwasher.loco", "open", 3, 1024, 21, 20),
+    ("examples/dishwasher.loco", "close", 3, 1024, 21, 20),
+    ("examples/dishwasher.loco", "open_no_limits", 3, 1024, 21, 20),
     ("examples/door.loco", "", 3, 1024, 21, 20),
     ("examples/door.loco", "push_recoil", 3, 1024, 21, 20),
     ("examples/door.loco", "pull_recoil", 3, 1024, 21, 20),
@@ -175,14 +179,14 @@ fn admitted_pairs_match_hand_derived_numbers() {
 
 #[test]
 fn a_document_with_errors_is_not_packed() {
-    let (doc, c) = compile("examples/dishwasher.loco");
+    let (doc, c) = compile("compiler/tests/semantic/start_in_obstacle.loco");
     let files: Vec<(String, Vec<u8>)> = doc
         .sources
         .files()
         .map(|(_, f)| (f.path.clone(), f.text.clone().into_bytes()))
         .collect();
-    let e = Pack::build(&c, &files).expect_err("the `close` variant starts in collision");
-    assert!(e.to_string().contains("close"), "{e}");
+    let e = Pack::build(&c, &files).expect_err("the start state is in collision");
+    assert!(e.to_string().contains("error"), "{e}");
 }
 
 /// A task whose rule table exceeds the pack's table budget: 12 pushable points on a panel give

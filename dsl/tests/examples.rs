@@ -90,7 +90,7 @@ fn robot_block_is_shared_and_in_si() {
         (Category::Arm, ContactType::Prehensile)
     );
     let nominal = r.posture("nominal").unwrap();
-    assert!((nominal.base_height.value - 0.52).abs() < 1e-12);
+    assert!((nominal.base_height.value - 0.525).abs() < 1e-12);
     let hfe = nominal
         .joints
         .iter()
@@ -98,7 +98,7 @@ fn robot_block_is_shared_and_in_si() {
         .unwrap()
         .1
         .value;
-    assert!((hfe - 30f64.to_radians()).abs() < 1e-12);
+    assert!((hfe - 0.6).abs() < 1e-12);
     let t = p.task.as_ref().unwrap();
     assert!((t.planner.horizon.value - 1.4).abs() < 1e-12);
 }

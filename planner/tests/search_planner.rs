@@ -356,3 +356,59 @@ fn malformed_problems_are_rejected_up_front() {
         })
     ));
 }
+
+/// A solver for which every mode is infeasible.
+struct AlwaysInfeasible(PlanarTestModel);
+
+impl ModeSolver for AlwaysInfeasible {
+    type State = PlanarState;
+    type Segment = PlanarSegment;
+    fn reference_point(&self, x: &PlanarState) -> locoman_planner::search::RefPoint {
+        self.0.reference_point(x)
+    }
+    fn gate(&self, x: &PlanarState) -> Option<locoman_planner::search::GatePositions> {
+        self.0.gate(x)
+    }
+    fn solve(
+        &self,
+        _: locoman_planner::search::SegmentRequest<'_, PlanarState, PlanarSegment>,
+    ) -> Result<
+        locoman_planner::search::SegmentOutcome<PlanarState, PlanarSegment>,
+        locoman_planner::search::SegmentFailure,
+    > {
+        Err(locoman_planner::search::SegmentFailure::new(
+            "QP infeasible",
+        ))
+    }
+}
+
+#[test]
+fn a_tree_that_cannot_grow_stops_as_exhausted_with_the_failure_reasons() {
+    let s = AlwaysInfeasible(valve_world());
+    let settings = SearchSettings {
+        max_stalled_rounds: 4,
+        random_attempts: 3,
+        ..settings(0)
+    };
+    let r = Planner::new(s.0.problem(), &s, settings)
+        .unwrap()
+        .run(SearchControl::new())
+        .unwrap();
+    assert_eq!(r.stop, StopReason::Exhausted);
+    assert_eq!(r.tree.nodes().len(), 1);
+    // The root's expansion, then 3 random attempts per round for 4 rounds.
+    assert_eq!(r.stats.extensions, 1 + 4 * 3);
+    assert_eq!(r.stats.failed_solves, r.stats.segment_solves);
+    let f = r.failure().unwrap();
+    assert!(
+        f.message.contains("no tree node could be extended"),
+        "{}",
+        f.message
+    );
+    assert!(
+        f.message
+            .contains(&format!("QP infeasible ×{}", r.stats.segment_solves)),
+        "{}",
+        f.message
+    );
+}

@@ -50,6 +50,8 @@ pub struct HqpSettings {
     pub rank_tol: f64,
     /// Violation below which an inequality counts as satisfied (default 1e-9).
     pub feas_tol: f64,
+    /// clarabel's gap and feasibility tolerances (default 1e-7).
+    pub qp_tol: f64,
 }
 
 impl Default for HqpSettings {
@@ -58,6 +60,7 @@ impl Default for HqpSettings {
             damping: 1e-9,
             rank_tol: 1e-9,
             feas_tol: 1e-9,
+            qp_tol: 1e-7,
         }
     }
 }
@@ -116,7 +119,12 @@ pub fn solve(levels: &[Level], n: usize, settings: &HqpSettings) -> Result<HqpSo
                 (z0, DVector::zeros(level.c.nrows()))
             } else {
                 qp_solves += 1;
-                solve_qp(level, &hess, &grad, &x, &z_basis, &hard_c, &hard_d)?
+                let t = std::time::Instant::now();
+                let r = solve_qp(level, &hess, &grad, &x, &z_basis, &hard_c, &hard_d, settings.qp_tol)?;
+                if std::env::var_os("HQP_PROF").is_some() {
+                    eprintln!("qp {} {:?} hard_ok {hard_ok} soft_ok {soft_ok}", level.name, t.elapsed());
+                }
+                r
             }
         };
         if r > 0 {
@@ -130,7 +138,11 @@ pub fn solve(levels: &[Level], n: usize, settings: &HqpSettings) -> Result<HqpSo
             hard_d = concat(&hard_d, &relaxed);
         }
         if level.a.nrows() > 0 && r > 0 {
+            let t = std::time::Instant::now();
             z_basis = &z_basis * null_space(&az, settings.rank_tol);
+            if std::env::var_os("HQP_PROF").is_some() {
+                eprintln!("null {} {:?} r {}", level.name, t.elapsed(), z_basis.ncols());
+            }
         }
     }
     Ok(HqpSolution {
@@ -228,6 +240,7 @@ fn csc(m: &DMatrix<f64>, upper_only: bool) -> CscMatrix<f64> {
 
 /// The level's QP in (z, w): min ½ zᵀ(2H)z − 2gᵀz + ‖w‖², s.t. hard inequalities and the
 /// level's own inequalities with slack w.
+#[allow(clippy::too_many_arguments)]
 fn solve_qp(
     level: &Level,
     hess: &DMatrix<f64>,
@@ -236,6 +249,7 @@ fn solve_qp(
     z_basis: &DMatrix<f64>,
     hard_c: &DMatrix<f64>,
     hard_d: &DVector<f64>,
+    tol: f64,
 ) -> Result<(DVector<f64>, DVector<f64>), HqpError> {
     let r = z_basis.ncols();
     let ns = level.c.nrows();
@@ -269,6 +283,10 @@ fn solve_qp(
     let cones = [SupportedConeT::NonnegativeConeT(nh + ns)];
     let settings = DefaultSettings {
         verbose: false,
+        tol_gap_abs: tol,
+        tol_gap_rel: tol,
+        tol_feas: tol,
+        presolve_enable: false,
         ..DefaultSettings::default()
     };
     let mut solver = DefaultSolver::new(&csc(&p, true), &q, &csc(&a, false), &b, &cones, settings)

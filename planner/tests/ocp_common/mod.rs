@@ -88,9 +88,7 @@ pub fn generic_point(model: &CentroidalModel) -> (DVector<f64>, DVector<f64>) {
     (x, u)
 }
 
-use locoman_planner::ocp::{
-    Derivatives, OcpStructure, PeriodicGait, Phase, PhaseKind, Scheme, Se2, SwingProfile, Weights,
-};
+use locoman_planner::ocp::{Derivatives, OcpStructure, PeriodicGait, Phase, PhaseKind, Se2};
 
 pub const MU: f64 = 0.6;
 
