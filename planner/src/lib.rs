@@ -4,7 +4,7 @@
 //! [`qp`]: the QP layer (stage-wise OCP QP, structured interior-point solver, Clarabel reference).
 //! [`search`]: the outer level of the bilevel planner (contact-mode tree search, ANA*).
 
+pub mod ocp;
 pub mod plan;
 pub mod qp;
-pub mod ocp;
 pub mod search;

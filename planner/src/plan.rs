@@ -107,7 +107,9 @@ pub enum PlanError {
     Json(#[from] serde_json::Error),
     #[error("plan is not a valid binary plan: {0}")]
     Binary(String),
-    #[error("plan has format version {found}, newer than the {PLAN_FORMAT_VERSION} this build reads")]
+    #[error(
+        "plan has format version {found}, newer than the {PLAN_FORMAT_VERSION} this build reads"
+    )]
     TooNew { found: u32 },
     #[error("plan is inconsistent: {0}")]
     Invalid(String),
@@ -158,28 +160,47 @@ impl Plan {
         }
         for (i, seg) in self.segments.iter().enumerate() {
             if seg.contacts.len() != n_ee {
-                return bad(format!("segment {i} has {} contacts, expected {n_ee}", seg.contacts.len()));
+                return bad(format!(
+                    "segment {i} has {} contacts, expected {n_ee}",
+                    seg.contacts.len()
+                ));
             }
             if !(seg.t1 > seg.t0) {
-                return bad(format!("segment {i} ends at {} before it starts at {}", seg.t1, seg.t0));
+                return bad(format!(
+                    "segment {i} ends at {} before it starts at {}",
+                    seg.t1, seg.t0
+                ));
             }
             if i > 0 && (seg.t0 - self.segments[i - 1].t1).abs() > 1e-9 {
-                return bad(format!("segment {i} does not start where segment {} ends", i - 1));
+                return bad(format!(
+                    "segment {i} does not start where segment {} ends",
+                    i - 1
+                ));
             }
             let max_c = self.object_contacts.len() as u16;
             if let Some(c) = seg.contacts.iter().find(|&&c| c > max_c) {
-                return bad(format!("segment {i} names object contact {c}, the plan has {max_c}"));
+                return bad(format!(
+                    "segment {i} names object contact {c}, the plan has {max_c}"
+                ));
             }
         }
         for (i, s) in self.samples.iter().enumerate() {
             if i > 0 && !(s.t > self.samples[i - 1].t) {
-                return bad(format!("sample {i} at t = {} does not follow t = {}", s.t, self.samples[i - 1].t));
+                return bad(format!(
+                    "sample {i} at t = {} does not follow t = {}",
+                    s.t,
+                    self.samples[i - 1].t
+                ));
             }
             if s.joint_positions.len() != n_j || s.end_effectors.len() != n_ee {
-                return bad(format!("sample {i} has the wrong number of joints or end effectors"));
+                return bad(format!(
+                    "sample {i} has the wrong number of joints or end effectors"
+                ));
             }
             if s.object_positions.len() != n_o || s.object_velocities.len() != n_o {
-                return bad(format!("sample {i} has the wrong number of object coordinates"));
+                return bad(format!(
+                    "sample {i} has the wrong number of object coordinates"
+                ));
             }
             for ee in &s.end_effectors {
                 let known = ee.contact == "ground"

@@ -31,7 +31,11 @@ fn plan() -> Plan {
         variant: "push_no_recoil".into(),
         seed: 7,
         solved: true,
-        stats: PlanStats { planning_time_s: 1.5, tree_nodes: 12, ..PlanStats::default() },
+        stats: PlanStats {
+            planning_time_s: 1.5,
+            tree_nodes: 12,
+            ..PlanStats::default()
+        },
         robot: RobotHeader {
             name: "locobot".into(),
             mass: 50.0,
@@ -41,8 +45,24 @@ fn plan() -> Plan {
         object_coordinates: vec!["hinge".into()],
         object_contacts: vec!["handle".into()],
         segments: vec![
-            Segment { t0: 0.0, t1: 1.4, contacts: vec![0], action: Action { end_effector: 1, contact: 1 } },
-            Segment { t0: 1.4, t1: 2.8, contacts: vec![1], action: Action { end_effector: 0, contact: 0 } },
+            Segment {
+                t0: 0.0,
+                t1: 1.4,
+                contacts: vec![0],
+                action: Action {
+                    end_effector: 1,
+                    contact: 1,
+                },
+            },
+            Segment {
+                t0: 1.4,
+                t1: 2.8,
+                contacts: vec![1],
+                action: Action {
+                    end_effector: 0,
+                    contact: 0,
+                },
+            },
         ],
         sample_rate: 10.0,
         samples: vec![sample(0.0, "none"), sample(0.1, "handle")],

@@ -412,3 +412,39 @@ fn a_tree_that_cannot_grow_stops_as_exhausted_with_the_failure_reasons() {
         f.message
     );
 }
+
+#[test]
+fn improvement_and_bound_targets_stop_the_search() {
+    use locoman_planner::search::StopRule;
+    let world = valve_world();
+    let r = plan(
+        &world,
+        SearchSettings {
+            stop: StopRule::Improvement { relative: 0.05 },
+            max_extensions: 3000,
+            ..settings(2)
+        },
+    );
+    assert_eq!(r.stop, StopReason::ImprovementReached);
+    let (first, best) = (r.solutions[0].cost, r.best().unwrap().cost);
+    assert!(best <= 0.95 * first && r.solutions.len() >= 2);
+    // The run before the target stops one solution earlier: the target was checked.
+    let prior = &r.solutions[r.solutions.len() - 2];
+    assert!(prior.cost > 0.95 * first);
+
+    let r = plan(
+        &world,
+        SearchSettings {
+            stop: StopRule::Bound(50.0),
+            max_extensions: 3000,
+            ..settings(2)
+        },
+    );
+    assert_eq!(
+        r.stop,
+        StopReason::BoundReached,
+        "bounds {:?}",
+        r.solutions.iter().map(|s| s.bound).collect::<Vec<_>>()
+    );
+    assert!(r.bound <= 50.0 && r.bound <= r.best().unwrap().bound);
+}

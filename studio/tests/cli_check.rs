@@ -171,3 +171,13 @@ fn fmt_rewrites_checks_and_refuses_broken_files() {
     assert_eq!(std::fs::read_to_string(&broken).expect("read"), text);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn semantic_errors_that_need_the_urdf_are_reported() {
+    let o = locoman(&["check", "../compiler/tests/semantic/ee_frame_typo.loco"]);
+    assert_eq!(code(&o), 1);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("not a frame of the URDF"), "{err}");
+    assert!(err.contains("did you mean `gripper`?"), "{err}");
+    assert!(err.contains("ee_frame_typo.loco:48:"), "{err}");
+}

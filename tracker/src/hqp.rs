@@ -119,12 +119,16 @@ pub fn solve(levels: &[Level], n: usize, settings: &HqpSettings) -> Result<HqpSo
                 (z0, DVector::zeros(level.c.nrows()))
             } else {
                 qp_solves += 1;
-                let t = std::time::Instant::now();
-                let r = solve_qp(level, &hess, &grad, &x, &z_basis, &hard_c, &hard_d, settings.qp_tol)?;
-                if std::env::var_os("HQP_PROF").is_some() {
-                    eprintln!("qp {} {:?} hard_ok {hard_ok} soft_ok {soft_ok}", level.name, t.elapsed());
-                }
-                r
+                solve_qp(
+                    level,
+                    &hess,
+                    &grad,
+                    &x,
+                    &z_basis,
+                    &hard_c,
+                    &hard_d,
+                    settings.qp_tol,
+                )?
             }
         };
         if r > 0 {
@@ -138,11 +142,7 @@ pub fn solve(levels: &[Level], n: usize, settings: &HqpSettings) -> Result<HqpSo
             hard_d = concat(&hard_d, &relaxed);
         }
         if level.a.nrows() > 0 && r > 0 {
-            let t = std::time::Instant::now();
             z_basis = &z_basis * null_space(&az, settings.rank_tol);
-            if std::env::var_os("HQP_PROF").is_some() {
-                eprintln!("null {} {:?} r {}", level.name, t.elapsed(), z_basis.ncols());
-            }
         }
     }
     Ok(HqpSolution {

@@ -151,6 +151,7 @@ impl<'a, M: ModeSolver> Planner<'a, M> {
             tree: run.tree,
             solutions: run.solutions,
             stats: run.stats,
+            bound: run.bound,
         })
     }
 }

@@ -119,6 +119,9 @@ pub struct SearchResult<S, G> {
     pub solutions: Vec<Solution>,
     /// Counters and timings.
     pub stats: SearchStats,
+    /// ANA*'s suboptimality bound ε at the end: the best solution's cost is within ε of the
+    /// optimum for an admissible heuristic (∞ while no pop has bounded it).
+    pub bound: f64,
 }
 
 impl<S, G> SearchResult<S, G> {

@@ -1,8 +1,11 @@
 //! `locoman check FILE…`: load each task file with everything it `use`s, check the base task
-//! and every variant, and print the diagnostics (miette, or JSON for editors). Exit 0 when
+//! and every variant — the language's structural checks and the compiler's semantic ones
+//! (names bound to the URDF, affordances on their shapes, a collision-free start, …) — and print
+//! the diagnostics (miette, or JSON for editors). Exit 0 when
 //! no errors (warnings allowed), 1 when any file has errors, 2 when a file cannot be read.
 
 use clap::{Args, ValueEnum};
+use locoman_compiler::ir::compile_document;
 use locoman_dsl::{Diagnostic, Document, Severity, SourceLoader, SourceMap};
 use miette::{GraphicalReportHandler, GraphicalTheme, LabeledSpan, NamedSource};
 use std::io::IsTerminal;
@@ -57,7 +60,7 @@ pub fn run(args: CheckArgs) -> ExitCode {
                 continue;
             }
         };
-        let diags = doc.check(&FsLoader);
+        let diags = compile_document(&doc, &FsLoader).diagnostics;
         errors += diags
             .iter()
             .filter(|d| d.severity == Severity::Error)
