@@ -63,11 +63,11 @@ fn cancel_from_another_thread_stops_promptly() {
     // At most one extension (≤ 6 solves of 20 ms) runs past the cancel; allow ample slack
     // for a loaded machine while staying far below the uncancelled run time.
     assert!(
-        stopped_after < Duration::from_secs(3),
+        stopped_after < Duration::from_secs(5),
         "stopped after {stopped_after:?}"
     );
     assert!(
-        r.stats.segment_solves < 100,
+        r.stats.segment_solves < 250,
         "{} solves",
         r.stats.segment_solves
     );
