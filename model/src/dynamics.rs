@@ -164,12 +164,8 @@ impl RobotModel {
     ) {
         let r = dynd.ref_point;
         let rot0 = kin.rot[0];
-        let base = |x: &[f64]| Motion {
-            lin: rot0 * Vector3::new(x[0], x[1], x[2]),
-            ang: rot0 * Vector3::new(x[3], x[4], x[5]),
-        };
-        dynd.vel[0] = base(v);
-        let mut a0 = a.map_or(Motion::default(), base);
+        dynd.vel[0] = base_motion(&rot0, v);
+        let mut a0 = a.map_or(Motion::default(), |a| base_motion(&rot0, a));
         a0.lin -= gravity;
         dynd.acc[0] = a0;
         for b in 1..self.bodies.len() {
@@ -312,6 +308,15 @@ impl RobotModel {
         let ab = dynd.bias_acc[b];
         let vp = vb.lin + vb.ang.cross(&d);
         (ab.lin + ab.ang.cross(&d) + vb.ang.cross(&vp), ab.ang)
+    }
+}
+
+/// A base velocity or acceleration (base frame, first six entries of `x`) in world axes.
+#[inline]
+fn base_motion(rot0: &nalgebra::Matrix3<f64>, x: &[f64]) -> Motion {
+    Motion {
+        lin: rot0 * Vector3::new(x[0], x[1], x[2]),
+        ang: rot0 * Vector3::new(x[3], x[4], x[5]),
     }
 }
 
