@@ -42,8 +42,9 @@ impl Level {
 /// Solver settings.
 #[derive(Debug, Clone, Copy)]
 pub struct HqpSettings {
-    /// Tikhonov damping of each level's least squares, relative to its Hessian (default 1e-9):
-    /// keeps rank-deficient levels well posed without changing well-posed ones visibly.
+    /// Tikhonov damping of a level's QP Hessian, relative to its largest diagonal entry (default
+    /// 1e-9): keeps rank-deficient levels strictly convex for the interior-point solver. The
+    /// fast path uses the exact minimum-norm least-squares solution instead.
     pub damping: f64,
     /// Eigenvalue threshold, relative to the largest, below which a direction is in a task's
     /// null space (default 1e-9).
@@ -98,20 +99,19 @@ pub fn solve(levels: &[Level], n: usize, settings: &HqpSettings) -> Result<HqpSo
         let r = z_basis.ncols();
         let az = &level.a * &z_basis;
         let rhs = &level.b - &level.a * &x;
-        let (z, w) = if r == 0 {
-            (DVector::zeros(0), DVector::zeros(level.c.nrows()))
+        // The least-squares minimiser (minimum norm) and the task's null space, from one
+        // eigendecomposition of the reduced Gram matrix.
+        let gram = az.transpose() * &az;
+        let grad = az.transpose() * &rhs;
+        let (z0, null) = if r == 0 || level.a.nrows() == 0 {
+            (DVector::zeros(r), None)
         } else {
-            let mut hess = az.transpose() * &az;
-            let scale = hess.diagonal().amax().max(1.0);
-            for i in 0..r {
-                hess[(i, i)] += settings.damping * scale;
-            }
-            let grad = az.transpose() * &rhs;
-            let z0 = hess
-                .clone()
-                .cholesky()
-                .map(|ch| ch.solve(&grad))
-                .unwrap_or_else(|| DVector::zeros(r));
+            let (z0, null) = pseudo_solve(&gram, &grad, settings.rank_tol);
+            (z0, Some(null))
+        };
+        let (z, w) = if r == 0 {
+            (z0, DVector::zeros(level.c.nrows()))
+        } else {
             let x0 = &x + &z_basis * &z0;
             let hard_ok = max_violation(&hard_c, &hard_d, &x0) <= settings.feas_tol;
             let soft_ok = max_violation(&level.c, &level.d, &x0) <= settings.feas_tol;
@@ -119,6 +119,11 @@ pub fn solve(levels: &[Level], n: usize, settings: &HqpSettings) -> Result<HqpSo
                 (z0, DVector::zeros(level.c.nrows()))
             } else {
                 qp_solves += 1;
+                let mut hess = gram;
+                let scale = hess.diagonal().amax().max(1.0);
+                for i in 0..r {
+                    hess[(i, i)] += settings.damping * scale;
+                }
                 solve_qp(
                     level,
                     &hess,
@@ -141,8 +146,8 @@ pub fn solve(levels: &[Level], n: usize, settings: &HqpSettings) -> Result<HqpSo
             hard_c = stack(&hard_c, &level.c);
             hard_d = concat(&hard_d, &relaxed);
         }
-        if level.a.nrows() > 0 && r > 0 {
-            z_basis = &z_basis * null_space(&az, settings.rank_tol);
+        if let Some(null) = null {
+            z_basis = &z_basis * null;
         }
     }
     Ok(HqpSolution {
@@ -202,19 +207,31 @@ fn concat(a: &DVector<f64>, b: &DVector<f64>) -> DVector<f64> {
     out
 }
 
-/// An orthonormal basis of the null space of `m` (columns), from the eigenvectors of mᵀm.
-fn null_space(m: &DMatrix<f64>, rank_tol: f64) -> DMatrix<f64> {
-    let gram = m.transpose() * m;
-    let eig = gram.symmetric_eigen();
-    let top = eig.eigenvalues.amax();
-    let keep: Vec<usize> = (0..eig.eigenvalues.len())
-        .filter(|&i| eig.eigenvalues[i] <= rank_tol * top.max(1e-300))
-        .collect();
-    let mut out = DMatrix::zeros(m.ncols(), keep.len());
-    for (j, &i) in keep.iter().enumerate() {
-        out.set_column(j, &eig.eigenvectors.column(i));
+/// The minimum-norm solution of `gram z = grad` and an orthonormal basis of `gram`'s null space
+/// (eigenvalues at most `rank_tol` × the largest).
+fn pseudo_solve(
+    gram: &DMatrix<f64>,
+    grad: &DVector<f64>,
+    rank_tol: f64,
+) -> (DVector<f64>, DMatrix<f64>) {
+    let eig = gram.clone().symmetric_eigen();
+    let top = eig.eigenvalues.amax().max(1e-300);
+    let mut z = DVector::zeros(gram.nrows());
+    let mut keep = Vec::new();
+    for i in 0..eig.eigenvalues.len() {
+        let lambda = eig.eigenvalues[i];
+        let vi = eig.eigenvectors.column(i);
+        if lambda > rank_tol * top {
+            z += vi * (vi.dot(grad) / lambda);
+        } else {
+            keep.push(i);
+        }
     }
-    out
+    let mut null = DMatrix::zeros(gram.nrows(), keep.len());
+    for (j, &i) in keep.iter().enumerate() {
+        null.set_column(j, &eig.eigenvectors.column(i));
+    }
+    (z, null)
 }
 
 /// Dense upper triangle (or whole matrix) to CSC.
