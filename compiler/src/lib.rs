@@ -63,6 +63,7 @@ pub use contact::{
 };
 pub use error::{CatalogError, NotationError, QueryError, RuleConfigError, TableError};
 pub use rules::{
-    ContactCap, Explanation, ForbidPairing, GateContext, GateFns, Origin, Outcome, Pass, Reason,
-    Rule, RuleConfig, RuleId, RuleKind, RuleSet, RuleTable, Stage, Step, Verdict, Violation,
+    ContactCap, Explanation, ForbidPairing, GateContext, GateFns, GatePositions, Origin, Outcome,
+    Pass, Reason, Rule, RuleConfig, RuleId, RuleKind, RuleSet, RuleTable, Stage, Step, Verdict,
+    Violation,
 };

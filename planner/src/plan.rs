@@ -165,7 +165,7 @@ impl Plan {
                     seg.contacts.len()
                 ));
             }
-            if !(seg.t1 > seg.t0) {
+            if seg.t1.partial_cmp(&seg.t0) != Some(std::cmp::Ordering::Greater) {
                 return bad(format!(
                     "segment {i} ends at {} before it starts at {}",
                     seg.t1, seg.t0
@@ -185,7 +185,8 @@ impl Plan {
             }
         }
         for (i, s) in self.samples.iter().enumerate() {
-            if i > 0 && !(s.t > self.samples[i - 1].t) {
+            if i > 0 && s.t.partial_cmp(&self.samples[i - 1].t) != Some(std::cmp::Ordering::Greater)
+            {
                 return bad(format!(
                     "sample {i} at t = {} does not follow t = {}",
                     s.t,
@@ -205,7 +206,7 @@ impl Plan {
             for ee in &s.end_effectors {
                 let known = ee.contact == "ground"
                     || ee.contact == "none"
-                    || self.object_contacts.iter().any(|c| *c == ee.contact);
+                    || self.object_contacts.contains(&ee.contact);
                 if !known {
                     return bad(format!("sample {i} names unknown contact `{}`", ee.contact));
                 }

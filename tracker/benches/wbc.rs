@@ -1,6 +1,8 @@
 //! One whole-body-controller step (dynamics, task assembly, cascaded QPs, inverse dynamics) for
-//! locobot standing on four feet and holding its gripper: at the nominal stance (every level on
-//! the unconstrained fast path) and with a torque limit active (clarabel solves a level).
+//! locobot on four feet holding its gripper, in three situations: quiet standing (every level
+//! takes the unconstrained fast path), tracking a 2 cm base / gripper offset (friction and
+//! force bounds bind, clarabel solves two levels), and the same with torque limits binding.
+//! Also CRBA + RNEA alone, for scale.
 //! Run: `cargo bench -p locoman-tracker --bench wbc`.
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
@@ -78,13 +80,41 @@ fn bench(c: &mut Criterion) {
         .map(|i| 0.05 * ((i % 5) as f64 - 2.0))
         .collect();
     let mut group = c.benchmark_group("wbc");
+    // Quiet standing: the reference is the current state.
+    let mut still = reference.clone();
+    still.base.position = Vector3::new(q[0], q[1], q[2]);
+    still.frames[0].position -= Vector3::new(0.02, 0.0, 0.0);
+    let zero = vec![0.0; model.nv()];
+    let qp = wbc.step(&q, &zero, &still).unwrap().qp_solves;
+    eprintln!("quiet standing: {qp} QP solves");
     group
         .sample_size(30)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
+    group.bench_function("step_locobot_standing", |b| {
+        b.iter(|| {
+            black_box(
+                wbc.step(black_box(&q), black_box(&zero), &still)
+                    .unwrap()
+                    .tau[0],
+            )
+        })
+    });
+    {
+        use locoman_model::dynamics::DynamicsData;
+        let mut kin = KinematicsData::new(&model);
+        let mut dynd = DynamicsData::new(&model);
+        group.bench_function("crba_rnea_locobot", |b| {
+            b.iter(|| {
+                model.forward_kinematics(&mut kin, black_box(&q));
+                model.mass_matrix(&kin, &mut dynd);
+                black_box(model.inverse_dynamics(&kin, &mut dynd, &v, &v)[0])
+            })
+        });
+    }
     let qp = wbc.step(&q, &v, &reference).unwrap().qp_solves;
-    eprintln!("nominal stance: {qp} QP solves");
-    group.bench_function("step_locobot_stance", |b| {
+    eprintln!("tracking offset: {qp} QP solves");
+    group.bench_function("step_locobot_tracking_offset", |b| {
         b.iter(|| {
             black_box(
                 wbc.step(black_box(&q), black_box(&v), &reference)

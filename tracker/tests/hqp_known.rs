@@ -25,9 +25,8 @@ fn higher_priority_wins_a_conflict() {
         2,
     );
     let s = solve(&[l1, l2], 2, &HqpSettings::default()).unwrap();
-    // Exact up to the documented Tikhonov damping (1e-9 relative).
     assert!(
-        (s.x[0] + s.x[1] - 2.0).abs() < 1e-7,
+        (s.x[0] + s.x[1] - 2.0).abs() < 1e-9,
         "level 1 violated: {}",
         s.x
     );

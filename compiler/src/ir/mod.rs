@@ -31,8 +31,8 @@ use locoman_model::RobotModel;
 use locoman_model::object::ObjectModel;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use crate::contact::{AffordanceId, EndEffectorId, StateIndex};
-use crate::rules::{GateContext, RuleSet};
+use crate::contact::StateIndex;
+use crate::rules::{GatePositions, RuleSet};
 
 /// Why IR data does not make a valid problem (a corrupted or hand-edited pack).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -122,7 +122,7 @@ impl ProblemIr {
 
     /// Positions for the reach gate at the start state x₀ (limb roots from forward kinematics
     /// at the start configuration, affordances at the objects' start coordinates).
-    pub fn start_gate(&self) -> StartGate {
+    pub fn start_gate(&self) -> GatePositions {
         start::gate_at_start(self)
     }
 }
@@ -144,29 +144,5 @@ impl<'de> Deserialize<'de> for ProblemIr {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         let data = IrData::deserialize(deserializer)?;
         ProblemIr::from_data(data).map_err(serde::de::Error::custom)
-    }
-}
-
-/// World positions at the start state, for [`crate::RuleTable::admitted`]'s reach gate.
-#[derive(Clone, Debug, PartialEq)]
-pub struct StartGate {
-    /// Limb root (hip or shoulder) per end effector.
-    pub limb_roots: Vec<[f64; 3]>,
-    /// Position per catalog affordance.
-    pub affordances: Vec<[f64; 3]>,
-}
-
-impl GateContext for StartGate {
-    fn limb_root(&self, e: EndEffectorId) -> [f64; 3] {
-        self.limb_roots
-            .get(e.index())
-            .copied()
-            .unwrap_or([f64::NAN; 3])
-    }
-    fn affordance_position(&self, c: AffordanceId) -> [f64; 3] {
-        self.affordances
-            .get(c.index())
-            .copied()
-            .unwrap_or([f64::NAN; 3])
     }
 }

@@ -11,9 +11,10 @@ use locoman_model::nalgebra::{
 };
 use locoman_model::{KinematicsData, RobotModel};
 
+use super::ProblemIr;
 use super::data::*;
 use super::models::collision_body;
-use super::{ProblemIr, StartGate};
+use crate::rules::GatePositions;
 
 /// Overlaps deeper than this (m) at the start are errors; shapes that touch (a door in its
 /// frame, a foot on a step) come out within GJK's tolerance of zero.
@@ -265,7 +266,7 @@ fn variant_prefix(ir: &ProblemIr) -> String {
 }
 
 /// Limb roots and affordance positions at the start.
-pub(crate) fn gate_at_start(ir: &ProblemIr) -> StartGate {
+pub(crate) fn gate_at_start(ir: &ProblemIr) -> GatePositions {
     let data = ir.data();
     let model = ir.robot_model();
     let mut kin = KinematicsData::new(model);
@@ -283,7 +284,7 @@ pub(crate) fn gate_at_start(ir: &ProblemIr) -> StartGate {
             affordances.push(om.affordance_pose(&q, k).translation.vector.into());
         }
     }
-    StartGate {
+    GatePositions {
         limb_roots,
         affordances,
     }

@@ -23,6 +23,32 @@ pub trait GateContext {
     fn affordance_position(&self, c: AffordanceId) -> [f64; 3];
 }
 
+/// World positions at one continuous state, stored: what the compiler computes at the start
+/// state and the planner at each tree node. A missing entry reads as NaN, which no reach test
+/// admits.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GatePositions {
+    /// Limb root (hip or shoulder) per end effector, m.
+    pub limb_roots: Vec<[f64; 3]>,
+    /// Position per catalog object contact, m.
+    pub affordances: Vec<[f64; 3]>,
+}
+
+impl GateContext for GatePositions {
+    fn limb_root(&self, e: EndEffectorId) -> [f64; 3] {
+        self.limb_roots
+            .get(e.index())
+            .copied()
+            .unwrap_or([f64::NAN; 3])
+    }
+    fn affordance_position(&self, c: AffordanceId) -> [f64; 3] {
+        self.affordances
+            .get(c.index())
+            .copied()
+            .unwrap_or([f64::NAN; 3])
+    }
+}
+
 /// A [`GateContext`] made of two closures.
 pub struct GateFns<R, P> {
     /// Limb root positions.

@@ -18,7 +18,7 @@ mod user;
 
 pub use config::{ContactCap, ForbidPairing, RuleConfig};
 pub use explain::{Explanation, Finding, Outcome, StateListing};
-pub use gate::{GateContext, GateFns, Step};
+pub use gate::{GateContext, GateFns, GatePositions, Step};
 pub use rule::{
     Origin, Pass, Reason, Rule, RuleId, RuleKind, RuleOutcome, Stage, Verdict, Violation,
 };

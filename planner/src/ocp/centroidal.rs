@@ -18,11 +18,20 @@
 //! The same evaluation also yields what the contact terms need: end-effector positions, world
 //! velocities and their Jacobians with respect to `x` and `u` (velocity `J_i T q̇(x, u)`).
 //!
+//! With an object ([`CentroidalModel::with_object`]) the state also carries `(q_o, v_o)`:
+//! `q̇_o = v_o`, `v̇_o = M_o⁻¹ (τ_passive(q_o, v_o) + Σ_(e,c) J_c(q_o)ᵀ w_{o,e})`, summed over the
+//! mode's active object contacts ([`ObjectLoad`], given per evaluation). `u` holds the wrench
+//! acting *on the robot* at `p_e`; the object receives the reaction at the same point,
+//! `−(f, τ)`, transported to the affordance origin `a_c(q_o)`:
+//! `w_{o,e} = −(f, τ + (p_e − a_c) × f)`. The robot's centroidal rows are therefore unchanged:
+//! the reaction on the robot is the input wrench itself.
+//!
 //! Invariant: after [`CentroidalModel::evaluate`] every field of [`NodeEval`] refers to the
 //! evaluated `(x, u)`; derivative fields are valid only when derivatives were requested.
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Matrix6xX, Vector3, Vector6};
 
+use locoman_model::object::{AppliedWrench, ObjectModel};
 use locoman_model::{KinematicsData, RobotModel};
 
 use super::OcpError;
@@ -51,6 +60,17 @@ pub struct CentroidalModel {
     layout: Layout,
     mass: f64,
     gravity: Vector3<f64>,
+    object: Option<ObjectModel>,
+}
+
+/// An active object contact of a mode: end effector `ee` presses on (or holds) affordance
+/// `affordance` of the model's object, so their wrenches couple the two dynamics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct ObjectLoad {
+    /// End-effector index (input order).
+    pub ee: usize,
+    /// Affordance index in the object model.
+    pub affordance: usize,
 }
 
 /// Scratch space of one evaluation (the model's kinematics workspace and temporaries).
@@ -133,7 +153,52 @@ impl CentroidalModel {
             layout,
             mass,
             gravity: Vector3::new(0.0, 0.0, -GRAVITY),
+            object: None,
         })
+    }
+
+    /// The same robot with a manipulated object: the state gains `(q_o, v_o)`.
+    pub fn with_object(mut self, object: ObjectModel) -> Self {
+        self.layout =
+            Layout::with_object(self.layout.nj, self.layout.contacts.clone(), object.nq());
+        self.object = Some(object);
+        self
+    }
+
+    /// The object model, if any.
+    pub fn object(&self) -> Option<&ObjectModel> {
+        self.object.as_ref()
+    }
+
+    /// Object coordinates `q_o` of state `x` (empty without an object).
+    pub fn object_coordinates(&self, x: &[f64]) -> DVector<f64> {
+        let l = &self.layout;
+        DVector::from_column_slice(&x[l.object_q()..l.object_q() + l.no])
+    }
+
+    /// Object velocities `v_o` of state `x` (empty without an object).
+    pub fn object_velocities(&self, x: &[f64]) -> DVector<f64> {
+        let l = &self.layout;
+        DVector::from_column_slice(&x[l.object_v()..l.object_v() + l.no])
+    }
+
+    /// Check the loads of a mode against the model (end effector and affordance exist, no
+    /// object contact without an object).
+    pub fn check_loads(&self, loads: &[ObjectLoad]) -> Result<(), OcpError> {
+        for l in loads {
+            let Some(obj) = &self.object else {
+                return Err(OcpError::Structure(
+                    "an object contact is planned but the model has no object".into(),
+                ));
+            };
+            if l.ee >= self.ees.len() || l.affordance >= obj.affordances().len() {
+                return Err(OcpError::Structure(format!(
+                    "object contact (end effector {}, affordance {}) is out of range",
+                    l.ee, l.affordance
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// The underlying multibody model.
@@ -315,6 +380,20 @@ impl CentroidalModel {
         deriv: Derivatives,
         out: &mut NodeEval,
     ) -> Result<(), OcpError> {
+        self.evaluate_with(ws, x, u, &[], deriv, out)
+    }
+
+    /// [`Self::evaluate`] with the mode's active object contacts `loads` driving the object
+    /// (see the module doc; indices are checked by [`Self::check_loads`]).
+    pub fn evaluate_with(
+        &self,
+        ws: &mut ModelWorkspace,
+        x: &[f64],
+        u: &[f64],
+        loads: &[ObjectLoad],
+        deriv: Derivatives,
+        out: &mut NodeEval,
+    ) -> Result<(), OcpError> {
         let lay = &self.layout;
         let (nx, nj) = (lay.nx(), lay.nj);
         debug_assert_eq!(x.len(), nx);
@@ -400,6 +479,13 @@ impl CentroidalModel {
         out.f.fixed_rows_mut::<3>(Layout::H_ANG).copy_from(&ha);
         out.f.fixed_rows_mut::<6>(Layout::BASE_POS).copy_from(&vb);
         out.f.rows_mut(Layout::JOINTS, nj).copy_from_slice(vj);
+        let obj_wrenches = self.object_wrenches(x, u, loads, &out.ee_pos);
+        if let Some(obj) = &self.object {
+            let (qo, vo) = (self.object_coordinates(x), self.object_velocities(x));
+            let acc = obj.forward_dynamics(&qo, &vo, &obj_wrenches);
+            out.f.rows_mut(lay.object_q(), lay.no).copy_from(&vo);
+            out.f.rows_mut(lay.object_v(), lay.no).copy_from(&acc);
+        }
 
         // End-effector velocities J_i v.
         robot.compute_velocities(&mut ws.data, &ws.v);
@@ -531,7 +617,92 @@ impl CentroidalModel {
             blk += dv;
             out.ee_vel_u[i].copy_from(&vu);
         }
+        self.object_derivatives(x, u, loads, &obj_wrenches, out);
         Ok(())
+    }
+
+    /// The wrenches `w_{o,e}` the object receives from the active contacts (module doc).
+    fn object_wrenches(
+        &self,
+        x: &[f64],
+        u: &[f64],
+        loads: &[ObjectLoad],
+        ee_pos: &[Vector3<f64>],
+    ) -> Vec<AppliedWrench> {
+        let Some(obj) = &self.object else {
+            return Vec::new();
+        };
+        let qo = self.object_coordinates(x);
+        loads
+            .iter()
+            .map(|l| {
+                let (f, tau) = self.input_wrench(u, l.ee);
+                let a = obj.affordance_pose(&qo, l.affordance).translation.vector;
+                let torque = tau + (ee_pos[l.ee] - a).cross(&f);
+                AppliedWrench {
+                    affordance: l.affordance,
+                    wrench: Vector6::new(-f.x, -f.y, -f.z, -torque.x, -torque.y, -torque.z),
+                }
+            })
+            .collect()
+    }
+
+    /// Force and torque (zero for point contacts) of end effector `e` in `u`.
+    fn input_wrench(&self, u: &[f64], e: usize) -> (Vector3<f64>, Vector3<f64>) {
+        let o = self.layout.wrench(e);
+        let f = Vector3::new(u[o], u[o + 1], u[o + 2]);
+        let tau = if self.ees[e].kind == ContactKind::Wrench {
+            Vector3::new(u[o + 3], u[o + 4], u[o + 5])
+        } else {
+            Vector3::zeros()
+        };
+        (f, tau)
+    }
+
+    /// Rows `(q̇_o, v̇_o)` of `∂f/∂x`, `∂f/∂u` (needs `out.ee_pos_x` already written).
+    fn object_derivatives(
+        &self,
+        x: &[f64],
+        u: &[f64],
+        loads: &[ObjectLoad],
+        wrenches: &[AppliedWrench],
+        out: &mut NodeEval,
+    ) {
+        let Some(obj) = &self.object else { return };
+        let lay = &self.layout;
+        let (no, oq, ov) = (lay.no, lay.object_q(), lay.object_v());
+        let (qo, vo) = (self.object_coordinates(x), self.object_velocities(x));
+        let d = obj.forward_dynamics_derivatives(&qo, &vo, wrenches);
+        for i in 0..no {
+            out.fx[(oq + i, ov + i)] = 1.0;
+        }
+        out.fx.view_mut((ov, oq), (no, no)).copy_from(&d.d_q);
+        out.fx.view_mut((ov, ov), (no, no)).copy_from(&d.d_v);
+        for (l, dw) in loads.iter().zip(&d.d_wrench) {
+            // dw = M⁻¹ J_cᵀ (no × 6); w = −(f, τ + (p_e − a_c) × f).
+            let (f, _) = self.input_wrench(u, l.ee);
+            let a_jac = obj.affordance_jacobian(&qo, l.affordance);
+            let a = obj.affordance_pose(&qo, l.affordance).translation.vector;
+            let r = out.ee_pos[l.ee] - a;
+            let dw_lin = dw.columns(0, 3).into_owned();
+            let dw_ang = dw.columns(3, 3).into_owned();
+            let sf = skew(&f);
+            // Through a_c(q_o): ∂w_ang/∂q_o = −[f]× J_lin.
+            let jl = DMatrix::from_fn(3, no, |i, j| a_jac[(i, j)]);
+            let mut blk = out.fx.view_mut((ov, oq), (no, no));
+            blk -= &dw_ang * (sf * &jl);
+            // Through p_e(x): ∂w_ang/∂x = [f]× ∂p_e/∂x.
+            let cross = &dw_ang * (sf * &out.ee_pos_x[l.ee]);
+            let mut blk = out.fx.rows_mut(ov, no);
+            blk += cross;
+            // Inputs: ∂w/∂f = (−I, −[r]×), ∂w/∂τ = (0, −I).
+            let o = lay.wrench(l.ee);
+            let df = -(&dw_lin) - &dw_ang * skew(&r);
+            out.fu.view_mut((ov, o), (no, 3)).copy_from(&df);
+            if self.ees[l.ee].kind == ContactKind::Wrench {
+                out.fu.view_mut((ov, o + 3), (no, 3)).copy_from(&(-&dw_ang));
+            }
+        }
     }
 }
 

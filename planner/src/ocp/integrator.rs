@@ -10,7 +10,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::OcpError;
-use super::centroidal::{CentroidalModel, Derivatives, ModelWorkspace, NodeEval};
+use super::centroidal::{CentroidalModel, Derivatives, ModelWorkspace, NodeEval, ObjectLoad};
 
 /// The integration scheme of each shooting interval.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -70,6 +70,22 @@ impl Shooting {
         dt: f64,
         deriv: Derivatives,
     ) -> Result<(), OcpError> {
+        self.step_with(model, ws, scheme, x, u, &[], dt, deriv)
+    }
+
+    /// [`Self::step`] with the mode's active object contacts driving the object.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step_with(
+        &mut self,
+        model: &CentroidalModel,
+        ws: &mut ModelWorkspace,
+        scheme: Scheme,
+        x: &DVector<f64>,
+        u: &DVector<f64>,
+        loads: &[ObjectLoad],
+        dt: f64,
+        deriv: Derivatives,
+    ) -> Result<(), OcpError> {
         // (c_s, weight_s): stage s is evaluated at x + c_s·dt·k_{s−1}.
         let (cs, ws_): (&[f64], &[f64]) = match scheme {
             Scheme::Rk2 => (&[0.0, 1.0], &[0.5, 0.5]),
@@ -89,10 +105,11 @@ impl Shooting {
             if s > 0 {
                 self.xs.axpy(cs[s] * dt, &self.stages[s - 1].f, 1.0);
             }
-            model.evaluate(
+            model.evaluate_with(
                 ws,
                 self.xs.as_slice(),
                 u.as_slice(),
+                loads,
                 deriv,
                 &mut self.stages[s],
             )?;

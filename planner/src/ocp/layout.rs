@@ -1,7 +1,8 @@
 //! Where each quantity lives in the OCP state `x` and input `u`.
 //!
-//! `x = (h̄, q_b, q_j)` with `h̄ = [v_com; L/m]` (6, world axes, `L` about the CoM), base pose
-//! `q_b = (p, e)` (position, ZYX Euler yaw-pitch-roll), joint positions `q_j` (model order).
+//! `x = (h̄, q_b, q_j, q_o, v_o)` with `h̄ = [v_com; L/m]` (6, world axes, `L` about the CoM), base pose
+//! `q_b = (p, e)` (position, ZYX Euler yaw-pitch-roll), joint positions `q_j` (model order),
+//! then, when the model carries an object, its coordinates `q_o` and velocities `v_o` (`n_o` each).
 //! `u = (w_1 … w_ne, v_j)`: one contact wrench per end effector in world axes — 3 entries
 //! (force) for a point contact, 6 (force, torque) for a wrench contact — then joint velocities.
 //!
@@ -34,6 +35,8 @@ pub struct Layout {
     pub nj: usize,
     /// Contact kind of each end effector, in input order.
     pub contacts: Vec<ContactKind>,
+    /// Number of object coordinates `n_o` (0 without an object).
+    pub no: usize,
     offsets: Vec<usize>,
     n_wrench: usize,
 }
@@ -51,8 +54,13 @@ impl Layout {
     /// `q_e = (p, e, q_j)` minus 6.
     pub const JOINTS: usize = 12;
 
-    /// A layout for `nj` joints and the given end effectors.
+    /// A layout for `nj` joints and the given end effectors, without an object.
     pub fn new(nj: usize, contacts: Vec<ContactKind>) -> Self {
+        Self::with_object(nj, contacts, 0)
+    }
+
+    /// A layout for `nj` joints, the given end effectors and an object of `no` coordinates.
+    pub fn with_object(nj: usize, contacts: Vec<ContactKind>, no: usize) -> Self {
         let mut offsets = Vec::with_capacity(contacts.len());
         let mut off = 0;
         for c in &contacts {
@@ -62,6 +70,7 @@ impl Layout {
         Layout {
             nj,
             contacts,
+            no,
             offsets,
             n_wrench: off,
         }
@@ -69,7 +78,17 @@ impl Layout {
 
     /// State dimension.
     pub fn nx(&self) -> usize {
+        Self::JOINTS + self.nj + 2 * self.no
+    }
+
+    /// Offset of the object coordinates `q_o` in `x`.
+    pub fn object_q(&self) -> usize {
         Self::JOINTS + self.nj
+    }
+
+    /// Offset of the object velocities `v_o` in `x`.
+    pub fn object_v(&self) -> usize {
+        Self::JOINTS + self.nj + self.no
     }
 
     /// Input dimension.

@@ -38,7 +38,7 @@ pub mod structure;
 pub mod terms;
 
 pub use centroidal::{
-    CentroidalModel, Derivatives, EndEffector, GRAVITY, ModelWorkspace, NodeEval,
+    CentroidalModel, Derivatives, EndEffector, GRAVITY, ModelWorkspace, NodeEval, ObjectLoad,
 };
 pub use gait::{PeriodicGait, SwingProfile};
 pub use integrator::{Scheme, Shooting};

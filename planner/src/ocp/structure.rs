@@ -41,6 +41,43 @@ pub enum PhaseKind {
     },
     /// No contact and no motion constraint (an arm moving freely): zero wrench.
     Free,
+    /// A closed nonprehensile contact on affordance `affordance` of the object (a point or a
+    /// surface): sticking (the end effector keeps its place in the affordance frame), force
+    /// in the exact friction cone about the affordance's outward normal (so unilateral), zero
+    /// torque; on a surface the contact point stays inside the rectangle. The end effector's
+    /// wrench drives the object's dynamics (reaction `−w`).
+    ///
+    /// `establish = true` makes this phase the second half of an establishing action: at its
+    /// first node the end effector must be on the affordance (`p_e = a_c(q_o)` for a point,
+    /// on the plane and inside the rectangle for a surface); the phase before it is `Free`.
+    /// Breaking a contact is this phase followed by [`PhaseKind::Release`].
+    Nonprehensile {
+        /// Affordance index in the object model.
+        affordance: usize,
+        /// Friction coefficient.
+        mu: f64,
+        /// Whether the contact is made at this phase's start (see above).
+        #[serde(default)]
+        establish: bool,
+    },
+    /// After breaking the contact with `affordance`: zero wrench, free motion, and at the
+    /// phase's last node the end effector at least `clearance` off the affordance plane.
+    Release {
+        /// Affordance index in the object model.
+        affordance: usize,
+        /// Distance along the outward normal at the end of the phase, m.
+        clearance: f64,
+    },
+}
+
+impl PhaseKind {
+    /// The affordance this phase's end effector presses on, if it drives the object.
+    pub fn object_contact(&self) -> Option<usize> {
+        match *self {
+            PhaseKind::Nonprehensile { affordance, .. } => Some(affordance),
+            _ => None,
+        }
+    }
 }
 
 /// One phase `[t0, t1)` of an end effector.
@@ -81,6 +118,25 @@ pub struct Weights {
     pub torque: f64,
     /// Joint velocities towards zero.
     pub joint_velocity: f64,
+    /// Object coordinates tracking the interpolated object reference.
+    #[serde(default = "default_object")]
+    pub object: f64,
+    /// Object velocities towards the reference rate.
+    #[serde(default = "default_object_velocity")]
+    pub object_velocity: f64,
+    /// Terminal object coordinates towards the object target.
+    #[serde(default = "default_terminal_object")]
+    pub terminal_object: f64,
+}
+
+fn default_object() -> f64 {
+    100.0
+}
+fn default_object_velocity() -> f64 {
+    1.0
+}
+fn default_terminal_object() -> f64 {
+    500.0
 }
 
 impl Default for Weights {
@@ -99,6 +155,9 @@ impl Default for Weights {
             force: 1e-3,
             torque: 1e-2,
             joint_velocity: 0.5,
+            object: default_object(),
+            object_velocity: default_object_velocity(),
+            terminal_object: default_terminal_object(),
         }
     }
 }
@@ -140,6 +199,10 @@ pub struct OcpStructure {
     pub swing_gain: f64,
     /// Whether joint position and velocity limits of the model are imposed.
     pub joint_limits: bool,
+    /// The object part of `r̃`: target object coordinates at the end of the segment (empty
+    /// without an object). The stage reference interpolates from the initial coordinates.
+    #[serde(default)]
+    pub object_target: Vec<f64>,
 }
 
 impl OcpStructure {
@@ -164,6 +227,7 @@ impl OcpStructure {
             swing: SwingProfile::default(),
             swing_gain: 10.0,
             joint_limits: true,
+            object_target: Vec::new(),
         }
     }
 
@@ -281,6 +345,30 @@ impl OcpStructure {
                         }
                     }
                     PhaseKind::Free => {}
+                    PhaseKind::Nonprehensile { mu, establish, .. } => {
+                        if layout.no == 0 {
+                            return bad(format!(
+                                "end effector {e}, phase {i}: an object contact needs an object"
+                            ));
+                        }
+                        if !(mu.is_finite() && mu > 0.0) {
+                            return bad(format!("end effector {e}, phase {i}: mu {mu}"));
+                        }
+                        let before_free = i > 0 && phases[i - 1].kind == PhaseKind::Free;
+                        if establish && !before_free {
+                            return bad(format!(
+                                "end effector {e}, phase {i}: establishing needs a free phase before"
+                            ));
+                        }
+                    }
+                    PhaseKind::Release { clearance, .. } => {
+                        let after = i > 0 && phases[i - 1].kind.object_contact().is_some();
+                        if !(clearance.is_finite() && clearance >= 0.0) || !after {
+                            return bad(format!(
+                                "end effector {e}, phase {i}: a release follows an object contact and has a clearance ≥ 0"
+                            ));
+                        }
+                    }
                 }
                 t = p.t1;
             }
@@ -304,6 +392,9 @@ impl OcpStructure {
             w.force,
             w.torque,
             w.joint_velocity,
+            w.object,
+            w.object_velocity,
+            w.terminal_object,
         ]);
         for v in all {
             if !(v.is_finite() && v >= 0.0) {
@@ -312,6 +403,15 @@ impl OcpStructure {
         }
         if !(w.force > 0.0 && w.torque > 0.0 && w.joint_velocity > 0.0) {
             return bad("input weights must be > 0 (the QP needs R ≻ 0)".into());
+        }
+        if self.object_target.len() != layout.no
+            || self.object_target.iter().any(|v| !v.is_finite())
+        {
+            return bad(format!(
+                "object_target has {} entries for {} object coordinates (all finite)",
+                self.object_target.len(),
+                layout.no
+            ));
         }
         if !(self.swing_gain.is_finite() && self.swing_gain >= 0.0) {
             return bad(format!(

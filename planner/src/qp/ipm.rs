@@ -166,8 +166,10 @@ pub struct IpmSolver {
     layout: Layout,
     ws: Vec<Ws>,
     riccati: Riccati,
+    /// The stage matrices the Riccati recursion factors: `hpen + Tᵀ(WᵀW)⁻¹T`.
     hw: Vec<DMatrix<f64>>,
-    peq: Vec<DMatrix<f64>>,
+    /// Cost Hessian plus the equality penalty, `H + CᵀC/δ` (fixed during a solve).
+    hpen: Vec<DMatrix<f64>>,
     rho: Vec<DVector<f64>>,
     dvec: Vec<DVector<f64>>,
     rhs: Sys,
@@ -196,7 +198,7 @@ impl IpmSolver {
             ws: Vec::new(),
             riccati: Riccati::new(qp),
             hw: Vec::new(),
-            peq: Vec::new(),
+            hpen: Vec::new(),
             rho: Vec::new(),
             dvec: Vec::new(),
             rhs: Sys::new(&[], &[], &[]),
@@ -293,7 +295,7 @@ impl IpmSolver {
             .collect();
         let nes: Vec<usize> = layout.stages.iter().map(|l| l.eq_rows.len()).collect();
         self.hw = nzs.iter().map(|&m| DMatrix::zeros(m, m)).collect();
-        self.peq = nzs.iter().map(|&m| DMatrix::zeros(m, m)).collect();
+        self.hpen = nzs.iter().map(|&m| DMatrix::zeros(m, m)).collect();
         self.rho = nzs.iter().map(|&m| DVector::zeros(m)).collect();
         self.dvec = nx1s.iter().map(|&m| DVector::zeros(m)).collect();
         self.rhs = Sys::new(&nzs, &nx1s, &nes);
@@ -384,15 +386,16 @@ impl IpmSolver {
             support(&w.tc, &mut w.tc_cols);
             w.gsc.fill(0.0);
             w.tsc.fill(0.0);
-            let pe = &mut self.peq[k];
+            let hp = &mut self.hpen[k];
+            hp.copy_from(&w.h);
             super::dense::gemm(
                 1.0 / delta,
                 &w.ceq,
                 super::dense::Op::T,
                 &w.ceq,
                 super::dense::Op::N,
-                0.0,
-                pe,
+                1.0,
+                hp,
             );
         }
     }
@@ -425,7 +428,7 @@ impl IpmSolver {
             }
             r.scale_d = r.scale_d.max(hz_norm).max(w.g.amax());
             // T z + t − s.
-            apply_t(&w.gmat, &w.tc, &mut w.gz, lay, &w.z, &mut w.rio, &mut w.ric);
+            apply_t(&tmaps!(w), &mut w.gz, lay, &w.z, &mut w.rio, &mut w.ric);
             for (i, b) in lay.box_rows.iter().enumerate() {
                 w.rio[i] += b.t;
             }
@@ -440,16 +443,7 @@ impl IpmSolver {
             w.ric -= &w.sc;
             // Lagrangian gradient: grad + Jᵀ(π, y) − Tᵀλ.
             w.rd.fill(0.0);
-            add_t_transpose(
-                &w.gmat,
-                &w.tc,
-                &mut w.coef,
-                lay,
-                -1.0,
-                &w.lo,
-                &w.lc,
-                &mut w.rd,
-            );
+            add_t_transpose(&tmaps!(w), &mut w.coef, lay, -1.0, &w.lo, &w.lc, &mut w.rd);
             let zs = if k == 0 { nx } else { 0 };
             r.scale_d = r.scale_d.max(w.rd.rows(zs, nx + nu - zs).amax());
             if !w.y.is_empty() {
@@ -518,7 +512,7 @@ impl IpmSolver {
         for (k, w) in self.ws.iter_mut().enumerate() {
             let lay = &self.layout.stages[k];
             let hw = &mut self.hw[k];
-            hw.copy_from(&w.h);
+            hw.copy_from(&self.hpen[k]);
             let nb = lay.box_rows.len();
             for (i, b) in lay.box_rows.iter().enumerate() {
                 let wt = if identity { 1.0 } else { w.lo[i] / w.so[i] };
@@ -613,16 +607,24 @@ impl IpmSolver {
         }
     }
 
-    /// `err = rhs − K dir` for the exact reduced system; returns `‖err‖∞`.
+    /// `err = rhs − K dir` for the exact reduced system of the starting point (`W = I`, so
+    /// the stage matrix is `H + TᵀT`, applied factor by factor: `hw` also holds the
+    /// penalty); returns `‖err‖∞`.
     fn kkt_residual(&mut self, qp: &OcpQp) -> f64 {
         let n = self.n_stages();
         let (d, b, e) = (&self.dir, &self.rhs, &mut self.err);
         for k in 0..n {
-            let w = &self.ws[k];
+            let (head, tail) = self.ws.split_at_mut(k + 1);
+            let w = &mut head[k];
+            let lay = &self.layout.stages[k];
             let (nx, nu) = (w.nx, w.nu);
             let e1 = &mut e.z[k];
             e1.copy_from(&b.z[k]);
-            e1.gemv(-1.0, &self.hw[k], &d.z[k], 1.0);
+            e1.gemv(-1.0, &w.h, &d.z[k], 1.0);
+            // TᵀT Δz, with the correction buffers (unused outside the Newton refinement) as
+            // scratch.
+            apply_t(&tmaps!(w), &mut w.gz, lay, &d.z[k], &mut w.cso, &mut w.csc);
+            add_t_transpose(&tmaps!(w), &mut w.coef, lay, -1.0, &w.cso, &w.csc, e1);
             if !d.y[k].is_empty() {
                 e1.gemv_tr(-1.0, &w.ceq, &d.y[k], 1.0);
             }
@@ -638,7 +640,7 @@ impl IpmSolver {
                 e2.copy_from(&b.p[k]);
                 e2.gemv(-1.0, &dy.a, &d.z[k].rows(0, nx), 1.0);
                 e2.gemv(-1.0, &dy.b, &d.z[k].rows(nx, nu), 1.0);
-                let nx1 = self.ws[k + 1].nx;
+                let nx1 = tail[0].nx;
                 *e2 += &d.z[k + 1].rows(0, nx1);
             }
             if k == 0 {
@@ -736,16 +738,7 @@ impl IpmSolver {
             }
             let b1 = &mut self.rhs.z[k];
             b1.copy_from(&self.err.z[k]);
-            add_t_transpose(
-                &w.gmat,
-                &w.tc,
-                &mut w.coef,
-                lay,
-                1.0,
-                &w.psi_o,
-                &w.psi_c,
-                b1,
-            );
+            add_t_transpose(&tmaps!(w), &mut w.coef, lay, 1.0, &w.psi_o, &w.psi_c, b1);
             if k == 0 {
                 b1.rows_mut(0, w.nx).fill(0.0);
             }
@@ -769,7 +762,7 @@ impl IpmSolver {
             } else {
                 (&mut w.dso, &mut w.dlo, &mut w.dsc, &mut w.dlc)
             };
-            apply_t(&w.gmat, &w.tc, &mut w.gz, lay, dz, ds, dsc);
+            apply_t(&tmaps!(w), &mut w.gz, lay, dz, ds, dsc);
             *ds -= &w.e3o;
             *dsc -= &w.e3c;
             for i in 0..w.so.len() {
@@ -807,7 +800,7 @@ impl IpmSolver {
             if !d.y[k].is_empty() {
                 e1.gemv_tr(-1.0, &w.ceq, &d.y[k], 1.0);
             }
-            add_t_transpose(&w.gmat, &w.tc, &mut w.coef, lay, 1.0, &w.dlo, &w.dlc, e1);
+            add_t_transpose(&tmaps!(w), &mut w.coef, lay, 1.0, &w.dlo, &w.dlc, e1);
             if k > 0 {
                 let mut ex = e1.rows_mut(0, nx);
                 ex += &d.p[k];
@@ -838,9 +831,7 @@ impl IpmSolver {
                 norm = norm.max(e.amax());
             }
             // (3) −r_i − (TΔz − Δs)
-            apply_t(
-                &w.gmat, &w.tc, &mut w.gz, lay, &d.z[k], &mut w.e3o, &mut w.e3c,
-            );
+            apply_t(&tmaps!(w), &mut w.gz, lay, &d.z[k], &mut w.e3o, &mut w.e3c);
             for i in 0..w.so.len() {
                 w.e3o[i] = -w.rio[i] - w.e3o[i] + w.dso[i];
                 // (4) orthant: rco − (λΔs + sΔλ)
@@ -1012,7 +1003,7 @@ impl IpmSolver {
                 w.req_tmp.gemv(1.0, &w.ceq, dz, 0.0);
                 jd = jd.max(w.req_tmp.amax());
             }
-            apply_t(&w.gmat, &w.tc, &mut w.gz, lay, dz, &mut w.e3o, &mut w.e3c);
+            apply_t(&tmaps!(w), &mut w.gz, lay, dz, &mut w.e3o, &mut w.e3c);
             td = td.max(-w.e3o.min());
             for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
                 let m = lay.cone_offsets[j + 1] - o;
@@ -1124,7 +1115,7 @@ impl IpmSolver {
             dyn_eps: self.settings.dyn_reg_eps,
             dyn_delta: self.settings.dyn_reg_delta,
         };
-        let rep = self.riccati.factor(qp, &self.hw, &self.peq, reg);
+        let rep = self.riccati.factor(qp, &self.hw, reg);
         self.reg_pivots += rep.regularized_pivots;
         !rep.non_finite
     }
@@ -1375,10 +1366,68 @@ impl IpmSolver {
     }
 }
 
+/// The sparse-by-columns constraint maps of one stage: `gmat` (inequality rows) and `tc`
+/// (stacked cone maps) with the columns where each has a nonzero. Products with `T` and `Tᵀ`
+/// run over those columns only (a friction cone touches 3 of the ~70 stage entries).
+struct TMaps<'a> {
+    gmat: &'a DMatrix<f64>,
+    g_cols: &'a [usize],
+    tc: &'a DMatrix<f64>,
+    tc_cols: &'a [usize],
+}
+
+/// The [`TMaps`] of a stage workspace, borrowing only its four fields (so that other fields
+/// of the workspace can be borrowed mutably alongside).
+macro_rules! tmaps {
+    ($w:expr) => {
+        TMaps {
+            gmat: &$w.gmat,
+            g_cols: &$w.g_cols,
+            tc: &$w.tc,
+            tc_cols: &$w.tc_cols,
+        }
+    };
+}
+use tmaps;
+
+/// `out = m z` for `m` zero outside the columns `cols`.
+fn gemv_cols(m: &DMatrix<f64>, cols: &[usize], z: &DVector<f64>, out: &mut DVector<f64>) {
+    out.fill(0.0);
+    let nr = m.nrows();
+    let (ms, os) = (m.as_slice(), out.as_mut_slice());
+    for &c in cols {
+        let zc = z[c];
+        if zc != 0.0 {
+            for (o, a) in os.iter_mut().zip(&ms[c * nr..(c + 1) * nr]) {
+                *o += a * zc;
+            }
+        }
+    }
+}
+
+/// `out += alpha · mᵀ v` for `m` zero outside the columns `cols`.
+fn gemv_tr_cols(
+    alpha: f64,
+    m: &DMatrix<f64>,
+    cols: &[usize],
+    v: &DVector<f64>,
+    out: &mut DVector<f64>,
+) {
+    let nr = m.nrows();
+    let (ms, vs) = (m.as_slice(), v.as_slice());
+    for &c in cols {
+        let d: f64 = ms[c * nr..(c + 1) * nr]
+            .iter()
+            .zip(vs)
+            .map(|(a, b)| a * b)
+            .sum();
+        out[c] += alpha * d;
+    }
+}
+
 /// `out_o = T_o z` (orthant rows, without offsets), `out_c = T_c z`.
 fn apply_t(
-    gmat: &DMatrix<f64>,
-    tc: &DMatrix<f64>,
+    t: &TMaps,
     gz: &mut DVector<f64>,
     lay: &super::layout::StageLayout,
     zv: &DVector<f64>,
@@ -1390,21 +1439,19 @@ fn apply_t(
         out_o[i] = b.sign * zv[b.col];
     }
     if !lay.lin_rows.is_empty() {
-        gz.gemv(1.0, gmat, zv, 0.0);
+        gemv_cols(t.gmat, t.g_cols, zv, gz);
         for (i, l) in lay.lin_rows.iter().enumerate() {
             out_o[nb + i] = l.sign * gz[l.row];
         }
     }
     if !out_c.is_empty() {
-        out_c.gemv(1.0, tc, zv, 0.0);
+        gemv_cols(t.tc, t.tc_cols, zv, out_c);
     }
 }
 
 /// `out += alpha · Tᵀ [vo; vc]`.
-#[allow(clippy::too_many_arguments)]
 fn add_t_transpose(
-    gmat: &DMatrix<f64>,
-    tc: &DMatrix<f64>,
+    t: &TMaps,
     coef: &mut DVector<f64>,
     lay: &super::layout::StageLayout,
     alpha: f64,
@@ -1421,10 +1468,10 @@ fn add_t_transpose(
         for (i, l) in lay.lin_rows.iter().enumerate() {
             coef[l.row] += l.sign * vo[nb + i];
         }
-        out.gemv_tr(alpha, gmat, coef, 1.0);
+        gemv_tr_cols(alpha, t.gmat, t.g_cols, coef, out);
     }
     if !vc.is_empty() {
-        out.gemv_tr(alpha, tc, vc, 1.0);
+        gemv_tr_cols(alpha, t.tc, t.tc_cols, vc, out);
     }
 }
 

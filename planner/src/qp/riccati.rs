@@ -77,40 +77,23 @@ impl Riccati {
         Riccati { stages }
     }
 
-    /// Factor with stage Hessians `hw[k] + peq[k] + static_reg·I`.
-    pub fn factor(
-        &mut self,
-        qp: &OcpQp,
-        hw: &[DMatrix<f64>],
-        peq: &[DMatrix<f64>],
-        reg: Regularization,
-    ) -> FactorReport {
+    /// Factor with stage Hessians `hw[k] + static_reg·I` (`hw[k]` already holds every term
+    /// folded into the stage: cost, scaling, equality penalty).
+    pub fn factor(&mut self, qp: &OcpQp, hw: &[DMatrix<f64>], reg: Regularization) -> FactorReport {
         let n = self.stages.len();
         let mut report = FactorReport::default();
         for k in (0..n).rev() {
             let (head, tail) = self.stages.split_at_mut(k + 1);
             let st = &mut head[k];
             let (nx, nu) = (st.nx, st.nu);
-            let (h, pe) = (&hw[k], &peq[k]);
-            let nz = nx + nu;
-            let (hs_, ps_) = (h.as_slice(), pe.as_slice());
+            let h = &hw[k];
+            st.hq.copy_from(&h.view((0, 0), (nx, nx)));
+            st.hs.copy_from(&h.view((0, nx), (nx, nu)));
+            st.hr.copy_from(&h.view((nx, nx), (nu, nu)));
             for j in 0..nx {
-                let (src, pc) = (&hs_[j * nz..j * nz + nx], &ps_[j * nz..j * nz + nx]);
-                for ((d, a), b) in st.hq.column_mut(j).iter_mut().zip(src).zip(pc) {
-                    *d = a + b;
-                }
                 st.hq[(j, j)] += reg.static_reg;
             }
             for j in 0..nu {
-                let c = (nx + j) * nz;
-                let (src, pc) = (&hs_[c..c + nx], &ps_[c..c + nx]);
-                for ((d, a), b) in st.hs.column_mut(j).iter_mut().zip(src).zip(pc) {
-                    *d = a + b;
-                }
-                let (src, pc) = (&hs_[c + nx..c + nz], &ps_[c + nx..c + nz]);
-                for ((d, a), b) in st.hr.column_mut(j).iter_mut().zip(src).zip(pc) {
-                    *d = a + b;
-                }
                 st.hr[(j, j)] += reg.static_reg;
             }
             if let Some(next) = tail.first() {

@@ -10,9 +10,8 @@
 //!
 //! [`SearchError::Solver`]: super::SearchError::Solver
 
-use locoman_compiler::{
-    Action, AffordanceId, ContactState, EndEffectorId, GateContext, StateIndex,
-};
+pub use locoman_compiler::rules::GatePositions;
+use locoman_compiler::{Action, ContactState, StateIndex};
 
 use super::space::{GoalRegion, RefPoint};
 
@@ -74,30 +73,6 @@ impl SegmentFailure {
         SegmentFailure {
             reason: reason.into(),
         }
-    }
-}
-
-/// World positions for the rule table's reach gate at one continuous state.
-#[derive(Clone, Debug, PartialEq)]
-pub struct GatePositions {
-    /// Limb root (hip or shoulder) per end effector, m.
-    pub limb_roots: Vec<[f64; 3]>,
-    /// Position per catalog object contact, m.
-    pub affordances: Vec<[f64; 3]>,
-}
-
-impl GateContext for GatePositions {
-    fn limb_root(&self, e: EndEffectorId) -> [f64; 3] {
-        self.limb_roots
-            .get(e.index())
-            .copied()
-            .unwrap_or([f64::NAN; 3])
-    }
-    fn affordance_position(&self, c: AffordanceId) -> [f64; 3] {
-        self.affordances
-            .get(c.index())
-            .copied()
-            .unwrap_or([f64::NAN; 3])
     }
 }
 
