@@ -221,7 +221,8 @@ fn examples_are_formatted() {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
 
-    /// Any indentation and spacing around `=` formats back to the canonical example.
+    /// Any indentation, and any spacing around the `=` of code lines, formats back to the
+    /// canonical example.
     #[test]
     fn reindented_examples_format_back(which in 0usize..6, indents in proptest::collection::vec(0usize..6, 400)) {
         let texts = example_texts();
@@ -229,7 +230,12 @@ proptest! {
         let messy: String = text
             .lines()
             .enumerate()
-            .map(|(i, l)| format!("{}{}\n", " ".repeat(indents[i % indents.len()]), l.trim_start().replacen(" = ", "   =  ", 1)))
+            .map(|(i, l)| {
+                let l = l.trim_start();
+                // Comments are kept verbatim by the formatter, so only code lines get extra spaces.
+                let l = if l.starts_with("//") { l.to_string() } else { l.replacen(" = ", "   =  ", 1) };
+                format!("{}{}\n", " ".repeat(indents[i % indents.len()]), l)
+            })
             .collect();
         prop_assert_eq!(format_source(&messy).expect("formats"), text.clone());
     }

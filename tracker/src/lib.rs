@@ -1,11 +1,12 @@
 //! Plan execution: a physics plant (rapier3d-f64) for the robot and a whole-body controller that
 //! maps motion references to generalised accelerations, contact forces and joint torques.
 //!
-//! Modules: [`plant`] (the simulated robot), [`hqp`] (cascaded prioritised QPs, the only user
+//! Modules: [`plant`] (the simulated robot), [`objects`] (articulated objects in its world), [`hqp`] (cascaded prioritised QPs, the only user
 //! of clarabel), [`wbc`] (the task hierarchy of the reactive controller), [`standing`] (the
 //! closed loop of controller and plant used by tests, benches and the tracker).
 
 pub mod hqp;
+pub mod objects;
 pub mod plant;
 pub mod standing;
 pub mod wbc;

@@ -103,10 +103,10 @@ pub struct RobotPlant {
     islands: IslandManager,
     broad_phase: BroadPhaseBvh,
     narrow_phase: NarrowPhase,
-    bodies: RigidBodySet,
-    colliders: ColliderSet,
+    pub(crate) bodies: RigidBodySet,
+    pub(crate) colliders: ColliderSet,
     impulse_joints: ImpulseJointSet,
-    multibody_joints: MultibodyJointSet,
+    pub(crate) multibody_joints: MultibodyJointSet,
     ccd: CCDSolver,
     ground: ColliderHandle,
     /// Rigid body of each model body.
@@ -125,6 +125,7 @@ pub struct RobotPlant {
     pushes: Vec<Push>,
     last_q: Vec<f64>,
     time: f64,
+    pub(crate) objects: Vec<crate::objects::HingedDoor>,
     /// Collision shapes that could not be represented (meshes), as (link, kind).
     pub skipped_shapes: Vec<(String, &'static str)>,
 }
@@ -345,6 +346,7 @@ impl RobotPlant {
             pushes: Vec::new(),
             last_q: q0.to_vec(),
             time: 0.0,
+            objects: Vec::new(),
             skipped_shapes,
             config,
         };
@@ -514,6 +516,9 @@ impl RobotPlant {
                     self.bodies[self.handles[p]].add_torque(-a * tau, true);
                 }
             }
+        }
+        for door in &self.objects {
+            door.apply_spring(&mut self.bodies);
         }
         let base = self.handles[0];
         for push in &self.pushes {

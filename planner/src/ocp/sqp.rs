@@ -22,15 +22,19 @@ use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector, Vector3};
 
-use super::centroidal::{CentroidalModel, Derivatives, GRAVITY, ModelWorkspace};
-use super::cost::{Quadratic, base_tracking, force_reference, input_penalty, posture};
+use super::centroidal::{CentroidalModel, Derivatives, GRAVITY, ModelWorkspace, ObjectLoad};
+use super::cost::{
+    Quadratic, base_tracking, force_reference, input_penalty, object_tracking, posture,
+};
 use super::integrator::Shooting;
 use super::layout::Layout;
 use super::result::{IterationLog, SegmentResult, SqpStatus, TimeSplit, Trajectory};
 use super::settings::SqpSettings;
 use super::structure::{OcpStructure, PhaseKind, Se2};
 use super::terms::swing::Swing;
+use super::terms::object_contact::{self, AffordanceFrame};
 use super::terms::{TermKind, friction_cone, joint_limits, stance, swing};
+use locoman_model::object::{AffordanceKind, ObjectKind};
 use super::{OcpError, euler};
 use crate::qp::{IpmSolver, OcpQp, QpStatus, StageDims};
 
@@ -39,9 +43,22 @@ use crate::qp::{IpmSolver, OcpQp, QpStatus, StageDims};
 struct EqItem {
     kind: TermKind,
     ee: usize,
+    /// Affordance of object-contact rows.
+    aff: usize,
     row: usize,
     rows: usize,
     swing: Option<Swing>,
+}
+
+/// One block of inequality rows `lo ≤ g ≤ hi` at a node (object-contact geometry).
+#[derive(Clone, Debug)]
+struct IneqItem {
+    kind: TermKind,
+    ee: usize,
+    aff: usize,
+    row: usize,
+    /// Per row: component of `r` (0, 1, 2), lower and upper bound.
+    rows: Vec<(usize, f64, f64)>,
 }
 
 /// What is active at one node `k < N`.
@@ -52,6 +69,12 @@ struct NodePlan {
     n_eq: usize,
     cones: Vec<(usize, f64)>,
     stance: Vec<bool>,
+    /// Object contacts `(end effector, affordance, μ)` with their cones.
+    obj_cones: Vec<(usize, usize, f64)>,
+    /// Active object contacts driving the object.
+    loads: Vec<ObjectLoad>,
+    ineq: Vec<IneqItem>,
+    n_ineq: usize,
     /// Wrenches held at zero `(offset in u, dim)`: removed from the QP's inputs.
     zero: Vec<(usize, usize)>,
     /// Input entries the QP carries (all others are fixed at zero).
@@ -102,6 +125,8 @@ pub struct SegmentSolver<'m> {
     next_pos: Vec<Vector3<f64>>,
     next_jac: Vec<DMatrix<f64>>,
     ground: f64,
+    obj_start: Vec<f64>,
+    n_pos_joints: usize,
 }
 
 impl<'m> SegmentSolver<'m> {
@@ -116,6 +141,7 @@ impl<'m> SegmentSolver<'m> {
         structure.validate(lay)?;
         let n = structure.intervals();
         let (nx, nu) = (lay.nx(), lay.nu());
+        check_object_phases(model, &structure)?;
         let mut plans = Vec::with_capacity(n);
         let mut ground = f64::INFINITY;
         for k in 0..n {
@@ -124,17 +150,35 @@ impl<'m> SegmentSolver<'m> {
             let mut cones = Vec::new();
             let mut in_contact = vec![false; lay.n_ee()];
             let mut zero = Vec::new();
+            let mut obj_cones = Vec::new();
+            let mut loads = Vec::new();
+            let mut ineq: Vec<IneqItem> = Vec::new();
+            let mut n_ineq = 0;
             for (e, in_stance) in in_contact.iter_mut().enumerate() {
                 let ph = structure.phase(e, k);
-                let mut push = |kind, rows, swing| {
+                let first_node = (ph.t0 / structure.dt).round() as usize == k;
+                let last_node = (ph.t1 / structure.dt).round() as usize == k + 1;
+                let mut push_aff = |kind, aff, rows, swing| {
                     eq.push(EqItem {
                         kind,
                         ee: e,
+                        aff,
                         row,
                         rows,
                         swing,
                     });
                     row += rows;
+                };
+                let mut push_ineq = |kind, aff, rows: Vec<(usize, f64, f64)>| {
+                    let m = rows.len();
+                    ineq.push(IneqItem {
+                        kind,
+                        ee: e,
+                        aff,
+                        row: n_ineq,
+                        rows,
+                    });
+                    n_ineq += m;
                 };
                 match ph.kind {
                     PhaseKind::Stance { mu, ground_height } => {
@@ -160,6 +204,37 @@ impl<'m> SegmentSolver<'m> {
                         ground = ground.min(liftoff_height.min(touchdown_height));
                     }
                     PhaseKind::Free => zero.push((lay.wrench(e), lay.contacts[e].dim())),
+                    PhaseKind::Release {
+                        affordance,
+                        clearance,
+                    } => {
+                        zero.push((lay.wrench(e), lay.contacts[e].dim()));
+                        if last_node {
+                            let rows = vec![(2, clearance, f64::INFINITY)];
+                            push_ineq(TermKind::ReleaseClearance, affordance, rows);
+                        }
+                    }
+                    PhaseKind::Nonprehensile {
+                        affordance,
+                        mu,
+                        establish,
+                    } => {
+                        if lay.contacts[e].dim() == 6 {
+                            zero.push((lay.wrench(e) + 3, 3));
+                        }
+                        let surface = surface_extents(model, affordance);
+                        push_aff(TermKind::ContactSticking, affordance, 3, None);
+                        if establish && first_node {
+                            let rows = if surface.is_some() { 1 } else { 3 };
+                            push_aff(TermKind::ContactEstablish, affordance, rows, None);
+                        }
+                        if let Some([a, b]) = surface {
+                            let rows = vec![(0, -a, a), (1, -b, b)];
+                            push_ineq(TermKind::SurfaceBounds, affordance, rows);
+                        }
+                        obj_cones.push((e, affordance, mu));
+                        loads.push(ObjectLoad { ee: e, affordance });
+                    }
                 }
             }
             let active = (0..nu)
@@ -171,6 +246,10 @@ impl<'m> SegmentSolver<'m> {
                 n_eq: row,
                 cones,
                 stance: in_contact,
+                obj_cones,
+                loads,
+                ineq,
+                n_ineq,
                 zero,
                 active,
             });
@@ -189,7 +268,10 @@ impl<'m> SegmentSolver<'m> {
             let free = vec![(f64::NEG_INFINITY, f64::INFINITY); lay.nj];
             (free.clone(), free)
         };
-        let x_bounded: Vec<usize> = (0..lay.nj)
+        let n_pos_joints = pos_limits.len();
+        let mut pos_limits = pos_limits;
+        pos_limits.extend(object_range(model));
+        let x_bounded: Vec<usize> = (0..pos_limits.len())
             .filter(|&j| pos_limits[j].0.is_finite() || pos_limits[j].1.is_finite())
             .collect();
         let u_bounded: Vec<usize> = (0..lay.nj)
@@ -207,7 +289,7 @@ impl<'m> SegmentSolver<'m> {
                 nx,
                 nu: p.active.len(),
                 n_eq: p.n_eq,
-                n_ineq: 0,
+                n_ineq: p.n_ineq,
                 x_bounded: if k == 0 {
                     Vec::new()
                 } else {
@@ -217,7 +299,7 @@ impl<'m> SegmentSolver<'m> {
                     .iter()
                     .map(|j| pos(lay.joint_velocities() + j))
                     .collect(),
-                cones: vec![friction_cone::DIM; p.cones.len()],
+                cones: vec![friction_cone::DIM; p.cones.len() + p.obj_cones.len()],
             });
         }
         dims.push(StageDims {
@@ -256,6 +338,8 @@ impl<'m> SegmentSolver<'m> {
             next_pos: vec![Vector3::zeros(); lay.n_ee()],
             next_jac: vec![DMatrix::zeros(3, nx); lay.n_ee()],
             ground,
+            obj_start: vec![0.0; lay.no],
+            n_pos_joints,
         })
     }
 
@@ -352,6 +436,18 @@ impl<'m> SegmentSolver<'m> {
                 dt * w.base_yaw,
                 &mut self.quad,
             );
+            if s.object_target.len() == self.obj_start.len() {
+                object_tracking::add_stage(
+                    self.model.layout(),
+                    x.as_slice(),
+                    &self.obj_start,
+                    &s.object_target,
+                    k as f64 / self.n as f64,
+                    s.horizon,
+                    (dt * w.object, dt * w.object_velocity),
+                    &mut self.quad,
+                );
+            }
             if let Some(u) = u {
                 let lay = self.model.layout();
                 let wu = (w.force, w.torque, w.joint_velocity);
@@ -372,6 +468,15 @@ impl<'m> SegmentSolver<'m> {
                 w.terminal_yaw,
                 &mut self.quad,
             );
+            if s.object_target.len() == self.obj_start.len() {
+                object_tracking::add_terminal(
+                    self.model.layout(),
+                    x.as_slice(),
+                    &s.object_target,
+                    w.terminal_object,
+                    &mut self.quad,
+                );
+            }
             for i in 0..6 {
                 self.quad.add_x(
                     Layout::H_LIN + i,
@@ -405,6 +510,8 @@ impl<'m> SegmentSolver<'m> {
             ));
         }
         self.update_force_reference(x_init);
+        let oq = lay.object_q();
+        self.obj_start = x_init.as_slice()[oq..oq + lay.no].to_vec();
         let mut traj = match guess {
             Some(g) => {
                 if g.x.len() != n + 1 || g.u.len() != n {

@@ -5,6 +5,7 @@
 pub mod base_tracking;
 pub mod force_reference;
 pub mod input_penalty;
+pub mod object_tracking;
 pub mod posture;
 
 use nalgebra::{DMatrix, DVector};

@@ -7,6 +7,7 @@
 
 pub mod friction_cone;
 pub mod joint_limits;
+pub mod object_contact;
 pub mod stance;
 pub mod swing;
 
@@ -32,11 +33,23 @@ pub enum TermKind {
     JointPosition,
     /// Joint velocity limits.
     JointVelocity,
+    /// Sticking of an end effector on an object affordance.
+    ContactSticking,
+    /// Friction cone of an object contact force (affordance normal frame).
+    ContactCone,
+    /// Being on the affordance when a contact is established.
+    ContactEstablish,
+    /// Contact point inside a surface affordance's rectangle.
+    SurfaceBounds,
+    /// Clearance off the affordance after breaking a contact.
+    ReleaseClearance,
+    /// Object coordinate range limits.
+    ObjectRange,
 }
 
 impl TermKind {
     /// Every kind, in reporting order.
-    pub const ALL: [TermKind; 7] = [
+    pub const ALL: [TermKind; 13] = [
         TermKind::Dynamics,
         TermKind::StanceVelocity,
         TermKind::FrictionCone,
@@ -44,6 +57,12 @@ impl TermKind {
         TermKind::SwingHeight,
         TermKind::JointPosition,
         TermKind::JointVelocity,
+        TermKind::ContactSticking,
+        TermKind::ContactCone,
+        TermKind::ContactEstablish,
+        TermKind::SurfaceBounds,
+        TermKind::ReleaseClearance,
+        TermKind::ObjectRange,
     ];
 
     /// A short name for reports.
@@ -56,6 +75,12 @@ impl TermKind {
             TermKind::SwingHeight => "swing_height",
             TermKind::JointPosition => "joint_position",
             TermKind::JointVelocity => "joint_velocity",
+            TermKind::ContactSticking => "contact_sticking",
+            TermKind::ContactCone => "contact_cone",
+            TermKind::ContactEstablish => "contact_establish",
+            TermKind::SurfaceBounds => "surface_bounds",
+            TermKind::ReleaseClearance => "release_clearance",
+            TermKind::ObjectRange => "object_range",
         }
     }
 }

@@ -1,0 +1,141 @@
+//! Articulated objects in the plant's world: a hinged door (a panel on a revolute joint about a
+//! vertical axis, with a torsional spring, viscous damping and Coulomb friction).
+//!
+//! The panel is a one-link rapier multibody with a fixed root (the door frame), so its angle is
+//! a joint coordinate like the robot's. Spring and damping are applied as a couple on panel and
+//! frame at every engine step; Coulomb friction is rapier's joint motor driving the hinge rate to
+//! zero with its torque capped at the friction torque (a motor saturating at the friction torque
+//! is Coulomb friction). The panel collides with the robot and not with the ground.
+
+use crate::plant::{PlantError, RobotPlant};
+use locoman_model::nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use rapier3d_f64::prelude::*;
+
+/// A hinged door. The hinge frame's z axis is the hinge; the closed panel extends along its +x.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HingedDoorSpec {
+    /// World pose of the hinge frame.
+    pub hinge: Isometry3<f64>,
+    /// Panel width (along x), thickness (y), height (z), metres.
+    pub size: [f64; 3],
+    pub mass: f64,
+    /// Torsional spring stiffness (N·m/rad) towards `rest_angle`.
+    pub stiffness: f64,
+    /// Viscous damping (N·m·s/rad).
+    pub damping: f64,
+    /// Coulomb friction torque (N·m).
+    pub friction: f64,
+    pub rest_angle: f64,
+    /// Angle at construction.
+    pub initial_angle: f64,
+}
+
+/// Index of an object in its plant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ObjectId(pub usize);
+
+/// A door in the world (handles into the plant's sets).
+#[derive(Debug, Clone)]
+pub struct HingedDoor {
+    pub spec: HingedDoorSpec,
+    frame: RigidBodyHandle,
+    panel: RigidBodyHandle,
+}
+
+impl HingedDoor {
+    /// Door angle and rate: rotation of the panel about the hinge z axis relative to the frame.
+    fn coordinate(&self, bodies: &RigidBodySet) -> (f64, f64) {
+        let f = &bodies[self.frame];
+        let p = &bodies[self.panel];
+        let rel = f.position().rotation.inverse() * p.position().rotation;
+        let x = rel * Vector3::x();
+        let axis = f.position().rotation * Vector3::z();
+        (x.y.atan2(x.x), axis.dot(&(p.angvel() - f.angvel())))
+    }
+
+    pub(crate) fn apply_spring(&self, bodies: &mut RigidBodySet) {
+        let (angle, rate) = self.coordinate(bodies);
+        let torque =
+            -self.spec.stiffness * (angle - self.spec.rest_angle) - self.spec.damping * rate;
+        let axis = bodies[self.frame].position().rotation * Vector3::z();
+        let panel = &mut bodies[self.panel];
+        panel.reset_torques(true);
+        panel.add_torque(axis * torque, true);
+    }
+}
+
+impl RobotPlant {
+    /// Adds a hinged door to the world.
+    pub fn add_hinged_door(&mut self, spec: HingedDoorSpec) -> Result<ObjectId, PlantError> {
+        let positive = spec.size.iter().all(|s| *s > 0.0 && s.is_finite()) && spec.mass > 0.0;
+        let non_negative = [spec.stiffness, spec.damping, spec.friction]
+            .iter()
+            .all(|x| *x >= 0.0 && x.is_finite());
+        if !positive || !non_negative {
+            return Err(PlantError::Setting(format!(
+                "door: sizes and mass must be positive and stiffness, damping, friction \
+                 non-negative (got {spec:?})"
+            )));
+        }
+        let frame = self
+            .bodies
+            .insert(RigidBodyBuilder::fixed().pose(spec.hinge).build());
+        let open = Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), spec.initial_angle),
+        );
+        let panel = self.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(spec.hinge * open)
+                .can_sleep(false)
+                .build(),
+        );
+        let [w, t, h] = spec.size;
+        let groups = InteractionGroups::new(Group::GROUP_2, Group::GROUP_1);
+        self.colliders.insert_with_parent(
+            ColliderBuilder::cuboid(w / 2.0, t / 2.0, h / 2.0)
+                .translation(Vector3::new(w / 2.0, 0.0, h / 2.0))
+                .mass(spec.mass)
+                .collision_groups(groups)
+                .build(),
+            panel,
+            &mut self.bodies,
+        );
+        // rapier's free revolute axis is local x: rotate x onto the hinge z in both frames.
+        let x_to_z = Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::rotation_between(&Vector3::x(), &Vector3::z()).expect("x and z"),
+        );
+        let mut joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+            .local_frame1(x_to_z)
+            .local_frame2(x_to_z)
+            .build();
+        if spec.friction > 0.0 {
+            joint
+                .set_motor_velocity(JointAxis::AngX, 0.0, 1e3)
+                .set_motor_max_force(JointAxis::AngX, spec.friction);
+        }
+        let handle = self
+            .multibody_joints
+            .insert(frame, panel, joint, true)
+            .ok_or_else(|| PlantError::Joint("door hinge".into()))?;
+        // Start at the initial angle: the joint coordinate starts at 0, so displace it.
+        if let Some((mb, _)) = self.multibody_joints.get_mut(handle) {
+            let n = mb.ndofs();
+            if n > 0 {
+                let mut disp = vec![0.0; n];
+                disp[n - 1] = spec.initial_angle;
+                mb.apply_displacements(&disp);
+            }
+            mb.forward_kinematics(&self.bodies, true);
+            mb.update_rigid_bodies(&mut self.bodies, true);
+        }
+        self.objects.push(HingedDoor { spec, frame, panel });
+        Ok(ObjectId(self.objects.len() - 1))
+    }
+
+    /// The door's angle (rad) and rate (rad/s).
+    pub fn door_angle(&self, id: ObjectId) -> (f64, f64) {
+        self.objects[id.0].coordinate(&self.bodies)
+    }
+}
