@@ -124,15 +124,8 @@ pub fn solve(levels: &[Level], n: usize, settings: &HqpSettings) -> Result<HqpSo
                 for i in 0..r {
                     hess[(i, i)] += settings.damping * scale;
                 }
-                solve_qp(
-                    level,
-                    &hess,
-                    &grad,
-                    &x,
-                    &z_basis,
-                    &hard_c,
-                    &hard_d,
-                    settings.qp_tol,
+                solve_with_working_set(
+                    level, &hess, &grad, &x, &z_basis, &hard_c, &hard_d, &x0, settings,
                 )?
             }
         };
@@ -205,6 +198,66 @@ fn concat(a: &DVector<f64>, b: &DVector<f64>) -> DVector<f64> {
     out.rows_mut(0, a.len()).copy_from(a);
     out.rows_mut(a.len(), b.len()).copy_from(b);
     out
+}
+
+/// Solves the level's QP with only the hard inequalities that are violated or nearly active at
+/// the unconstrained minimiser `x0`, then adds any the solution violates and re-solves
+/// (constraint generation: the result satisfies them all, so it is the full problem's optimum).
+/// Typically one small QP instead of one over every torque limit and cone face.
+#[allow(clippy::too_many_arguments)]
+fn solve_with_working_set(
+    level: &Level,
+    hess: &DMatrix<f64>,
+    grad: &DVector<f64>,
+    x: &DVector<f64>,
+    z_basis: &DMatrix<f64>,
+    hard_c: &DMatrix<f64>,
+    hard_d: &DVector<f64>,
+    x0: &DVector<f64>,
+    settings: &HqpSettings,
+) -> Result<(DVector<f64>, DVector<f64>), HqpError> {
+    let nh = hard_c.nrows();
+    let at_x0 = if nh > 0 {
+        hard_c * x0 - hard_d
+    } else {
+        DVector::zeros(0)
+    };
+    // "Nearly active": within a tenth of the row's scale of its bound.
+    let mut working: Vec<usize> = (0..nh)
+        .filter(|&i| {
+            let scale = hard_d[i].abs() + hard_c.row(i).amax() * x0.amax();
+            at_x0[i] > -0.1 * scale.max(1e-9)
+        })
+        .collect();
+    let add_tol = 10.0 * settings.qp_tol.max(settings.feas_tol);
+    loop {
+        let sub_c = DMatrix::from_fn(working.len(), hard_c.ncols(), |i, j| {
+            hard_c[(working[i], j)]
+        });
+        let sub_d = DVector::from_fn(working.len(), |i, _| hard_d[working[i]]);
+        let (z, w) = solve_qp(
+            level,
+            hess,
+            grad,
+            x,
+            z_basis,
+            &sub_c,
+            &sub_d,
+            settings.qp_tol,
+        )?;
+        if working.len() == nh {
+            return Ok((z, w));
+        }
+        let viol = hard_c * (x + z_basis * &z) - hard_d;
+        let added: Vec<usize> = (0..nh)
+            .filter(|i| viol[*i] > add_tol && !working.contains(i))
+            .collect();
+        if added.is_empty() {
+            return Ok((z, w));
+        }
+        working.extend(added);
+        working.sort_unstable();
+    }
 }
 
 /// The minimum-norm solution of `gram z = grad` and an orthonormal basis of `gram`'s null space

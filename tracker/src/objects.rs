@@ -1,5 +1,6 @@
-//! Articulated objects in the plant's world: a hinged door (a panel on a revolute joint about a
-//! vertical axis, with a torsional spring, viscous damping and Coulomb friction).
+//! Objects in the plant's world: a hinged door (a panel on a revolute joint about a vertical
+//! axis, with a torsional spring, viscous damping and Coulomb friction) and a planar box (a
+//! cuboid sliding on the ground with Coulomb friction, rotating only about the vertical).
 //!
 //! The panel is a one-link rapier multibody with a fixed root (the door frame), so its angle is
 //! a joint coordinate like the robot's. Spring and damping are applied as a couple on panel and
@@ -64,7 +65,71 @@ impl HingedDoor {
     }
 }
 
+/// A box resting on the ground that slides and turns in the plane.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanarBoxSpec {
+    /// Initial (x, y, yaw) of the box centre.
+    pub pose: [f64; 3],
+    /// Full edge lengths.
+    pub size: [f64; 3],
+    pub mass: f64,
+    /// Coulomb friction with the ground (combined by the minimum with the ground's).
+    pub friction: f64,
+    /// Initial planar velocity (vx, vy, yaw rate).
+    pub velocity: [f64; 3],
+}
+
 impl RobotPlant {
+    /// Adds a planar box on the ground.
+    pub fn add_planar_box(&mut self, spec: PlanarBoxSpec) -> Result<ObjectId, PlantError> {
+        let ok = spec.size.iter().all(|s| *s > 0.0 && s.is_finite())
+            && spec.mass > 0.0
+            && spec.friction >= 0.0;
+        if !ok {
+            return Err(PlantError::Setting(format!(
+                "box: sizes and mass must be positive and friction non-negative (got {spec:?})"
+            )));
+        }
+        let [x, y, yaw] = spec.pose;
+        let [hx, hy, hz] = spec.size.map(|s| s / 2.0);
+        let pose = Isometry3::from_parts(
+            Translation3::new(x, y, hz),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+        );
+        let body = self.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(pose)
+                .enabled_rotations(false, false, true)
+                .linvel(Vector3::new(spec.velocity[0], spec.velocity[1], 0.0))
+                .angvel(Vector3::new(0.0, 0.0, spec.velocity[2]))
+                .can_sleep(false)
+                .build(),
+        );
+        // The box touches the robot and the ground (group 3 meets groups 1 and 2).
+        let groups = InteractionGroups::new(Group::GROUP_3, Group::GROUP_1 | Group::GROUP_2);
+        self.colliders.insert_with_parent(
+            ColliderBuilder::cuboid(hx, hy, hz)
+                .mass(spec.mass)
+                .friction(spec.friction)
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .collision_groups(groups)
+                .build(),
+            body,
+            &mut self.bodies,
+        );
+        self.boxes.push(body);
+        Ok(ObjectId(self.boxes.len() - 1))
+    }
+
+    /// A box's planar pose (x, y, yaw) and velocity (vx, vy, yaw rate).
+    pub fn box_state(&self, id: ObjectId) -> ([f64; 3], [f64; 3]) {
+        let rb = &self.bodies[self.boxes[id.0]];
+        let p = rb.position();
+        let yaw = p.rotation.euler_angles().2;
+        let (v, w) = (rb.linvel(), rb.angvel());
+        ([p.translation.x, p.translation.y, yaw], [v.x, v.y, w.z])
+    }
+
     /// Adds a hinged door to the world.
     pub fn add_hinged_door(&mut self, spec: HingedDoorSpec) -> Result<ObjectId, PlantError> {
         let positive = spec.size.iter().all(|s| *s > 0.0 && s.is_finite()) && spec.mass > 0.0;

@@ -8,7 +8,8 @@
 //! Construction: one dynamic rigid body per body of the merged [`RobotModel`] tree (frame = the
 //! body frame; mass, CoM and inertia set from the model, colliders massless), one multibody joint
 //! per actuated joint (free axis = the URDF axis; the base is the free root). Every URDF collision
-//! shape becomes a collider that collides with the environment only (robot self-collision is off:
+//! shape becomes a collider that collides with the environment only (collision groups: 1 robot,
+//! 2 ground and fixtures, 3 movable objects; robot self-collision is off:
 //! the planner keeps the robot collision-free, and adjacent links overlap by design). Contact
 //! frames (the feet) get a ball of the configured radius unless their link already has a sphere.
 //!
@@ -126,6 +127,7 @@ pub struct RobotPlant {
     last_q: Vec<f64>,
     time: f64,
     pub(crate) objects: Vec<crate::objects::HingedDoor>,
+    pub(crate) boxes: Vec<RigidBodyHandle>,
     /// Collision shapes that could not be represented (meshes), as (link, kind).
     pub skipped_shapes: Vec<(String, &'static str)>,
 }
@@ -177,8 +179,8 @@ impl RobotPlant {
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
         let mut multibody_joints = MultibodyJointSet::new();
-        let robot_groups = InteractionGroups::new(Group::GROUP_1, Group::GROUP_2);
-        let env_groups = InteractionGroups::new(Group::GROUP_2, Group::GROUP_1);
+        let robot_groups = InteractionGroups::new(Group::GROUP_1, Group::GROUP_2 | Group::GROUP_3);
+        let env_groups = InteractionGroups::new(Group::GROUP_2, Group::GROUP_1 | Group::GROUP_3);
 
         // Bodies start where rapier's joint coordinates (all zero) put them: q0's base pose with
         // every joint at 0; `set_state(q0)` below then moves the joints.
@@ -347,6 +349,7 @@ impl RobotPlant {
             last_q: q0.to_vec(),
             time: 0.0,
             objects: Vec::new(),
+            boxes: Vec::new(),
             skipped_shapes,
             config,
         };

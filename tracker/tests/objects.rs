@@ -4,7 +4,7 @@
 mod common;
 
 use common::{FEET, locobot, standing_q};
-use locoman_model::nalgebra::{Isometry3, Vector3};
+use locoman_model::nalgebra::Isometry3;
 use locoman_tracker::objects::HingedDoorSpec;
 use locoman_tracker::plant::{PlantConfig, RobotPlant};
 
@@ -46,6 +46,12 @@ fn spring_closes_the_door_and_friction_holds_it() {
             ..door(5.0, 1.0, 5.0)
         })
         .unwrap();
+    let slipping = p
+        .add_hinged_door(HingedDoorSpec {
+            hinge: Isometry3::translation(0.0, 2.5, 0.0),
+            ..door(5.0, 1.0, 1.0)
+        })
+        .unwrap();
     let (a0, _) = p.door_angle(free);
     assert!((a0 - 0.5).abs() < 1e-9, "initial angle {a0}");
     let mut peak_rate = 0.0f64;
@@ -68,6 +74,14 @@ fn spring_closes_the_door_and_friction_holds_it() {
         (a_stuck - 0.5).abs() < 0.02,
         "the frictional door moved to {a_stuck} rad"
     );
+    // Friction 1 N·m < spring 2.5 N·m: it closes until the spring no longer beats friction,
+    // |θ| ≤ 1/5 rad.
+    let (a_slip, _) = p.door_angle(slipping);
+    eprintln!("slipping door {a_slip:.4} rad");
+    assert!(
+        a_slip.abs() <= 0.2 + 0.02,
+        "the slipping door stayed at {a_slip} rad"
+    );
 }
 
 #[test]
@@ -79,5 +93,38 @@ fn bad_door_specs_are_errors() {
     let mut spec = door(1.0, 1.0, 0.0);
     spec.friction = -1.0;
     assert!(p.add_hinged_door(spec).is_err());
-    let _ = Vector3::<f64>::zeros();
+}
+
+#[test]
+fn a_sliding_box_stops_where_coulomb_friction_says() {
+    let mut p = plant();
+    let (mu, v0) = (0.4, 1.0);
+    let id = p
+        .add_planar_box(locoman_tracker::objects::PlanarBoxSpec {
+            pose: [2.0, 2.0, 0.3],
+            size: [0.4, 0.4, 0.3],
+            mass: 5.0,
+            friction: mu,
+            velocity: [v0, 0.0, 0.0],
+        })
+        .unwrap();
+    for _ in 0..(1.5 * 400.0) as usize {
+        p.step();
+    }
+    let (pose, vel) = p.box_state(id);
+    let travelled = pose[0] - 2.0;
+    let expected = v0 * v0 / (2.0 * mu * 9.81);
+    eprintln!(
+        "box slid {travelled:.4} m (Coulomb: {expected:.4} m), final speed {:.1e}",
+        vel[0]
+    );
+    assert!(vel[0].abs() < 1e-3, "box still moving at {}", vel[0]);
+    assert!(
+        (travelled - expected).abs() < 0.1 * expected,
+        "slid {travelled} m, expected {expected}"
+    );
+    assert!(
+        (pose[1] - 2.0).abs() < 1e-3 && (pose[2] - 0.3).abs() < 1e-3,
+        "pose {pose:?}"
+    );
 }

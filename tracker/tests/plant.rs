@@ -152,3 +152,63 @@ fn bad_inputs_are_errors() {
     let mut plant = RobotPlant::new(&model, &q0, config()).unwrap();
     assert!(plant.set_joint_torques(&[1.0]).is_err());
 }
+
+/// Other robots of the conformance set (../shared/robots): the plant builds and reads its state
+/// back for each, so nothing is specific to locobot. Mesh collision shapes are reported.
+#[test]
+fn other_robots_build_and_round_trip() {
+    use locoman_model::{LoadOptions, load_urdf};
+    let shared = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/robots");
+    let erd = shared.join("example-robot-data/robots");
+    for path in [
+        erd.join("anymal_b_simple_description/robots/anymal-kinova.urdf"),
+        erd.join("b1_description/urdf/b1-z1.urdf"),
+    ] {
+        assert!(path.is_file(), "{} not found", path.display());
+        let options = LoadOptions {
+            package_paths: vec![shared.clone()],
+            ..Default::default()
+        };
+        let model = load_urdf(&path, &options).unwrap_or_else(|e| panic!("{e}"));
+        let mut q0 = model.neutral();
+        q0[2] = 1.0;
+        let mut plant = RobotPlant::new(&model, &q0, PlantConfig::default())
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut q1 = q0.clone();
+        for (k, j) in model.joints.iter().enumerate() {
+            let (lo, hi) = (j.limits.lower.max(-1.0), j.limits.upper.min(1.0));
+            q1[7 + k] = lo + (hi - lo) * ((k * 37 % 17) as f64 / 17.0);
+        }
+        let v1: Vec<f64> = (0..model.nv())
+            .map(|i| 0.1 * ((i * 5 % 7) as f64 - 3.0))
+            .collect();
+        plant.set_state(&q1, &v1).unwrap();
+        let mut q = vec![0.0; model.nq()];
+        let mut v = vec![0.0; model.nv()];
+        plant.state(&mut q, &mut v);
+        let eq = q
+            .iter()
+            .zip(&q1)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let ev = v
+            .iter()
+            .zip(&v1)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        eprintln!(
+            "{}: {} joints, skipped shapes {:?}; round-trip error q {eq:.1e}, v {ev:.1e}",
+            model.name,
+            model.joints.len(),
+            plant.skipped_shapes.len()
+        );
+        assert!(
+            eq < 1e-9 && ev < 1e-9,
+            "{}: q error {eq}, v error {ev}",
+            model.name
+        );
+        for _ in 0..40 {
+            plant.step();
+        }
+        plant.state(&mut q, &mut v);
+        assert!(q.iter().chain(&v).all(|x| x.is_finite()));
+    }
+}

@@ -31,12 +31,12 @@ use super::layout::Layout;
 use super::result::{IterationLog, SegmentResult, SqpStatus, TimeSplit, Trajectory};
 use super::settings::SqpSettings;
 use super::structure::{OcpStructure, PhaseKind, Se2};
-use super::terms::swing::Swing;
 use super::terms::object_contact::{self, AffordanceFrame};
+use super::terms::swing::Swing;
 use super::terms::{TermKind, friction_cone, joint_limits, stance, swing};
-use locoman_model::object::{AffordanceKind, ObjectKind};
 use super::{OcpError, euler};
 use crate::qp::{IpmSolver, OcpQp, QpStatus, StageDims};
+use locoman_model::object::{AffordanceKind, ObjectKind};
 
 /// One block of equality rows at a node.
 #[derive(Clone, Debug)]
@@ -182,7 +182,7 @@ impl<'m> SegmentSolver<'m> {
                 };
                 match ph.kind {
                     PhaseKind::Stance { mu, ground_height } => {
-                        push(TermKind::StanceVelocity, stance::ROWS, None);
+                        push_aff(TermKind::StanceVelocity, 0, stance::ROWS, None);
                         cones.push((e, mu));
                         *in_stance = true;
                         ground = ground.min(ground_height);
@@ -200,7 +200,7 @@ impl<'m> SegmentSolver<'m> {
                             liftoff_height,
                             touchdown_height,
                         };
-                        push(TermKind::SwingHeight, 1, Some(sw));
+                        push_aff(TermKind::SwingHeight, 0, 1, Some(sw));
                         ground = ground.min(liftoff_height.min(touchdown_height));
                     }
                     PhaseKind::Free => zero.push((lay.wrench(e), lay.contacts[e].dim())),
@@ -741,12 +741,13 @@ impl<'m> SegmentSolver<'m> {
         self.qp.x0.fill(0.0);
         for k in 0..n {
             let (x, u) = (&traj.x[k], &traj.u[k]);
-            self.shoot.step(
+            self.shoot.step_with(
                 model,
                 &mut self.ws,
                 self.structure.scheme,
                 x,
                 u,
+                &self.plans[k].loads,
                 dt,
                 Derivatives::First,
             )?;
@@ -819,7 +820,39 @@ impl<'m> SegmentSolver<'m> {
                             Some((jx, ju)),
                         );
                     }
-                    _ => unreachable!("only stance and swing-height rows are planned as QP rows"),
+                    TermKind::ContactSticking => {
+                        let e = item.ee;
+                        let (r0, j0) =
+                            rel_at(model, x, item.aff, &ev.ee_pos[e], Some(&ev.ee_pos_x[e]));
+                        let (r1, j1) = rel_at(
+                            model,
+                            &self.shoot.x_next,
+                            item.aff,
+                            &self.next_pos[e],
+                            Some(&self.next_jac[e]),
+                        );
+                        let d = stance::Displacement {
+                            p: &r0,
+                            p_next: &r1,
+                            jac: &j0,
+                            jac_next: &j1,
+                            a: &self.shoot.a,
+                            b: &self.shoot.b,
+                            dt,
+                        };
+                        stance::evaluate(&d, value, Some((jx, ju)));
+                    }
+                    TermKind::ContactEstablish => {
+                        let e = item.ee;
+                        let (r0, j0) =
+                            rel_at(model, x, item.aff, &ev.ee_pos[e], Some(&ev.ee_pos_x[e]));
+                        let (mut jx, mut ju) = (jx, ju);
+                        ju.fill(0.0);
+                        let c0 = 3 - m;
+                        value.copy_from_slice(&r0.as_slice()[c0..]);
+                        jx.copy_from(&j0.rows(c0, m));
+                    }
+                    _ => unreachable!("only equality kinds are planned as QP rows"),
                 }
                 for (i, v) in value.iter().enumerate() {
                     st.eq.rhs[r + i] = -v;
@@ -842,6 +875,39 @@ impl<'m> SegmentSolver<'m> {
                 );
                 for (i, &a) in act.iter().enumerate() {
                     cone.tu.set_column(i, &self.tu_full.column(a));
+                }
+            }
+            for (c, &(e, aff, mu)) in plan.obj_cones.iter().enumerate() {
+                let cone = &mut st.cones[plan.cones.len() + c];
+                let frame = affordance_frame(model, x, aff);
+                object_contact::cone(
+                    &lay,
+                    &frame,
+                    u.as_slice(),
+                    lay.wrench(e),
+                    mu,
+                    &mut cone.tx,
+                    &mut self.tu_full,
+                    &mut cone.t,
+                );
+                for (i, &a) in act.iter().enumerate() {
+                    cone.tu.set_column(i, &self.tu_full.column(a));
+                }
+            }
+            for it in &plan.ineq {
+                let (r0, j0) = rel_at(
+                    model,
+                    x,
+                    it.aff,
+                    &ev.ee_pos[it.ee],
+                    Some(&ev.ee_pos_x[it.ee]),
+                );
+                for (i, &(c, lo, hi)) in it.rows.iter().enumerate() {
+                    let row = it.row + i;
+                    st.ineq.gx.row_mut(row).copy_from(&j0.row(c));
+                    st.ineq.gu.row_mut(row).fill(0.0);
+                    st.ineq.lb[row] = lo - r0[c];
+                    st.ineq.ub[row] = hi - r0[c];
                 }
             }
             self.bounds(k, x, Some(u));
@@ -894,12 +960,13 @@ impl<'m> SegmentSolver<'m> {
         };
         for k in 0..n {
             let (x, u) = (&traj.x[k], &traj.u[k]);
-            self.shoot.step(
+            self.shoot.step_with(
                 model,
                 &mut self.ws,
                 self.structure.scheme,
                 x,
                 u,
+                &self.plans[k].loads,
                 dt,
                 Derivatives::None,
             )?;
@@ -930,6 +997,17 @@ impl<'m> SegmentSolver<'m> {
                         let (prof, gain) = (&self.structure.swing, self.structure.swing_gain);
                         swing::swing_height(ev, item.ee, plan.t, sw, prof, gain, value, None);
                     }
+                    TermKind::ContactSticking => {
+                        let e = item.ee;
+                        let (r0, _) = rel_at(model, x, item.aff, &ev.ee_pos[e], None);
+                        let (r1, _) =
+                            rel_at(model, &self.shoot.x_next, item.aff, &self.next_pos[e], None);
+                        stance::value(&r0, &r1, dt, value);
+                    }
+                    TermKind::ContactEstablish => {
+                        let (r0, _) = rel_at(model, x, item.aff, &ev.ee_pos[item.ee], None);
+                        value.copy_from_slice(&r0.as_slice()[3 - m..]);
+                    }
                     _ => unreachable!("only equality kinds are planned as rows"),
                 }
                 for v in value.iter() {
@@ -950,14 +1028,26 @@ impl<'m> SegmentSolver<'m> {
                 g2 += dt * v * v;
                 note(TermKind::FrictionCone, v, &mut max);
             }
+            for &(e, aff, mu) in &plan.obj_cones {
+                let frame = affordance_frame(model, x, aff);
+                let v = object_contact::cone_violation(&frame, u.as_slice(), lay.wrench(e), mu);
+                g2 += dt * v * v;
+                note(TermKind::ContactCone, v, &mut max);
+            }
+            for it in &plan.ineq {
+                let (r0, _) = rel_at(model, x, it.aff, &ev.ee_pos[it.ee], None);
+                for &(c, lo, hi) in &it.rows {
+                    let v = (lo - r0[c]).max(r0[c] - hi).max(0.0);
+                    g2 += dt * v * v;
+                    note(it.kind, v, &mut max);
+                }
+            }
             let vj = &u.as_slice()[lay.joint_velocities()..];
             let v = joint_limits::violation(vj, &self.vel_limits);
             g2 += dt * v * v;
             note(TermKind::JointVelocity, v, &mut max);
             if k > 0 {
-                let v = joint_limits::violation(&x.as_slice()[Layout::JOINTS..], &self.pos_limits);
-                g2 += dt * v * v;
-                note(TermKind::JointPosition, v, &mut max);
+                self.note_position_limits(x, dt, &mut g2, &mut max);
             }
         }
         let xn = &traj.x[n];
@@ -970,15 +1060,123 @@ impl<'m> SegmentSolver<'m> {
         }
         self.cost(start, n, xn, None, false);
         cost += self.quad.value;
-        let v = joint_limits::violation(&xn.as_slice()[Layout::JOINTS..], &self.pos_limits);
-        g2 += dt * v * v;
-        note(TermKind::JointPosition, v, &mut max);
+        self.note_position_limits(xn, dt, &mut g2, &mut max);
         Ok(PointEval {
             cost,
             g: g2.sqrt(),
             max_by_kind: max,
         })
     }
+}
+
+impl SegmentSolver<'_> {
+    /// Joint position and object range violations of a node state.
+    fn note_position_limits(
+        &self,
+        x: &DVector<f64>,
+        dt: f64,
+        g2: &mut f64,
+        max: &mut [f64; TermKind::ALL.len()],
+    ) {
+        let nj = self.n_pos_joints;
+        let q = &x.as_slice()[Layout::JOINTS..];
+        let vj = joint_limits::violation(&q[..nj], &self.pos_limits[..nj]);
+        let vo = joint_limits::violation(&q[nj..], &self.pos_limits[nj..]);
+        for (kind, v) in [(TermKind::JointPosition, vj), (TermKind::ObjectRange, vo)] {
+            *g2 += dt * v * v;
+            let i = kind_index(kind);
+            max[i] = max[i].max(v);
+        }
+    }
+}
+
+/// The affordance frame of `aff` at the object coordinates of `x`.
+fn affordance_frame(model: &CentroidalModel, x: &DVector<f64>, aff: usize) -> AffordanceFrame {
+    let obj = model
+        .object()
+        .expect("validated: object contacts need an object");
+    AffordanceFrame::new(obj, &model.object_coordinates(x.as_slice()), aff)
+}
+
+/// The end effector's position in the affordance frame at `x` and, given `∂p_e/∂x`, its
+/// Jacobian (3 × nx).
+fn rel_at(
+    model: &CentroidalModel,
+    x: &DVector<f64>,
+    aff: usize,
+    p_e: &Vector3<f64>,
+    p_e_x: Option<&DMatrix<f64>>,
+) -> (Vector3<f64>, DMatrix<f64>) {
+    let lay = model.layout();
+    let frame = affordance_frame(model, x, aff);
+    match p_e_x {
+        Some(jp) => {
+            let mut j = DMatrix::zeros(3, lay.nx());
+            let r = object_contact::relative(lay, &frame, p_e, jp, Some(&mut j));
+            (r, j)
+        }
+        None => {
+            let dummy = DMatrix::zeros(0, 0);
+            (
+                object_contact::relative(lay, &frame, p_e, &dummy, None),
+                DMatrix::zeros(0, 0),
+            )
+        }
+    }
+}
+
+/// Half extents of a surface affordance (`None` for points).
+fn surface_extents(model: &CentroidalModel, aff: usize) -> Option<[f64; 2]> {
+    match model.object()?.affordances().get(aff)?.kind {
+        AffordanceKind::NonprehensileSurface { half_extents } => Some(half_extents),
+        _ => None,
+    }
+}
+
+/// Range limits of the object coordinates (unbounded where the object has none).
+fn object_range(model: &CentroidalModel) -> Vec<(f64, f64)> {
+    let Some(obj) = model.object() else {
+        return Vec::new();
+    };
+    match obj.kind() {
+        ObjectKind::Articulated(j) => match j.range {
+            Some([lo, hi]) => vec![(lo, hi)],
+            None => vec![(f64::NEG_INFINITY, f64::INFINITY)],
+        },
+        ObjectKind::Planar(_) => vec![(f64::NEG_INFINITY, f64::INFINITY); 3],
+    }
+}
+
+/// Object-contact phases must name nonprehensile affordances of the model's object.
+fn check_object_phases(model: &CentroidalModel, s: &OcpStructure) -> Result<(), OcpError> {
+    for (e, phases) in s.contacts.iter().enumerate() {
+        for (i, p) in phases.iter().enumerate() {
+            let aff = match p.kind {
+                PhaseKind::Nonprehensile { affordance, .. } => affordance,
+                PhaseKind::Release { affordance, .. } => affordance,
+                _ => continue,
+            };
+            let kind = model
+                .object()
+                .and_then(|o| o.affordances().get(aff))
+                .map(|a| a.kind);
+            match kind {
+                Some(AffordanceKind::NonprehensilePoint)
+                | Some(AffordanceKind::NonprehensileSurface { .. }) => {}
+                Some(AffordanceKind::PrehensilePoint) => {
+                    return Err(OcpError::Structure(format!(
+                        "end effector {e}, phase {i}: affordance {aff} is prehensile (not supported by a nonprehensile phase)"
+                    )));
+                }
+                None => {
+                    return Err(OcpError::Structure(format!(
+                        "end effector {e}, phase {i}: no affordance {aff} in the model's object"
+                    )));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 fn z_norm(t: &Trajectory) -> f64 {

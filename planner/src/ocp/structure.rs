@@ -12,6 +12,7 @@
 //! weights; friction coefficients `> 0`.
 
 use super::OcpError;
+use super::centroidal::ObjectLoad;
 use super::gait::SwingProfile;
 use super::integrator::Scheme;
 use super::layout::{ContactKind, Layout};
@@ -251,6 +252,16 @@ impl OcpStructure {
             .unwrap_or_else(|| ph.last().expect("validated: phases are non-empty"))
     }
 
+    /// The active object contacts at node `k` (which wrenches drive the object).
+    pub fn object_loads(&self, k: usize) -> Vec<ObjectLoad> {
+        (0..self.contacts.len())
+            .filter_map(|e| {
+                let affordance = self.phase(e, k).kind.object_contact()?;
+                Some(ObjectLoad { ee: e, affordance })
+            })
+            .collect()
+    }
+
     /// Number of end effectors in stance at node `k`.
     pub fn n_stance(&self, k: usize) -> usize {
         (0..self.contacts.len())
@@ -363,7 +374,7 @@ impl OcpStructure {
                     }
                     PhaseKind::Release { clearance, .. } => {
                         let after = i > 0 && phases[i - 1].kind.object_contact().is_some();
-                        if !(clearance.is_finite() && clearance >= 0.0) || !after {
+                        if !(clearance.is_finite() && clearance >= 0.0 && after) {
                             return bad(format!(
                                 "end effector {e}, phase {i}: a release follows an object contact and has a clearance ≥ 0"
                             ));

@@ -10,6 +10,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::simd::multiversion;
+
 /// Whether an operand of [`gemm`] is used as stored or transposed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Op {
@@ -88,6 +90,7 @@ pub struct CholeskyReport {
     pub non_finite: bool,
 }
 
+multiversion! {
 /// Factor the symmetric matrix `a = L Lᵀ` in place (lower triangle; the strict upper triangle
 /// is left untouched and never read).
 ///
@@ -133,7 +136,9 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, eps: f64, delta: f64) -> Cholesky
     }
     report
 }
+}
 
+multiversion! {
 /// Solve `X Lᵀ = B` in place (`b` becomes `X = B L⁻ᵀ`), `L` lower triangular from
 /// [`cholesky_in_place`]. Column-oriented, so every inner loop is a contiguous axpy over a
 /// column of `B` (this is `(L⁻¹ Bᵀ)ᵀ` without the strided row access).
@@ -162,7 +167,9 @@ pub fn solve_lower_t_right_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
         }
     }
 }
+}
 
+multiversion! {
 fn forward_subst(ls: &[f64], n: usize, x: &mut [f64]) {
     for p in 0..n {
         let xp = x[p] / ls[p + p * n];
@@ -175,6 +182,7 @@ fn forward_subst(ls: &[f64], n: usize, x: &mut [f64]) {
         }
     }
 }
+}
 
 /// Solve `L x = b` in place for a vector.
 pub fn solve_lower_vec(l: &DMatrix<f64>, x: &mut DVector<f64>) {
@@ -182,6 +190,7 @@ pub fn solve_lower_vec(l: &DMatrix<f64>, x: &mut DVector<f64>) {
     forward_subst(l.as_slice(), n, x.as_mut_slice());
 }
 
+multiversion! {
 /// Solve `Lᵀ x = b` in place for a vector.
 pub fn solve_lower_t_vec(l: &DMatrix<f64>, x: &mut DVector<f64>) {
     let n = l.nrows();
@@ -195,6 +204,7 @@ pub fn solve_lower_t_vec(l: &DMatrix<f64>, x: &mut DVector<f64>) {
         }
         xs[i] = acc / ls[i + i * n];
     }
+}
 }
 
 #[cfg(test)]

@@ -15,6 +15,7 @@ mod layout;
 pub mod problem;
 mod riccati;
 mod settings;
+mod simd;
 mod solution;
 
 pub use ipm::IpmSolver;

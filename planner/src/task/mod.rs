@@ -5,6 +5,7 @@
 //! - [`space`]: the reference space and goal region of a problem (bounds, speed limits,
 //!   object drivers, goal intervals);
 //! - [`settings`]: the search settings from the task's planner block;
+//! - [`collision`]: the check that a segment does not pass through obstacles or objects;
 //! - [`gait`]: the task's gait as per-foot contact phases on the OCP grid, at any global time;
 //! - [`solver`]: [`OcpModeSolver`], the [`ModeSolver`](crate::search::ModeSolver) over the
 //!   contact-driven OCP;
@@ -20,6 +21,7 @@
 //! [`Plan`]: crate::plan::Plan
 
 pub mod assemble;
+pub mod collision;
 pub mod gait;
 pub mod run;
 pub mod settings;

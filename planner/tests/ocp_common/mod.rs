@@ -1,10 +1,12 @@
 //! Shared fixtures of the OCP tests: the locobot model and a nominal standing posture.
 #![allow(dead_code)]
 
+pub mod objects;
+
 use std::path::PathBuf;
 
 use locoman_model::{LoadOptions, load_urdf};
-use locoman_planner::ocp::{CentroidalModel, ContactKind};
+use locoman_planner::ocp::{CentroidalModel, ContactKind, ObjectLoad};
 use nalgebra::{DVector, Vector3};
 
 pub const FEET: [&str; 4] = ["LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"];
@@ -198,6 +200,19 @@ pub fn independent_rate(
     x: &DVector<f64>,
     u: &DVector<f64>,
 ) -> DVector<f64> {
+    independent_rate_with(model, x, u, &[])
+}
+
+/// [`independent_rate`] with an object driven by `loads`: the object's generalised force is
+/// built from the Jacobian of the *contact point* `p_e` (from the robot's forward kinematics)
+/// as a point of the object body, `Σ −J_pᵀ (f, τ)`, not from the OCP's wrench transport to
+/// the affordance origin; `v̇_o = M_o⁻¹ (τ_passive + that)`.
+pub fn independent_rate_with(
+    model: &CentroidalModel,
+    x: &DVector<f64>,
+    u: &DVector<f64>,
+    loads: &[ObjectLoad],
+) -> DVector<f64> {
     let robot = model.robot();
     let lay = model.layout();
     let nj = lay.nj;
@@ -240,7 +255,45 @@ pub fn independent_rate(
     f.fixed_rows_mut::<3>(6).copy_from(&pdot);
     f.fixed_rows_mut::<3>(9).copy_from(&edot);
     f.rows_mut(12, nj).copy_from(&vj);
+    if let Some(obj) = model.object() {
+        let (oq, ov, no) = (lay.object_q(), lay.object_v(), lay.no);
+        let qo = DVector::from_column_slice(&x.as_slice()[oq..oq + no]);
+        let vo = DVector::from_column_slice(&x.as_slice()[ov..ov + no]);
+        let mut tau = obj.passive_force(&qo, &vo).force;
+        let body = obj.body_pose(&qo);
+        for l in loads {
+            let ee = &model.end_effectors()[l.ee];
+            let p = data.frame_position(ee.frame);
+            let local = body.inverse() * nalgebra::Isometry3::translation(p.x, p.y, p.z);
+            let jp = obj.frame_jacobian(&qo, &local);
+            let o = lay.wrench(l.ee);
+            let mut w = nalgebra::Vector6::zeros();
+            for i in 0..lay.contacts[l.ee].dim() {
+                w[i] = -u[o + i];
+            }
+            tau += jp.transpose() * w;
+        }
+        let acc = obj.mass_matrix().lu().solve(&tau).expect("M_o ≻ 0");
+        f.rows_mut(oq, no).copy_from(&vo);
+        f.rows_mut(ov, no).copy_from(&acc);
+    }
     f
+}
+
+/// An end effector's position in the affordance frame, from locoman-model kinematics and the
+/// object model directly.
+pub fn relative_position(
+    model: &CentroidalModel,
+    x: &DVector<f64>,
+    ee: usize,
+    aff: usize,
+) -> Vector3<f64> {
+    let obj = model.object().unwrap();
+    let (_, pos) = kinematics(model, x);
+    let lay = model.layout();
+    let qo = DVector::from_column_slice(&x.as_slice()[lay.object_q()..lay.object_q() + lay.no]);
+    let pose = obj.affordance_pose(&qo, aff);
+    pose.rotation.inverse() * (pos[ee] - pose.translation.vector)
 }
 
 /// What the physical checks measured.
@@ -260,6 +313,14 @@ pub struct Physics {
     pub max_stance_speed: f64,
     pub max_joint_limit_violation: f64,
     pub max_swing_height: f64,
+    /// `|M_o Δv_o/dt − mean(τ_passive + Σ J_pᵀ w)|` with the independent rate (Heun).
+    pub max_object_balance: f64,
+    /// Object contact: cone violation in the affordance frame, smallest normal force, torque,
+    /// and relative velocity `|Δr|/dt` of the end effector in the affordance frame.
+    pub max_contact_cone_violation: f64,
+    pub min_contact_normal_force: f64,
+    pub max_contact_torque: f64,
+    pub max_contact_relative_speed: f64,
 }
 
 /// The physical-consistency checks of issue 5 on a solved segment, each by an evaluation
@@ -278,6 +339,7 @@ pub fn check_physics(model: &CentroidalModel, s: &OcpStructure, r: &SegmentResul
     let lay = model.layout();
     let mut p = Physics {
         min_normal_force: f64::INFINITY,
+        min_contact_normal_force: f64::INFINITY,
         ..Default::default()
     };
     let mut ws = model.workspace();
@@ -285,20 +347,36 @@ pub fn check_physics(model: &CentroidalModel, s: &OcpStructure, r: &SegmentResul
     let kin: Vec<_> = tr.x.iter().map(|x| kinematics(model, x)).collect();
     for k in 0..n {
         let (x, u) = (&tr.x[k], &tr.u[k]);
-        sh.step(model, &mut ws, s.scheme, x, u, s.dt, Derivatives::None)
-            .unwrap();
+        let loads = s.object_loads(k);
+        sh.step_with(
+            model,
+            &mut ws,
+            s.scheme,
+            x,
+            u,
+            &loads,
+            s.dt,
+            Derivatives::None,
+        )
+        .unwrap();
         p.max_defect = p.max_defect.max((&sh.x_next - &tr.x[k + 1]).amax());
-        let f1 = independent_rate(model, x, u);
+        let f1 = independent_rate_with(model, x, u, &loads);
         let x_pred = x + &f1 * s.dt;
-        let f2 = independent_rate(model, &x_pred, u);
+        let f2 = independent_rate_with(model, &x_pred, u, &loads);
         let mean = (&f1 + &f2) * 0.5;
         let step = (&tr.x[k + 1] - x) / s.dt;
         let res = &step - &mean;
         p.max_linear_balance = p.max_linear_balance.max(res.rows(0, 3).amax() * m);
         p.max_angular_balance = p.max_angular_balance.max(res.rows(3, 3).amax() * m);
-        p.max_kinematic_mismatch = p
-            .max_kinematic_mismatch
-            .max(res.rows(6, res.len() - 6).amax());
+        p.max_kinematic_mismatch = p.max_kinematic_mismatch.max(res.rows(6, 6 + lay.nj).amax());
+        if lay.no > 0 {
+            let mo = model.object().unwrap().mass_matrix();
+            p.max_kinematic_mismatch = p
+                .max_kinematic_mismatch
+                .max(res.rows(lay.object_q(), lay.no).amax());
+            let bal = mo * res.rows(lay.object_v(), lay.no);
+            p.max_object_balance = p.max_object_balance.max(bal.amax());
+        }
         for e in 0..lay.n_ee() {
             let o = lay.wrench(e);
             let f = Vector3::new(u[o], u[o + 1], u[o + 2]);
@@ -313,10 +391,29 @@ pub fn check_physics(model: &CentroidalModel, s: &OcpStructure, r: &SegmentResul
                     p.max_swing_force = p.max_swing_force.max(f.amax());
                     p.max_swing_height = p.max_swing_height.max(kin[k].1[e].z);
                 }
-                PhaseKind::Free => {
+                PhaseKind::Free | PhaseKind::Release { .. } => {
                     p.max_swing_force = p
                         .max_swing_force
                         .max(u.rows(o, lay.contacts[e].dim()).amax())
+                }
+                PhaseKind::Nonprehensile { affordance, mu, .. } => {
+                    let obj = model.object().unwrap();
+                    let qo = DVector::from_column_slice(
+                        &x.as_slice()[lay.object_q()..lay.object_q() + lay.no],
+                    );
+                    let pose = obj.affordance_pose(&qo, affordance);
+                    let fc = pose.rotation.inverse() * f;
+                    p.max_contact_cone_violation = p
+                        .max_contact_cone_violation
+                        .max(fc.x.hypot(fc.y) - mu * fc.z);
+                    p.min_contact_normal_force = p.min_contact_normal_force.min(fc.z);
+                    if lay.contacts[e].dim() == 6 {
+                        p.max_contact_torque = p.max_contact_torque.max(u.rows(o + 3, 3).amax());
+                    }
+                    let r0 = relative_position(model, x, e, affordance);
+                    let r1 = relative_position(model, &tr.x[k + 1], e, affordance);
+                    p.max_contact_relative_speed =
+                        p.max_contact_relative_speed.max((r1 - r0).norm() / s.dt);
                 }
             }
         }
@@ -363,4 +460,23 @@ pub fn assert_physical(model: &CentroidalModel, dt: f64, p: &Physics) {
     assert!(p.max_swing_force <= 1e-9, "zero wrench off contact: {p:?}");
     assert!(p.max_stance_speed <= 1e-3, "stance feet still: {p:?}");
     assert!(p.max_joint_limit_violation <= 1e-9, "joint limits: {p:?}");
+}
+
+/// The object-contact bounds of issue 5 on a converged pushing segment: the object's
+/// Newton–Euler balance (independent contact-point Jacobian), forces in the affordance cone
+/// and unilateral, no torque at a nonprehensile contact, relative velocity ≤ 1e-3.
+pub fn assert_object_physical(model: &CentroidalModel, dt: f64, p: &Physics) {
+    assert_physical(model, dt, p);
+    assert!(
+        p.max_object_balance <= 2e-6 / dt,
+        "object Newton–Euler: {p:?}"
+    );
+    // The affordance cone turns with the object, so the QP sees it linearised: at a
+    // converged point it holds to the SQP's feasibility tolerance (1e-6), not exactly.
+    assert!(
+        p.max_contact_cone_violation <= 1e-6 && p.min_contact_normal_force >= -1e-6,
+        "object contact cone: {p:?}"
+    );
+    assert!(p.max_contact_torque <= 1e-12, "nonprehensile torque: {p:?}");
+    assert!(p.max_contact_relative_speed <= 1e-3, "sticking: {p:?}");
 }

@@ -7,6 +7,7 @@ pub mod explain;
 pub mod fmt;
 pub mod model;
 pub mod pack;
+pub mod plan;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -36,6 +37,8 @@ pub enum Command {
     /// Inspect task packs.
     #[command(subcommand)]
     Pack(pack::PackCommand),
+    /// Plan a task: contact schedule and whole-body motion (exit 0 solved, 1 not solved, 2 I/O).
+    Plan(plan::PlanArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
@@ -46,5 +49,6 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Compile(args) => compile::run(args),
         Command::Explain(args) => explain::run(args),
         Command::Pack(cmd) => pack::run(cmd),
+        Command::Plan(args) => plan::run(args),
     }
 }

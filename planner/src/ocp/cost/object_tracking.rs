@@ -8,6 +8,7 @@ use crate::ocp::layout::Layout;
 
 /// Add the stage term at fraction `s ∈ [0, 1]` of the horizon `horizon` (weights already
 /// scaled by `dt` by the caller).
+#[allow(clippy::too_many_arguments)]
 pub fn add_stage(
     lay: &Layout,
     x: &[f64],

@@ -80,6 +80,7 @@ pub fn relative(
 
 /// The cone vector `(μ f_z, f_x, f_y)` of `f_c = R_cᵀ f` for the force at `u[offset..]`, with
 /// its Jacobians `tx` (3 × nx) and `tu` (3 × nu).
+#[allow(clippy::too_many_arguments)]
 pub fn cone(
     lay: &Layout,
     frame: &AffordanceFrame,

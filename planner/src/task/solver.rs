@@ -1,0 +1,512 @@
+//! [`OcpModeSolver`]: the search's inner level over the contact-driven segment OCP.
+//!
+//! For a mode (s, a) and reference r̃ it builds the [`OcpStructure`] — feet whose slot is open
+//! on both sides of the action follow the task's gait ([`GridGait`]) from the segment's global
+//! grid step, open arms are free — solves it with a fresh [`SegmentSolver`] (one per call, so
+//! parallel successors share nothing mutable) and accepts only a converged solve.
+//!
+//! Modes with an object contact on either side (an arm or foot holding, establishing or
+//! breaking a contact) need the OCP's object state and contact terms, which it does not have
+//! yet: they fail with a [`SegmentFailure`] naming the mode kind, never a stand-in.
+//!
+//! Choices:
+//! - stance feet stand on the ground plane: the OCP's ground height is the height of the foot
+//!   *frame* in stance, `ground + radius`, and the nominal base height is the posture's base
+//!   height above the ground minus that radius;
+//! - the nominal joint posture and friction are the task's start posture and ground friction;
+//!   joint limits are the task's (scaled) limits, imposed when the task enables them;
+//! - warm start: the parent's segment, moved rigidly in SE(2) so it starts at the new initial
+//!   base pose, when its contact phases are those of the new segment (same gait phase and
+//!   modes); otherwise the solver's default guess. A solve depends only on its request.
+//! - the reference yaw is unwrapped next to the initial yaw, so the base turns the short way.
+
+use locoman_compiler::ir::ProblemIr;
+use locoman_compiler::{ContactState, GatePositions, LimbCategory};
+use locoman_compiler::ContactType;
+use locoman_model::object::ObjectModel;
+use locoman_model::{KinematicsData, RobotModel};
+use locoman_model::nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
+
+use super::TaskError;
+use super::collision::SceneCheck;
+use super::gait::GridGait;
+use super::settings::grid_intervals;
+use crate::ocp::{
+    CentroidalModel, ContactKind, Layout, OcpStructure, Phase, PhaseKind, Se2, SegmentResult,
+    SegmentSolver, SqpSettings, SqpStatus, Trajectory, euler,
+};
+use crate::search::space::wrap_angle;
+use crate::search::{
+    GoalRegion, ModeSolver, RefPoint, SegmentFailure, SegmentOutcome, SegmentRequest,
+};
+
+/// Largest distance (m) of a stance foot from the ground at the start state.
+pub const START_GROUND_TOLERANCE: f64 = 0.01;
+
+/// The continuous state at a tree node.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaskState {
+    /// The OCP state `x = (h̄, q_b, q_j)` (see [`Layout`]).
+    pub x: DVector<f64>,
+    /// Global grid step of this state (the plan's time is `step · dt`): fixes the gait phase.
+    pub step: usize,
+    /// Object coordinates, flat order.
+    pub objects: Vec<f64>,
+    /// Object coordinate velocities, flat order.
+    pub object_velocities: Vec<f64>,
+}
+
+/// A solved segment as the tree keeps it.
+#[derive(Clone, Debug)]
+pub struct TaskSegment {
+    /// Global grid step of the segment's first node.
+    pub start_step: usize,
+    /// The OCP structure it was solved with (the contact phases the plan reports).
+    pub structure: OcpStructure,
+    /// The solve's result (trajectory, cost, merit, violation per term kind).
+    pub result: SegmentResult,
+    /// Object coordinates over the segment (constant: no mode moves an object yet).
+    pub objects: Vec<f64>,
+}
+
+/// Per end effector, what the solver needs.
+#[derive(Clone, Debug)]
+struct Limb {
+    name: String,
+    category: LimbCategory,
+    radius: f64,
+    limb_root_frame: usize,
+}
+
+/// The segment OCP as a [`ModeSolver`].
+pub struct OcpModeSolver {
+    model: CentroidalModel,
+    objects: Vec<ObjectModel>,
+    limbs: Vec<Limb>,
+    gait: GridGait,
+    dt: f64,
+    intervals: usize,
+    ground: f64,
+    mu: f64,
+    nominal_joints: Vec<f64>,
+    nominal_height: f64,
+    joint_limits: bool,
+    sqp: SqpSettings,
+    start: TaskState,
+    scene: SceneCheck,
+}
+
+/// The robot model with the task's joint position limits (scaled and overridden).
+fn limited_robot(ir: &ProblemIr) -> RobotModel {
+    let mut robot = ir.robot_model().clone();
+    let limits = &ir.data().robot.joint_limits;
+    for (j, joint) in robot.joints.iter_mut().enumerate() {
+        if let Some([lo, hi]) = limits.position.get(j) {
+            joint.limits.lower = *lo;
+            joint.limits.upper = *hi;
+        }
+    }
+    robot
+}
+
+impl OcpModeSolver {
+    /// Sets the OCP up for a problem: robot model, gait on the grid, start state.
+    pub fn new(ir: &ProblemIr, sqp: SqpSettings) -> Result<Self, TaskError> {
+        let data = ir.data();
+        let intervals = grid_intervals(&data.planner)?;
+        let dt = data.planner.time_step;
+        let ees: Vec<(&str, ContactKind)> = data
+            .robot
+            .end_effectors
+            .iter()
+            .map(|e| {
+                let kind = match e.contact {
+                    ContactType::Prehensile => ContactKind::Wrench,
+                    ContactType::Nonprehensile => ContactKind::Point,
+                };
+                (e.frame.as_str(), kind)
+            })
+            .collect();
+        let model = CentroidalModel::new(limited_robot(ir), &ees)
+            .map_err(|e| TaskError::Robot(e.to_string()))?;
+        let limbs: Vec<Limb> = data
+            .robot
+            .end_effectors
+            .iter()
+            .map(|e| Limb {
+                name: e.name.clone(),
+                category: e.category,
+                radius: e.radius,
+                limb_root_frame: e.limb_root_frame,
+            })
+            .collect();
+        let gait = GridGait::new(&data.robot.gaits[data.gait].kind, dt, limbs.len());
+        let posture = &data.robot.postures[data.start.posture];
+        let foot_radius = limbs
+            .iter()
+            .filter(|l| l.category == LimbCategory::Foot)
+            .map(|l| l.radius)
+            .fold(f64::INFINITY, f64::min);
+        let foot_radius = if foot_radius.is_finite() { foot_radius } else { 0.0 };
+        let ground = data.environment.ground_height;
+        let x = start_state(&model, &data.start.q)?;
+        let scene = SceneCheck::new(ir, model.robot()).map_err(TaskError::Robot)?;
+        let solver = OcpModeSolver {
+            scene,
+            objects: ir.object_models().to_vec(),
+            gait,
+            dt,
+            intervals,
+            ground,
+            mu: data.environment.ground_friction,
+            nominal_joints: posture.joints.clone(),
+            nominal_height: posture.base_height - foot_radius,
+            joint_limits: data.robot.joint_limits.enabled,
+            sqp,
+            start: TaskState {
+                x,
+                step: 0,
+                objects: data.start.objects.iter().flatten().copied().collect(),
+                object_velocities: vec![0.0; data.start.objects.iter().map(Vec::len).sum()],
+            },
+            model,
+            limbs,
+        };
+        solver.check_start()?;
+        Ok(solver)
+    }
+
+    /// The start state x₀ (at rest, global step 0).
+    pub fn start(&self) -> &TaskState {
+        &self.start
+    }
+
+    /// The centroidal model the OCP uses.
+    pub fn model(&self) -> &CentroidalModel {
+        &self.model
+    }
+
+    /// The OCP grid step, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Intervals per segment.
+    pub fn intervals(&self) -> usize {
+        self.intervals
+    }
+
+    /// End-effector names, in order.
+    pub fn end_effector_names(&self) -> Vec<String> {
+        self.limbs.iter().map(|l| l.name.clone()).collect()
+    }
+
+    /// Height of end effector `e`'s frame when it stands on the ground.
+    fn stance_height(&self, e: usize) -> f64 {
+        self.ground + self.limbs[e].radius
+    }
+
+    /// Feet that walk must start on the ground.
+    fn check_start(&self) -> Result<(), TaskError> {
+        let mut ws = self.model.workspace();
+        let mut pos = vec![Vector3::zeros(); self.limbs.len()];
+        self.model
+            .end_effector_positions(&mut ws, self.start.x.as_slice(), &mut pos, None);
+        for (e, l) in self.limbs.iter().enumerate() {
+            if l.category != LimbCategory::Foot {
+                continue;
+            }
+            let gap = pos[e].z - self.stance_height(e);
+            if gap.abs() > START_GROUND_TOLERANCE {
+                return Err(TaskError::Start(format!(
+                    "foot `{}` is {gap:.3} m off the ground at the start (tolerance {START_GROUND_TOLERANCE} m)",
+                    l.name
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Why the OCP cannot express a mode yet, if it cannot.
+    fn unsupported(&self, from: &ContactState, to: &ContactState) -> Option<String> {
+        for (e, l) in self.limbs.iter().enumerate() {
+            let (a, b) = (from.slots()[e], to.slots()[e]);
+            if a == 0 && b == 0 {
+                continue;
+            }
+            let limb = match l.category {
+                LimbCategory::Foot => "foot",
+                LimbCategory::Arm => "arm",
+            };
+            let what = match (a, b) {
+                (0, _) => "establishes",
+                (_, 0) => "breaks",
+                _ => "holds",
+            };
+            return Some(format!(
+                "unsupported mode: a{} {limb} {what} an object contact (the segment OCP has no object contact terms yet)",
+                if limb == "arm" { "n" } else { "" }
+            ));
+        }
+        None
+    }
+
+    /// The first collision of a trajectory's nodes with obstacles or objects.
+    fn collision(&self, traj: &Trajectory, objects: &[f64]) -> Option<String> {
+        if self.scene.is_empty() {
+            return None;
+        }
+        let robot = self.model.robot();
+        let mut kin = KinematicsData::new(robot);
+        traj.x.iter().find_map(|x| {
+            let q = self.model.configuration(x.as_slice());
+            self.scene.penetration(robot, &mut kin, &q, objects)
+        })
+    }
+
+    /// The contact phases of a locomotion mode from global step `start`.
+    fn phases(&self, start: usize) -> Vec<Vec<Phase>> {
+        let horizon = self.intervals as f64 * self.dt;
+        (0..self.limbs.len())
+            .map(|e| {
+                let l = &self.limbs[e];
+                match l.category {
+                    LimbCategory::Foot if self.gait.walks(e) => self.gait.foot_phases(
+                        e,
+                        start,
+                        self.intervals,
+                        self.stance_height(e),
+                        self.mu,
+                    ),
+                    LimbCategory::Foot => vec![Phase {
+                        t0: 0.0,
+                        t1: horizon,
+                        kind: PhaseKind::Stance {
+                            ground_height: self.stance_height(e),
+                            mu: self.mu,
+                        },
+                    }],
+                    LimbCategory::Arm => vec![Phase {
+                        t0: 0.0,
+                        t1: horizon,
+                        kind: PhaseKind::Free,
+                    }],
+                }
+            })
+            .collect()
+    }
+
+    /// The OCP structure of a locomotion segment from `from` toward `reference`.
+    pub fn structure(&self, from: &TaskState, reference: &RefPoint) -> OcpStructure {
+        let yaw0 = from.x[Layout::BASE_EULER];
+        let target = Se2 {
+            x: reference.base[0],
+            y: reference.base[1],
+            yaw: yaw0 + wrap_angle(reference.base[2] - yaw0),
+        };
+        let mut s = OcpStructure::new(
+            self.intervals as f64 * self.dt,
+            self.dt,
+            self.phases(from.step),
+            self.nominal_joints.clone(),
+            self.nominal_height,
+            target,
+        );
+        s.joint_limits = self.joint_limits;
+        s
+    }
+}
+
+/// The OCP state at rest of a model configuration `q` (base position, quaternion x y z w,
+/// joints).
+fn start_state(model: &CentroidalModel, q: &[f64]) -> Result<DVector<f64>, TaskError> {
+    let nj = model.layout().nj;
+    if q.len() != 7 + nj {
+        return Err(TaskError::Start(format!(
+            "the start configuration has {} entries for {} joints",
+            q.len(),
+            nj
+        )));
+    }
+    let rot = UnitQuaternion::from_quaternion(Quaternion::new(q[6], q[3], q[4], q[5]));
+    let e = euler::from_rotation(rot.to_rotation_matrix().matrix());
+    if !euler::is_regular(&e) {
+        return Err(TaskError::Start(
+            "the start base pitch is at ±90°, where the OCP's Euler angles are singular".into(),
+        ));
+    }
+    model
+        .state_at_rest(Vector3::new(q[0], q[1], q[2]), e, &q[7..])
+        .map_err(|e| TaskError::Start(e.to_string()))
+}
+
+/// `traj` moved rigidly in the plane so its first base pose is `to`'s (positions, yaw,
+/// momenta and contact wrenches turned with it).
+fn moved(traj: &Trajectory, lay: &Layout, to: &DVector<f64>) -> Trajectory {
+    let from = &traj.x[0];
+    let dpsi = to[Layout::BASE_EULER] - from[Layout::BASE_EULER];
+    let (s, c) = dpsi.sin_cos();
+    let turn = |v: &mut DVector<f64>, i: usize| {
+        let (a, b) = (v[i], v[i + 1]);
+        v[i] = c * a - s * b;
+        v[i + 1] = s * a + c * b;
+    };
+    let (px, py) = (from[Layout::BASE_POS], from[Layout::BASE_POS + 1]);
+    let mut out = traj.clone();
+    for x in out.x.iter_mut() {
+        x[Layout::BASE_POS] -= px;
+        x[Layout::BASE_POS + 1] -= py;
+        turn(x, Layout::BASE_POS);
+        x[Layout::BASE_POS] += to[Layout::BASE_POS];
+        x[Layout::BASE_POS + 1] += to[Layout::BASE_POS + 1];
+        x[Layout::BASE_EULER] += dpsi;
+        turn(x, Layout::H_LIN);
+        turn(x, Layout::H_ANG);
+    }
+    for u in out.u.iter_mut() {
+        for e in 0..lay.n_ee() {
+            let o = lay.wrench(e);
+            turn(u, o);
+            if lay.contacts[e] == ContactKind::Wrench {
+                turn(u, o + 3);
+            }
+        }
+    }
+    out
+}
+
+impl ModeSolver for OcpModeSolver {
+    type State = TaskState;
+    type Segment = TaskSegment;
+
+    fn reference_point(&self, x: &TaskState) -> RefPoint {
+        RefPoint::new(
+            [
+                x.x[Layout::BASE_POS],
+                x.x[Layout::BASE_POS + 1],
+                wrap_angle(x.x[Layout::BASE_EULER]),
+            ],
+            x.objects.clone(),
+        )
+    }
+
+    fn gate(&self, x: &TaskState) -> Option<GatePositions> {
+        let robot = self.model.robot();
+        let mut kin = KinematicsData::new(robot);
+        robot.forward_kinematics(&mut kin, &self.model.configuration(x.x.as_slice()));
+        let limb_roots = self
+            .limbs
+            .iter()
+            .map(|l| (*kin.frame_position(l.limb_root_frame)).into())
+            .collect();
+        let mut affordances = Vec::new();
+        let mut k0 = 0;
+        for om in &self.objects {
+            let q = DVector::from_column_slice(&x.objects[k0..k0 + om.nq()]);
+            k0 += om.nq();
+            for k in 0..om.affordances().len() {
+                affordances.push(om.affordance_pose(&q, k).translation.vector.into());
+            }
+        }
+        Some(GatePositions {
+            limb_roots,
+            affordances,
+        })
+    }
+
+    fn in_goal(&self, x: &TaskState, goal: &GoalRegion) -> bool {
+        goal.contains(&self.reference_point(x))
+    }
+
+    fn solve(
+        &self,
+        request: SegmentRequest<'_, TaskState, TaskSegment>,
+    ) -> Result<SegmentOutcome<TaskState, TaskSegment>, SegmentFailure> {
+        let mode = request.mode;
+        if let Some(why) = self.unsupported(&mode.from_contacts, &mode.to_contacts) {
+            return Err(SegmentFailure::new(why));
+        }
+        let horizon = self.intervals as f64 * self.dt;
+        if (request.horizon - horizon).abs() > 1e-9 {
+            return Err(SegmentFailure::new(format!(
+                "the search asks for a {} s segment but the OCP grid is {horizon} s",
+                request.horizon
+            )));
+        }
+        let from = request.from;
+        let structure = self.structure(from, request.reference);
+        let mut solver = SegmentSolver::new(&self.model, structure.clone(), self.sqp.clone())
+            .map_err(|e| SegmentFailure::new(format!("segment OCP could not be built: {e}")))?;
+        let guess = request
+            .warm_start
+            .filter(|g| g.structure.contacts == structure.contacts)
+            .map(|g| moved(&g.result.trajectory, self.model.layout(), &from.x));
+        let result = solver
+            .solve(&from.x, guess.as_ref())
+            .map_err(|e| SegmentFailure::new(format!("segment OCP failed: {e}")))?;
+        if result.status != SqpStatus::Converged {
+            return Err(SegmentFailure::new(format!(
+                "segment OCP did not converge ({:?})",
+                result.status
+            )));
+        }
+        if let Some(hit) = self.collision(&result.trajectory, &from.objects) {
+            return Err(SegmentFailure::new(format!(
+                "segment collides: {hit} (the OCP has no collision terms yet)"
+            )));
+        }
+        let x_end = result.trajectory.x.last().cloned().ok_or_else(|| {
+            SegmentFailure::new("segment OCP returned an empty trajectory")
+        })?;
+        let terminal = TaskState {
+            x: x_end,
+            step: from.step + self.intervals,
+            objects: from.objects.clone(),
+            object_velocities: vec![0.0; from.objects.len()],
+        };
+        Ok(SegmentOutcome {
+            terminal,
+            merit: result.merit.max(0.0),
+            violation: result.max_violation(),
+            segment: TaskSegment {
+                start_step: from.step,
+                structure,
+                objects: from.objects.clone(),
+                result,
+            },
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn moving_a_trajectory_turns_positions_about_its_start() {
+        let lay = Layout::new(0, vec![ContactKind::Point]);
+        let mut a = DVector::zeros(12);
+        a[Layout::BASE_POS] = 1.0;
+        let mut b = a.clone();
+        b[Layout::BASE_POS] = 2.0;
+        b[Layout::H_LIN] = 1.0;
+        let mut u = DVector::zeros(3);
+        u[0] = 5.0;
+        let traj = Trajectory {
+            t: vec![0.0, 1.0],
+            x: vec![a, b],
+            u: vec![u],
+        };
+        let mut to = DVector::zeros(12);
+        to[Layout::BASE_POS + 1] = 3.0;
+        to[Layout::BASE_EULER] = PI / 2.0;
+        let m = moved(&traj, &lay, &to);
+        let end = &m.x[1];
+        assert!((end[Layout::BASE_POS]).abs() < 1e-12);
+        assert!((end[Layout::BASE_POS + 1] - 4.0).abs() < 1e-12);
+        assert!((end[Layout::BASE_EULER] - PI / 2.0).abs() < 1e-12);
+        assert!((end[Layout::H_LIN + 1] - 1.0).abs() < 1e-12);
+        assert!((m.u[0][1] - 5.0).abs() < 1e-12 && m.u[0][0].abs() < 1e-12);
+    }
+}

@@ -1,0 +1,234 @@
+//! `locoman plan FILE [--variant V] [--seed N] [-o plan.json] [--time-budget S]`: compile a task
+//! (file or pack), run the bilevel planner over the real segment OCP and write the plan
+//! (docs/plan-format.md). A progress bar on stderr shows tree size, best cost and elapsed time,
+//! fed by the search's progress channel.
+//!
+//! Exit codes: 0 a solved plan was written; 1 the task has errors, or no plan solves it (the
+//! reason is printed; a plan that reaches the goal but fails its consistency check is still
+//! written, with `solved: false`); 2 usage or I/O errors. The plan is written atomically and an
+//! existing file is never replaced without `--force`.
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use locoman_compiler::ir::{ProblemIr, compile_document};
+use locoman_compiler::pack::{MAGIC, Pack};
+use locoman_dsl::Document;
+use locoman_planner::search::{Progress, ProgressEvent, SearchControl};
+use locoman_planner::task::{PlanOptions, TaskOutcome, plan_task};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::mpsc;
+use std::time::Duration;
+
+use super::check::{FsLoader, render};
+use super::compile::write_atomic;
+
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  locoman plan examples/door.loco --variant push_no_recoil -o door.plan.json\n  locoman plan door.lpk --seed 3 --time-budget 30 -o door.plan.msgpack"
+)]
+pub struct PlanArgs {
+    /// A task file (`*.loco`) or a task pack (`*.lpk`).
+    pub file: PathBuf,
+    /// The variant (default: the base task).
+    #[arg(long)]
+    pub variant: Option<String>,
+    /// The planner's seed (default: the task's `planner.seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// The plan to write: JSON, or MessagePack when the name ends in `.msgpack`
+    /// (default: `STEM[.VARIANT].plan.json` in the current directory).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Wall-clock budget of the search, s (default: the task's `planner.time_budget`).
+    #[arg(long, value_name = "S")]
+    pub time_budget: Option<f64>,
+    /// Threads that solve a node's successors (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Replace the output file if it exists.
+    #[arg(long)]
+    pub force: bool,
+}
+
+fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
+    eprintln!("error: {msg}");
+    ExitCode::from(code)
+}
+
+/// The IR of one variant, from a pack or a task file.
+fn problem(file: &Path, variant: Option<&str>) -> Result<ProblemIr, ExitCode> {
+    let bytes = std::fs::read(file)
+        .map_err(|e| fail(2, format!("cannot read `{}`: {e}", file.display())))?;
+    if bytes.starts_with(&MAGIC) {
+        let pack =
+            Pack::from_bytes(&bytes).map_err(|e| fail(1, format!("`{}`: {e}", file.display())))?;
+        let v = pack.variant(variant).ok_or_else(|| {
+            fail(
+                1,
+                format!("the pack has no variant {}", variant.unwrap_or("(base)")),
+            )
+        })?;
+        return Ok(v.ir.clone());
+    }
+    let path = file.to_string_lossy().into_owned();
+    let doc = Document::load(&path, &FsLoader)
+        .map_err(|why| fail(2, format!("cannot read `{path}`: {why}")))?;
+    let compiled = compile_document(&doc, &FsLoader);
+    let Some(v) = compiled.variant(variant) else {
+        let known: Vec<String> = doc.variants().into_iter().map(|v| v.value).collect();
+        return Err(fail(
+            1,
+            format!(
+                "there is no variant `{}` (variants: {})",
+                variant.unwrap_or(""),
+                known.join(", ")
+            ),
+        ));
+    };
+    if !v.diagnostics.is_empty() {
+        eprint!("{}", render(&doc.sources, &v.diagnostics));
+    }
+    v.ir.clone()
+        .ok_or_else(|| fail(1, format!("`{path}` has errors; nothing planned")))
+}
+
+/// `STEM[.VARIANT].plan.json`.
+fn default_output(file: &Path, variant: Option<&str>) -> PathBuf {
+    let stem = file
+        .file_stem()
+        .map_or("plan".into(), |s| s.to_string_lossy().into_owned());
+    let name = match variant {
+        Some(v) => format!("{stem}.{v}.plan.json"),
+        None => format!("{stem}.plan.json"),
+    };
+    PathBuf::from(name)
+}
+
+fn bar_message(p: &Progress) -> String {
+    let best = if p.best_cost.is_finite() {
+        format!("{:.3}", p.best_cost)
+    } else {
+        "none".into()
+    };
+    format!(
+        "tree {} nodes, {} extensions, {} segment solves | best cost {best} | {:.0} ms per extension",
+        p.nodes,
+        p.extensions,
+        p.segment_solves,
+        p.mean_extension.as_secs_f64() * 1e3
+    )
+}
+
+/// Runs the planner on another thread while this one draws its progress.
+fn plan_with_progress(ir: &ProblemIr, options: &PlanOptions) -> Result<TaskOutcome, String> {
+    let bar = ProgressBar::new_spinner();
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {msg}")
+            .expect("a valid template"),
+    );
+    bar.set_message("setting up the segment OCP");
+    bar.enable_steady_tick(Duration::from_millis(200));
+    let (tx, rx) = mpsc::channel::<Progress>();
+    let outcome = std::thread::scope(|scope| {
+        let worker = scope.spawn(move || plan_task(ir, options, SearchControl::new().with_channel(tx)));
+        // The sender drops when the planner returns, which ends this loop.
+        for p in rx {
+            bar.set_message(bar_message(&p));
+            if p.event == ProgressEvent::Finished {
+                break;
+            }
+        }
+        worker.join()
+    });
+    bar.finish_and_clear();
+    match outcome {
+        Ok(r) => r.map_err(|e| e.to_string()),
+        Err(_) => Err("the planner thread panicked".into()),
+    }
+}
+
+pub fn run(args: PlanArgs) -> ExitCode {
+    if let Some(b) = args.time_budget
+        && !(b.is_finite() && b > 0.0)
+    {
+        return fail(2, format!("--time-budget must be a positive number of seconds, got {b}"));
+    }
+    let variant = args.variant.as_deref();
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| default_output(&args.file, variant));
+    if output.exists() && !args.force {
+        return fail(
+            2,
+            format!("`{}` exists (use --force to replace it)", output.display()),
+        );
+    }
+    let ir = match problem(&args.file, variant) {
+        Ok(ir) => ir,
+        Err(code) => return code,
+    };
+    let options = PlanOptions {
+        task: args
+            .file
+            .file_name()
+            .map_or(String::new(), |n| n.to_string_lossy().into_owned()),
+        seed: args.seed,
+        time_budget: args.time_budget,
+        threads: args.threads,
+        ..PlanOptions::default()
+    };
+    let outcome = match plan_with_progress(&ir, &options) {
+        Ok(o) => o,
+        Err(e) => return fail(1, format!("cannot plan: {e}")),
+    };
+    let s = &outcome.stats;
+    eprintln!(
+        "search stopped ({:?}) after {:.2} s: {} extensions, {} tree nodes, {} of {} segment solves failed",
+        outcome.stop,
+        s.elapsed.as_secs_f64(),
+        s.extensions,
+        outcome.tree_nodes,
+        s.failed_solves,
+        s.segment_solves
+    );
+    let Some(plan) = outcome.plan else {
+        return fail(
+            1,
+            outcome
+                .failure
+                .unwrap_or_else(|| "no plan reaches the goal".into()),
+        );
+    };
+    let binary = output.extension().is_some_and(|e| e == "msgpack");
+    let bytes = if binary {
+        plan.to_binary()
+    } else {
+        plan.to_json().into_bytes()
+    };
+    if let Err(e) = write_atomic(&output, &bytes, args.force) {
+        return fail(2, format!("cannot write `{}`: {e}", output.display()));
+    }
+    let modes: Vec<String> = outcome
+        .actions
+        .iter()
+        .map(|(e, c)| format!("({e},{c})"))
+        .collect();
+    eprintln!(
+        "wrote {}: {} segments, {:.2} s of motion, cost {:.3}, modes {}",
+        output.display(),
+        plan.segments.len(),
+        plan.segments.last().map_or(0.0, |seg| seg.t1),
+        plan.stats.cost_before_polish,
+        modes.join(" ")
+    );
+    if plan.solved {
+        ExitCode::SUCCESS
+    } else {
+        fail(
+            1,
+            "the plan reaches the goal but fails the consistency check (written with solved: false)",
+        )
+    }
+}
