@@ -7,91 +7,17 @@
 //! it on first use; fails — never skips — when that is impossible.
 
 mod common;
+mod peer;
 
 use common::{Rng, random_q, random_v, robots};
 use locoman_model::dynamics::DynamicsData;
 use locoman_model::{KinematicsData, RobotModel};
+use peer::{flat, python, rel_err, run, target_dir};
 use serde_json::{Value, json};
-use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::OnceLock;
 
 const SAMPLES: usize = 100;
 const TOL: f64 = 1e-9;
-
-fn target_dir() -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| common::workspace().join("target"))
-}
-
-fn run(cmd: &mut Command) -> Result<(), String> {
-    let out = cmd.output().map_err(|e| format!("{cmd:?}: {e}"))?;
-    if out.status.success() {
-        Ok(())
-    } else {
-        Err(format!(
-            "{cmd:?} failed ({}):\n{}\n{}",
-            out.status,
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        ))
-    }
-}
-
-/// The venv's python, built once per test process (same recipe as the kinematics conformance).
-fn python() -> &'static Path {
-    static PY: OnceLock<PathBuf> = OnceLock::new();
-    PY.get_or_init(|| {
-        let venv = target_dir().join("peer-venv");
-        let py = venv.join("bin").join("python");
-        let check = || {
-            Command::new(&py)
-                .args([
-                    "-c",
-                    "import pinocchio, numpy; assert pinocchio.__version__ == '4.0.0', pinocchio.__version__",
-                ])
-                .output()
-                .is_ok_and(|o| o.status.success())
-        };
-        if !check() {
-            let build = run(Command::new("python3").arg("-m").arg("venv").arg(&venv)).and_then(|_| {
-                run(Command::new(&py).args([
-                    "-m",
-                    "pip",
-                    "install",
-                    "--quiet",
-                    "pin==4.0.0",
-                    "libpinocchio==4.0.0",
-                    "numpy",
-                ]))
-            });
-            if let Err(e) = build {
-                panic!("cannot build the Pinocchio virtual environment at {}: {e}", venv.display());
-            }
-            assert!(check(), "Pinocchio 4.0.0 still not importable from {}", py.display());
-        }
-        py
-    })
-}
-
-fn flat(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .expect("array")
-        .iter()
-        .map(|x| x.as_f64().expect("number"))
-        .collect()
-}
-
-/// max |a − b| / max(1, max |b|).
-fn rel_err(ours: &[f64], theirs: &[f64]) -> f64 {
-    assert_eq!(ours.len(), theirs.len());
-    let scale = theirs.iter().fold(1.0f64, |m, x| m.max(x.abs()));
-    ours.iter()
-        .zip(theirs)
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
-        / scale
-}
 
 fn check_robot(name: &str, seed: u64) {
     let (_, urdf) = robots().into_iter().find(|(n, _)| *n == name).unwrap();

@@ -105,6 +105,9 @@ pub struct NodeEval {
     pub ee_vel: Vec<DVector<f64>>,
     /// `∂p_i/∂x` (`3 × nx`).
     pub ee_pos_x: Vec<DMatrix<f64>>,
+    /// `∂θ_i/∂x` (`3 × nx`): the world angular Jacobian of the frame in coordinate rates
+    /// (`δθ` the world-axes rotation increment, `δR = [δθ]× R`).
+    pub ee_rot_x: Vec<DMatrix<f64>>,
     /// `∂v_i/∂x` (`3|6 × nx`).
     pub ee_vel_x: Vec<DMatrix<f64>>,
     /// `∂v_i/∂u` (`3|6 × nu`).
@@ -258,6 +261,7 @@ impl CentroidalModel {
             ee_rot: vec![Matrix3::identity(); self.ees.len()],
             ee_vel: self.ees.iter().map(|e| DVector::zeros(rows(e))).collect(),
             ee_pos_x: self.ees.iter().map(|_| DMatrix::zeros(3, nx)).collect(),
+            ee_rot_x: self.ees.iter().map(|_| DMatrix::zeros(3, nx)).collect(),
             ee_vel_x: self
                 .ees
                 .iter()
@@ -604,6 +608,10 @@ impl CentroidalModel {
             out.ee_pos_x[i]
                 .view_mut((0, cq), (3, nq))
                 .copy_from(&jt.rows(0, 3));
+            out.ee_rot_x[i].fill(0.0);
+            out.ee_rot_x[i]
+                .view_mut((0, cq), (3, nq))
+                .copy_from(&jt.rows(3, 3));
             // Velocity: ∂(J T q̇)/∂q_e|q̇ + (J T) ∂q̇/∂(x, u).
             robot.frame_velocity_derivative(&ws.data, ee.frame, &mut ws.djv);
             let rows = out.ee_vel[i].len();

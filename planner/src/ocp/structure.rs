@@ -61,6 +61,22 @@ pub enum PhaseKind {
         #[serde(default)]
         establish: bool,
     },
+    /// A closed prehensile contact (grasp) of a wrench end effector on a prehensile affordance:
+    /// zero relative twist — the position held in the affordance frame over each interval
+    /// (as [`PhaseKind::Nonprehensile`]) and zero relative angular velocity — and each wrench
+    /// component within `±max_force` / `±max_torque`. `establish` as for nonprehensile
+    /// contacts, with the gripper frame also aligned with the grasp frame at the switch.
+    Prehensile {
+        /// Affordance index in the object model.
+        affordance: usize,
+        /// Bound on each force component, N.
+        max_force: f64,
+        /// Bound on each torque component, N·m.
+        max_torque: f64,
+        /// Whether the grasp is made at this phase's start.
+        #[serde(default)]
+        establish: bool,
+    },
     /// After breaking the contact with `affordance`: zero wrench, free motion, and at the
     /// phase's last node the end effector at least `clearance` off the affordance plane.
     Release {
@@ -76,6 +92,7 @@ impl PhaseKind {
     pub fn object_contact(&self) -> Option<usize> {
         match *self {
             PhaseKind::Nonprehensile { affordance, .. } => Some(affordance),
+            PhaseKind::Prehensile { affordance, .. } => Some(affordance),
             _ => None,
         }
     }
@@ -364,6 +381,29 @@ impl OcpStructure {
                         }
                         if !(mu.is_finite() && mu > 0.0) {
                             return bad(format!("end effector {e}, phase {i}: mu {mu}"));
+                        }
+                        let before_free = i > 0 && phases[i - 1].kind == PhaseKind::Free;
+                        if establish && !before_free {
+                            return bad(format!(
+                                "end effector {e}, phase {i}: establishing needs a free phase before"
+                            ));
+                        }
+                    }
+                    PhaseKind::Prehensile {
+                        max_force,
+                        max_torque,
+                        establish,
+                        ..
+                    } => {
+                        if layout.no == 0 || layout.contacts[e] != ContactKind::Wrench {
+                            return bad(format!(
+                                "end effector {e}, phase {i}: a grasp needs an object and a wrench end effector"
+                            ));
+                        }
+                        if !(max_force > 0.0 && max_torque > 0.0) {
+                            return bad(format!(
+                                "end effector {e}, phase {i}: wrench limits {max_force} / {max_torque} must be > 0"
+                            ));
                         }
                         let before_free = i > 0 && phases[i - 1].kind == PhaseKind::Free;
                         if establish && !before_free {

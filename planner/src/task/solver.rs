@@ -7,7 +7,9 @@
 //!
 //! Modes with an object contact on either side (an arm or foot holding, establishing or
 //! breaking a contact) need the OCP's object state and contact terms, which it does not have
-//! yet: they fail with a [`SegmentFailure`] naming the mode kind, never a stand-in.
+//! yet: they fail with a [`SegmentFailure`] naming the mode kind, never a stand-in. Nor does
+//! the OCP keep the robot out of obstacles yet: a converged segment whose nodes penetrate an
+//! obstacle or object ([`SceneCheck`]) fails too.
 //!
 //! Choices:
 //! - stance feet stand on the ground plane: the OCP's ground height is the height of the foot

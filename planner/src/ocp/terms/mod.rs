@@ -6,6 +6,7 @@
 //! the same `(x, u)`, so one model evaluation per node serves every term.
 
 pub mod friction_cone;
+pub mod grasp;
 pub mod joint_limits;
 pub mod object_contact;
 pub mod stance;
@@ -45,11 +46,17 @@ pub enum TermKind {
     ReleaseClearance,
     /// Object coordinate range limits.
     ObjectRange,
+    /// Relative angular velocity of a grasp.
+    GraspAngularVelocity,
+    /// Gripper–grasp-frame alignment when a grasp is established.
+    GraspOrientation,
+    /// Wrench component limits of a grasp.
+    WrenchLimits,
 }
 
 impl TermKind {
     /// Every kind, in reporting order.
-    pub const ALL: [TermKind; 13] = [
+    pub const ALL: [TermKind; 16] = [
         TermKind::Dynamics,
         TermKind::StanceVelocity,
         TermKind::FrictionCone,
@@ -63,6 +70,9 @@ impl TermKind {
         TermKind::SurfaceBounds,
         TermKind::ReleaseClearance,
         TermKind::ObjectRange,
+        TermKind::GraspAngularVelocity,
+        TermKind::GraspOrientation,
+        TermKind::WrenchLimits,
     ];
 
     /// A short name for reports.
@@ -81,6 +91,9 @@ impl TermKind {
             TermKind::SurfaceBounds => "surface_bounds",
             TermKind::ReleaseClearance => "release_clearance",
             TermKind::ObjectRange => "object_range",
+            TermKind::GraspAngularVelocity => "grasp_angular_velocity",
+            TermKind::GraspOrientation => "grasp_orientation",
+            TermKind::WrenchLimits => "wrench_limits",
         }
     }
 }
