@@ -33,7 +33,7 @@ use super::settings::SqpSettings;
 use super::structure::{OcpStructure, PhaseKind, Se2};
 use super::terms::object_contact::{self, AffordanceFrame};
 use super::terms::swing::Swing;
-use super::terms::{TermKind, friction_cone, joint_limits, stance, swing};
+use super::terms::{TermKind, friction_cone, grasp, joint_limits, stance, swing};
 use super::{OcpError, euler};
 use crate::qp::{IpmSolver, OcpQp, QpStatus, StageDims};
 use locoman_model::object::{AffordanceKind, ObjectKind};
@@ -75,6 +75,8 @@ struct NodePlan {
     loads: Vec<ObjectLoad>,
     ineq: Vec<IneqItem>,
     n_ineq: usize,
+    /// Grasp wrench limits `(entry of u, bound)`: `|u_i| ≤ bound`.
+    wrench_bounds: Vec<(usize, f64)>,
     /// Wrenches held at zero `(offset in u, dim)`: removed from the QP's inputs.
     zero: Vec<(usize, usize)>,
     /// Input entries the QP carries (all others are fixed at zero).
@@ -154,6 +156,7 @@ impl<'m> SegmentSolver<'m> {
             let mut loads = Vec::new();
             let mut ineq: Vec<IneqItem> = Vec::new();
             let mut n_ineq = 0;
+            let mut wrench_bounds = Vec::new();
             for (e, in_stance) in in_contact.iter_mut().enumerate() {
                 let ph = structure.phase(e, k);
                 let first_node = (ph.t0 / structure.dt).round() as usize == k;
@@ -214,6 +217,24 @@ impl<'m> SegmentSolver<'m> {
                             push_ineq(TermKind::ReleaseClearance, affordance, rows);
                         }
                     }
+                    PhaseKind::Prehensile {
+                        affordance,
+                        max_force,
+                        max_torque,
+                        establish,
+                    } => {
+                        push_aff(TermKind::ContactSticking, affordance, 3, None);
+                        push_aff(TermKind::GraspAngularVelocity, affordance, 3, None);
+                        if establish && first_node {
+                            push_aff(TermKind::ContactEstablish, affordance, 3, None);
+                            push_aff(TermKind::GraspOrientation, affordance, 3, None);
+                        }
+                        let o = lay.wrench(e);
+                        for i in 0..6 {
+                            wrench_bounds.push((o + i, if i < 3 { max_force } else { max_torque }));
+                        }
+                        loads.push(ObjectLoad { ee: e, affordance });
+                    }
                     PhaseKind::Nonprehensile {
                         affordance,
                         mu,
@@ -250,6 +271,7 @@ impl<'m> SegmentSolver<'m> {
                 loads,
                 ineq,
                 n_ineq,
+                wrench_bounds,
                 zero,
                 active,
             });
@@ -283,7 +305,7 @@ impl<'m> SegmentSolver<'m> {
                 p.active
                     .iter()
                     .position(|&a| a == i)
-                    .expect("joint velocities are active")
+                    .expect("joint velocities and grasp wrenches are active")
             };
             dims.push(StageDims {
                 nx,
@@ -298,6 +320,7 @@ impl<'m> SegmentSolver<'m> {
                 u_bounded: u_bounded
                     .iter()
                     .map(|j| pos(lay.joint_velocities() + j))
+                    .chain(p.wrench_bounds.iter().map(|&(i, _)| pos(i)))
                     .collect(),
                 cones: vec![friction_cone::DIM; p.cones.len() + p.obj_cones.len()],
             });
@@ -842,6 +865,42 @@ impl<'m> SegmentSolver<'m> {
                         };
                         stance::evaluate(&d, value, Some((jx, ju)));
                     }
+                    TermKind::GraspAngularVelocity => {
+                        let e = item.ee;
+                        let obj = model.object().expect("validated: grasps need an object");
+                        let w_e = Vector3::new(ev.ee_vel[e][3], ev.ee_vel[e][4], ev.ee_vel[e][5]);
+                        let wx = ev.ee_vel_x[e].rows(3, 3).into_owned();
+                        let wu = ev.ee_vel_u[e].rows(3, 3).into_owned();
+                        grasp::relative_angular_velocity(
+                            &lay,
+                            obj,
+                            x.as_slice(),
+                            item.aff,
+                            &w_e,
+                            &wx,
+                            &wu,
+                            value,
+                            Some((jx, ju)),
+                        );
+                    }
+                    TermKind::GraspOrientation => {
+                        let e = item.ee;
+                        let obj = model.object().expect("validated: grasps need an object");
+                        let mut j = DMatrix::zeros(3, lay.nx());
+                        let err = grasp::orientation_error(
+                            &lay,
+                            obj,
+                            x.as_slice(),
+                            item.aff,
+                            &ev.ee_rot[e],
+                            &ev.ee_rot_x[e],
+                            Some(&mut j),
+                        );
+                        let (mut jx, mut ju) = (jx, ju);
+                        ju.fill(0.0);
+                        jx.copy_from(&j);
+                        value.copy_from_slice(err.as_slice());
+                    }
                     TermKind::ContactEstablish => {
                         let e = item.ee;
                         let (r0, j0) =
@@ -941,6 +1000,11 @@ impl<'m> SegmentSolver<'m> {
                 st.u_bounds.lb[i] = lo - v;
                 st.u_bounds.ub[i] = hi - v;
             }
+            let n0 = self.u_bounded.len();
+            for (i, &(a, lim)) in self.plans[k].wrench_bounds.iter().enumerate() {
+                st.u_bounds.lb[n0 + i] = -lim - u[a];
+                st.u_bounds.ub[n0 + i] = lim - u[a];
+            }
         }
     }
 
@@ -1008,6 +1072,37 @@ impl<'m> SegmentSolver<'m> {
                         let (r0, _) = rel_at(model, x, item.aff, &ev.ee_pos[item.ee], None);
                         value.copy_from_slice(&r0.as_slice()[3 - m..]);
                     }
+                    TermKind::GraspAngularVelocity => {
+                        let e = item.ee;
+                        let obj = model.object().expect("validated: grasps need an object");
+                        let w_e = Vector3::new(ev.ee_vel[e][3], ev.ee_vel[e][4], ev.ee_vel[e][5]);
+                        let empty = DMatrix::zeros(0, 0);
+                        grasp::relative_angular_velocity(
+                            &lay,
+                            obj,
+                            x.as_slice(),
+                            item.aff,
+                            &w_e,
+                            &empty,
+                            &empty,
+                            value,
+                            None,
+                        );
+                    }
+                    TermKind::GraspOrientation => {
+                        let obj = model.object().expect("validated: grasps need an object");
+                        let empty = DMatrix::zeros(0, 0);
+                        let err = grasp::orientation_error(
+                            &lay,
+                            obj,
+                            x.as_slice(),
+                            item.aff,
+                            &ev.ee_rot[item.ee],
+                            &empty,
+                            None,
+                        );
+                        value.copy_from_slice(err.as_slice());
+                    }
                     _ => unreachable!("only equality kinds are planned as rows"),
                 }
                 for v in value.iter() {
@@ -1033,6 +1128,11 @@ impl<'m> SegmentSolver<'m> {
                 let v = object_contact::cone_violation(&frame, u.as_slice(), lay.wrench(e), mu);
                 g2 += dt * v * v;
                 note(TermKind::ContactCone, v, &mut max);
+            }
+            for &(a, lim) in &plan.wrench_bounds {
+                let v = (u[a].abs() - lim).max(0.0);
+                g2 += dt * v * v;
+                note(TermKind::WrenchLimits, v, &mut max);
             }
             for it in &plan.ineq {
                 let (r0, _) = rel_at(model, x, it.aff, &ev.ee_pos[it.ee], None);
@@ -1151,9 +1251,14 @@ fn object_range(model: &CentroidalModel) -> Vec<(f64, f64)> {
 fn check_object_phases(model: &CentroidalModel, s: &OcpStructure) -> Result<(), OcpError> {
     for (e, phases) in s.contacts.iter().enumerate() {
         for (i, p) in phases.iter().enumerate() {
-            let aff = match p.kind {
-                PhaseKind::Nonprehensile { affordance, .. } => affordance,
-                PhaseKind::Release { affordance, .. } => affordance,
+            let (aff, grasp) = match p.kind {
+                PhaseKind::Nonprehensile { affordance, .. } => (affordance, false),
+                PhaseKind::Prehensile { affordance, .. } => (affordance, true),
+                PhaseKind::Release { affordance, .. } => {
+                    let before = i.checked_sub(1).map(|j| phases[j].kind);
+                    let grasp = matches!(before, Some(PhaseKind::Prehensile { .. }));
+                    (affordance, grasp)
+                }
                 _ => continue,
             };
             let kind = model
@@ -1162,10 +1267,12 @@ fn check_object_phases(model: &CentroidalModel, s: &OcpStructure) -> Result<(), 
                 .map(|a| a.kind);
             match kind {
                 Some(AffordanceKind::NonprehensilePoint)
-                | Some(AffordanceKind::NonprehensileSurface { .. }) => {}
-                Some(AffordanceKind::PrehensilePoint) => {
+                | Some(AffordanceKind::NonprehensileSurface { .. })
+                    if !grasp => {}
+                Some(AffordanceKind::PrehensilePoint) if grasp => {}
+                Some(k) => {
                     return Err(OcpError::Structure(format!(
-                        "end effector {e}, phase {i}: affordance {aff} is prehensile (not supported by a nonprehensile phase)"
+                        "end effector {e}, phase {i}: affordance {aff} is {k:?}, which this phase cannot use (grasps need prehensile points, pushes nonprehensile ones)"
                     )));
                 }
                 None => {
