@@ -6,6 +6,10 @@
 //! - `warm`: the tree-extension case, warm-started from the converged trajectory of a nearby
 //!   problem (target 0.25 m) as a parent node would provide.
 //!
+//! - `door_push_cold`: locobot standing and pushing a no-recoil door 20° open through a
+//!   nonprehensile surface contact of the gripper (object state and dynamics in the OCP;
+//!   fixtures in `tests/ocp_common/objects.rs`), from the default guess.
+//!
 //! Before timing, one line per case prints status, SQP and QP iterations, time per SQP
 //! iteration and the time split (model evaluation, QP, line search) of a single solve.
 
@@ -54,6 +58,23 @@ fn bench(c: &mut Criterion) {
     assert_eq!(warm.status, SqpStatus::Converged);
     report("warm", &warm);
 
+    let (door_model, door_x0) = ocp_common::objects::with_object(ocp_common::objects::door_at(
+        ocp_common::objects::gripper_at_standing(),
+    ));
+    let door_s = ocp_common::objects::pushing_structure(
+        &door_model,
+        &door_x0,
+        1.4,
+        0.05,
+        ocp_common::objects::pressing(1.4),
+        20f64.to_radians(),
+    );
+    let mut door =
+        SegmentSolver::new(&door_model, door_s, SqpSettings::default()).expect("valid structure");
+    let push = door.solve(&door_x0, None).expect("solvable");
+    assert_eq!(push.status, SqpStatus::Converged);
+    report("door_push_cold", &push);
+
     let mut group = c.benchmark_group("segment");
     group
         .sample_size(10)
@@ -64,6 +85,9 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("trot_0.3m_warm", |b| {
         b.iter(|| solver.solve(&x0, Some(&parent)).expect("solvable").status)
+    });
+    group.bench_function("door_push_20deg_cold", |b| {
+        b.iter(|| door.solve(&door_x0, None).expect("solvable").status)
     });
     group.finish();
 }

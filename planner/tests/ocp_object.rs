@@ -234,3 +234,303 @@ fn contact_geometry_jacobians_match_finite_differences() {
         assert!(tx.amax() > 1e-3, "the cone moves with the object");
     }
 }
+
+#[test]
+fn grasp_terms_match_finite_differences() {
+    use locoman_planner::ocp::terms::grasp;
+    let grip = nalgebra::Isometry3::from_parts(
+        nalgebra::Vector3::new(0.5, 0.1, 0.6).into(),
+        nalgebra::UnitQuaternion::from_euler_angles(0.3, -0.2, 0.5),
+    );
+    let (model, x, u) = point_with(valve_with_handle(grip));
+    let lay = model.layout().clone();
+    let obj = model.object().unwrap().clone();
+    let mut ws = model.workspace();
+    let mut ev = model.node_eval();
+    model
+        .evaluate(
+            &mut ws,
+            x.as_slice(),
+            u.as_slice(),
+            Derivatives::First,
+            &mut ev,
+        )
+        .unwrap();
+    let mut ws2 = model.workspace();
+    let mut ev2 = model.node_eval();
+    let mut eval = |x: &DVector<f64>, u: &DVector<f64>| {
+        model
+            .evaluate(
+                &mut ws2,
+                x.as_slice(),
+                u.as_slice(),
+                Derivatives::None,
+                &mut ev2,
+            )
+            .unwrap();
+        ev2.clone()
+    };
+    let empty = DMatrix::zeros(0, 0);
+    let w_of = |ev: &locoman_planner::ocp::NodeEval| {
+        nalgebra::Vector3::new(
+            ev.ee_vel[GRIPPER][3],
+            ev.ee_vel[GRIPPER][4],
+            ev.ee_vel[GRIPPER][5],
+        )
+    };
+    let (mut jx, mut ju) = (DMatrix::zeros(3, lay.nx()), DMatrix::zeros(3, lay.nu()));
+    let mut v = [0.0; 3];
+    let wx = ev.ee_vel_x[GRIPPER].rows(3, 3).into_owned();
+    let wu = ev.ee_vel_u[GRIPPER].rows(3, 3).into_owned();
+    grasp::relative_angular_velocity(
+        &lay,
+        &obj,
+        x.as_slice(),
+        0,
+        &w_of(&ev),
+        &wx,
+        &wu,
+        &mut v,
+        Some((jx.as_view_mut(), ju.as_view_mut())),
+    );
+    let mut rel_w = |x: &DVector<f64>, u: &DVector<f64>| {
+        let e = eval(x, u);
+        let mut v = [0.0; 3];
+        grasp::relative_angular_velocity(
+            &lay,
+            &obj,
+            x.as_slice(),
+            0,
+            &w_of(&e),
+            &empty,
+            &empty,
+            &mut v,
+            None,
+        );
+        DVector::from_column_slice(&v)
+    };
+    let fx = fd(&x, 3, |xp| rel_w(xp, &u));
+    let fu = fd(&u, 3, |up| rel_w(&x, up));
+    assert_close("dω_rel/dx", &jx, &fx, 1e-6);
+    assert_close("dω_rel/du", &ju, &fu, 1e-6);
+    assert!(
+        jx.columns(lay.object_v(), 1).amax() > 0.5,
+        "the valve's rate enters"
+    );
+
+    let mut jo = DMatrix::zeros(3, lay.nx());
+    let e0 = grasp::orientation_error(
+        &lay,
+        &obj,
+        x.as_slice(),
+        0,
+        &ev.ee_rot[GRIPPER],
+        &ev.ee_rot_x[GRIPPER],
+        Some(&mut jo),
+    );
+    assert!(e0.norm() > 0.05, "the test point is misaligned: {e0:?}");
+    let mut ws3 = model.workspace();
+    let mut ev3 = model.node_eval();
+    let fo = fd(&x, 3, |xp| {
+        model
+            .evaluate(
+                &mut ws3,
+                xp.as_slice(),
+                u.as_slice(),
+                Derivatives::None,
+                &mut ev3,
+            )
+            .unwrap();
+        let e = grasp::orientation_error(
+            &lay,
+            &obj,
+            xp.as_slice(),
+            0,
+            &ev3.ee_rot[GRIPPER],
+            &empty,
+            None,
+        );
+        DVector::from_column_slice(e.as_slice())
+    });
+    assert_close("de/dx", &jo, &fo, 1e-6);
+}
+
+/// The grasp's rotation-holding rows over one shooting interval, chained through the
+/// interval sensitivities, against finite differences of the whole map `(x, u) ↦ g`.
+#[test]
+fn grasp_rotation_holding_matches_finite_differences() {
+    use locoman_planner::ocp::terms::grasp;
+    use locoman_planner::ocp::{Scheme, Shooting};
+    let grip = nalgebra::Isometry3::from_parts(
+        nalgebra::Vector3::new(0.5, 0.1, 0.6).into(),
+        nalgebra::UnitQuaternion::from_euler_angles(0.3, -0.2, 0.5),
+    );
+    let (model, x, u) = point_with(valve_with_handle(grip));
+    let lay = model.layout().clone();
+    let obj = model.object().unwrap().clone();
+    let dt = 0.05;
+    let frame = [model.end_effectors()[GRIPPER].frame];
+    let loads = [ObjectLoad {
+        ee: GRIPPER,
+        affordance: 0,
+    }];
+    let rel = |ws: &mut locoman_planner::ocp::ModelWorkspace, x: &DVector<f64>, jac: bool| {
+        let mut pose = [nalgebra::Isometry3::identity()];
+        let mut j6 = [DMatrix::zeros(6, lay.nx())];
+        model.frame_poses(
+            ws,
+            x.as_slice(),
+            &frame,
+            &mut pose,
+            if jac { Some(&mut j6) } else { None },
+        );
+        let re = *pose[0].rotation.to_rotation_matrix().matrix();
+        let rot = if jac {
+            j6[0].rows(3, 3).into_owned()
+        } else {
+            DMatrix::zeros(0, 0)
+        };
+        grasp::relative_rotation(&lay, &obj, x.as_slice(), 0, &re, &rot)
+    };
+    let mut ws = model.workspace();
+    let mut sh = Shooting::new(&model);
+    sh.step_with(
+        &model,
+        &mut ws,
+        Scheme::Rk2,
+        &x,
+        &u,
+        &loads,
+        dt,
+        Derivatives::First,
+    )
+    .unwrap();
+    let (r0, w0) = rel(&mut ws, &x, true);
+    let xn = sh.x_next.clone();
+    let (r1, w1) = rel(&mut ws, &xn, true);
+    let (mut jx, mut ju) = (DMatrix::zeros(3, lay.nx()), DMatrix::zeros(3, lay.nu()));
+    let mut v = [0.0; 3];
+    grasp::rotation_holding(
+        &r0,
+        &w0,
+        &r1,
+        &(&w1 * &sh.a),
+        &(&w1 * &sh.b),
+        dt,
+        &mut v,
+        Some((jx.as_view_mut(), ju.as_view_mut())),
+    );
+    assert!(
+        v.iter().any(|a| a.abs() > 1e-2),
+        "the test interval rotates: {v:?}"
+    );
+    let g = |x: &DVector<f64>, u: &DVector<f64>| {
+        let mut ws = model.workspace();
+        let mut sh = Shooting::new(&model);
+        sh.step_with(
+            &model,
+            &mut ws,
+            Scheme::Rk2,
+            x,
+            u,
+            &loads,
+            dt,
+            Derivatives::None,
+        )
+        .unwrap();
+        let (r0, _) = rel(&mut ws, x, false);
+        let (r1, _) = rel(&mut ws, &sh.x_next.clone(), false);
+        let e = DMatrix::zeros(0, 0);
+        let mut v = [0.0; 3];
+        grasp::rotation_holding(&r0, &e, &r1, &e, &e, dt, &mut v, None);
+        DVector::from_column_slice(&v)
+    };
+    assert_close("dg_rot/dx", &jx, &fd(&x, 3, |xp| g(xp, &u)), 1e-5);
+    assert_close("dg_rot/du", &ju, &fd(&u, 3, |up| g(&x, up)), 1e-5);
+}
+
+/// Object-contact activity is plain data: a structure with every object phase kind
+/// round-trips through JSON, and structures that misuse an affordance are refused with an
+/// error naming the phase (never a panic).
+#[test]
+fn object_phases_are_serialisable_data_and_validated() {
+    use locoman_planner::ocp::{OcpError, Phase, PhaseKind, SegmentSolver, SqpSettings};
+    let (model, x0) = with_object(door_at(gripper_at_standing()));
+    let arm = vec![
+        Phase {
+            t0: 0.0,
+            t1: 0.35,
+            kind: PhaseKind::Free,
+        },
+        Phase {
+            t0: 0.35,
+            t1: 0.7,
+            kind: PhaseKind::Nonprehensile {
+                affordance: 0,
+                mu: 0.5,
+                establish: true,
+            },
+        },
+        Phase {
+            t0: 0.7,
+            t1: 1.4,
+            kind: PhaseKind::Release {
+                affordance: 0,
+                clearance: 0.02,
+            },
+        },
+    ];
+    let s = pushing_structure(&model, &x0, 1.4, 0.05, arm, 0.1);
+    let json = serde_json::to_string(&s).unwrap();
+    let back: locoman_planner::ocp::OcpStructure = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, s);
+    assert!(SegmentSolver::new(&model, back, SqpSettings::default()).is_ok());
+
+    let bad = |arm: Vec<Phase>| {
+        let s = pushing_structure(&model, &x0, 1.4, 0.05, arm, 0.1);
+        match SegmentSolver::new(&model, s, SqpSettings::default()) {
+            Err(OcpError::Structure(m)) => m,
+            Err(e) => panic!("unexpected error {e}"),
+            Ok(_) => panic!("accepted a bad structure"),
+        }
+    };
+    // A grasp of a pushable panel.
+    let m = bad(grasping(1.4));
+    assert!(m.contains("phase 0"), "{m}");
+    // An affordance the object does not have.
+    let m = bad(vec![Phase {
+        t0: 0.0,
+        t1: 1.4,
+        kind: PhaseKind::Nonprehensile {
+            affordance: 3,
+            mu: 0.5,
+            establish: false,
+        },
+    }]);
+    assert!(m.contains("affordance 3"), "{m}");
+    // Establishing without a free phase before; a release that follows no contact.
+    let m = bad(vec![Phase {
+        t0: 0.0,
+        t1: 1.4,
+        kind: PhaseKind::Nonprehensile {
+            affordance: 0,
+            mu: 0.5,
+            establish: true,
+        },
+    }]);
+    assert!(m.contains("free phase"), "{m}");
+    let m = bad(vec![Phase {
+        t0: 0.0,
+        t1: 1.4,
+        kind: PhaseKind::Release {
+            affordance: 0,
+            clearance: 0.02,
+        },
+    }]);
+    assert!(m.contains("release"), "{m}");
+    // An object contact on a model without an object.
+    let robot_only = locobot();
+    let mut s = pushing_structure(&model, &x0, 1.4, 0.05, pressing(1.4), 0.1);
+    s.object_target.clear();
+    assert!(SegmentSolver::new(&robot_only, s, SqpSettings::default()).is_err());
+}

@@ -197,3 +197,74 @@ fn breaking_a_contact_releases_and_clears() {
     let rel = relative_position(&model, &r.trajectory.x[n - 1], GRIPPER, 0);
     assert!(rel.z >= 0.03 - 1e-6, "clearance {:.4} m", rel.z);
 }
+
+/// Turning the valve by a grasped handle: the gripper frame stays on the grasp frame (zero
+/// relative twist), wrench components within their limits.
+#[test]
+fn grasped_valve_turns_with_zero_relative_twist() {
+    let (model, x0) = with_object(valve_with_handle(gripper_pose_at_standing()));
+    let target = 0.4;
+    let s = pushing_structure(&model, &x0, T, DT, grasping(T), target);
+    let mut solver = SegmentSolver::new(&model, s.clone(), SqpSettings::default()).unwrap();
+    let r = solver.solve(&x0, None).unwrap();
+    report("grasp", &r);
+    assert_eq!(r.status, SqpStatus::Converged, "{:?}", r.message);
+    let p = check_physics(&model, &s, &r);
+    eprintln!("{p:?}");
+    assert_object_physical(&model, DT, &p);
+    let lay = model.layout();
+    let q_end = r.trajectory.x.last().unwrap()[lay.object_q()];
+    assert!((q_end - target).abs() < 0.05, "valve ends at {q_end} rad");
+    // Relative rotation of gripper and grasp frame, from independent kinematics at every node.
+    let obj = model.object().unwrap();
+    let robot = model.robot();
+    let frame = model.end_effectors()[GRIPPER].frame;
+    let mut data = locoman_model::KinematicsData::new(robot);
+    for x in &r.trajectory.x {
+        robot.forward_kinematics(&mut data, &configuration(&model, x));
+        let qo = nalgebra::DVector::from_element(1, x[lay.object_q()]);
+        let rc = obj.affordance_pose(&qo, 0).rotation.to_rotation_matrix();
+        let re = nalgebra::Rotation3::from_matrix_unchecked(*data.frame_rotation(frame));
+        // ‖R_rel − I‖_F = 2√2 |sin(θ/2)| ≈ √2 θ (robust where acos is not).
+        let rel = rc.inverse() * re;
+        let ang = (rel.matrix() - nalgebra::Matrix3::identity()).norm() / 2f64.sqrt();
+        assert!(ang < 1e-3, "gripper turned {ang} rad against the handle");
+    }
+    for u in &r.trajectory.u {
+        let w = u.rows(lay.wrench(GRIPPER), 6);
+        assert!(w.rows(0, 3).amax() <= 60.0 + 1e-6 && w.rows(3, 3).amax() <= 10.0 + 1e-6);
+    }
+}
+
+/// Object range limits: the valve's range stops at −0.2 rad, short of the −0.5 rad target;
+/// the solution turns it to the limit and no further.
+#[test]
+fn object_range_limits_are_kept() {
+    let mut valve = valve_at(gripper_at_standing());
+    let joint = match valve.kind() {
+        locoman_model::object::ObjectKind::Articulated(j) => {
+            let mut j = j.clone();
+            j.range = Some([-0.2, 1.2]);
+            j
+        }
+        _ => unreachable!(),
+    };
+    valve = locoman_model::object::ObjectModel::new(
+        "valve",
+        locoman_model::object::ObjectKind::Articulated(joint),
+        valve.affordances().to_vec(),
+    )
+    .unwrap();
+    let (model, x0) = with_object(valve);
+    let s = pushing_structure(&model, &x0, T, DT, pressing(T), -0.5);
+    let mut solver = SegmentSolver::new(&model, s.clone(), SqpSettings::default()).unwrap();
+    let r = solver.solve(&x0, None).unwrap();
+    report("range", &r);
+    assert_eq!(r.status, SqpStatus::Converged, "{:?}", r.message);
+    assert_object_physical(&model, DT, &check_physics(&model, &s, &r));
+    let lay = model.layout();
+    let q: Vec<f64> = r.trajectory.x.iter().map(|x| x[lay.object_q()]).collect();
+    assert!(q.iter().all(|&v| v >= -0.2 - 1e-9), "{q:?}");
+    assert!(*q.last().unwrap() < -0.19, "pushed to the limit: {q:?}");
+    assert!(r.violation_of(TermKind::ObjectRange) <= 1e-9);
+}

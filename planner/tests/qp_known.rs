@@ -249,6 +249,18 @@ fn bad_input_is_an_error_naming_the_stage() {
         other => panic!("{other:?}"),
     }
     qp.stages[2].r[(0, 0)] = 1.0;
+    // An infinity past the first entries, in the dynamics: the reported index is its own
+    // (column-major).
+    qp.stages[0].dynamics.as_mut().unwrap().a[(1, 1)] = f64::NEG_INFINITY;
+    assert_eq!(
+        solver.solve(&qp).err(),
+        Some(QpError::NonFinite {
+            stage: 0,
+            field: "dynamics.a",
+            index: 3,
+        })
+    );
+    qp.stages[0].dynamics.as_mut().unwrap().a[(1, 1)] = 1.0;
     qp.stages[1].dynamics.as_mut().unwrap().b = DMatrix::zeros(3, 1);
     assert!(matches!(
         solver.solve(&qp),

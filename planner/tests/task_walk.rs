@@ -43,18 +43,49 @@ task {
 }
 "#;
 
-fn loader() -> MemoryLoader {
+/// Starts facing backwards (170°) and must end south-west of the start facing −150°..−120°:
+/// the base turns across ±180°.
+const TURN: &str = r#"
+use "robots/locobot.loco"
+
+task {
+  start {
+    base {
+      x = 0 m
+      y = 0 m
+      yaw = 170 deg
+    }
+  }
+  goal {
+    base {
+      x = -0.8 m..-0.4 m
+      y = -0.6 m..-0.2 m
+      yaw = -150 deg..-120 deg
+    }
+  }
+  gait = trot
+  planner {
+    seed = 4
+  }
+}
+"#;
+
+fn loader_with(task: &str) -> MemoryLoader {
     let root = ocp_common::workspace().join("examples/robots");
     let read = |p: &str| std::fs::read(root.join(p)).unwrap_or_else(|e| panic!("{p}: {e}"));
     MemoryLoader::new()
-        .with("walk.loco", WALK)
+        .with("walk.loco", task)
         .with("robots/locobot.loco", read("locobot.loco"))
         .with("robots/locobot/locobot.urdf", read("locobot/locobot.urdf"))
         .with("robots/locobot/locobot.srdf", read("locobot/locobot.srdf"))
 }
 
 fn compile() -> ProblemIr {
-    let loader = loader();
+    compile_text(WALK)
+}
+
+fn compile_text(task: &str) -> ProblemIr {
+    let loader = loader_with(task);
     let doc = Document::load("walk.loco", &loader).expect("readable");
     let c = compile_document(&doc, &loader);
     assert!(!c.has_errors(), "{:#?}", c.diagnostics);
@@ -92,7 +123,10 @@ fn locobot_walks_one_metre_through_search_and_ocp() {
         out.stats.failures,
         out.actions
     );
-    let plan = out.plan.clone().unwrap_or_else(|| panic!("{:?}", out.failure));
+    let plan = out
+        .plan
+        .clone()
+        .unwrap_or_else(|| panic!("{:?}", out.failure));
     assert!(out.failure.is_none());
     assert!(plan.solved, "the plan ends in the goal and is consistent");
     plan.validate().expect("the plan validates");
@@ -108,16 +142,33 @@ fn locobot_walks_one_metre_through_search_and_ocp() {
         let step: f64 = (0..3)
             .map(|i| (w[1].base_position[i] - w[0].base_position[i]).abs())
             .fold(0.0, f64::max);
-        assert!(step < 0.1, "the base does not jump: {step} m at t = {}", w[1].t);
+        assert!(
+            step < 0.1,
+            "the base does not jump: {step} m at t = {}",
+            w[1].t
+        );
     }
     let last = plan.samples.last().unwrap();
     assert!((last.t - plan.segments.last().unwrap().t1).abs() < 1e-9);
     let [x, y, _] = last.base_position;
-    assert!((0.9..=1.1).contains(&x) && (-0.1..=0.1).contains(&y), "ends at {x}, {y}");
+    assert!(
+        (0.9..=1.1).contains(&x) && (-0.1..=0.1).contains(&y),
+        "ends at {x}, {y}"
+    );
     for s in &plan.samples {
-        assert!((0.3..0.8).contains(&s.com[2]), "the CoM stays up: {} m at t = {}", s.com[2], s.t);
+        assert!(
+            (0.3..0.8).contains(&s.com[2]),
+            "the CoM stays up: {} m at t = {}",
+            s.com[2],
+            s.t
+        );
     }
-    assert!(plan.samples.iter().any(|s| s.end_effectors[0].contact == "none"), "the feet lift");
+    assert!(
+        plan.samples
+            .iter()
+            .any(|s| s.end_effectors[0].contact == "none"),
+        "the feet lift"
+    );
 
     // Same seed, same plan.
     let again = plan_walk(&ir).plan.expect("solved again");
@@ -156,7 +207,10 @@ fn every_segment_of_the_walk_is_physically_consistent() {
     for (i, edge) in out.path().iter().enumerate() {
         let seg = &edge.segment;
         let p = ocp_common::check_physics(model, &seg.structure, &seg.result);
-        let (x0, x1) = (&seg.result.trajectory.x[0], seg.result.trajectory.x.last().unwrap());
+        let (x0, x1) = (
+            &seg.result.trajectory.x[0],
+            seg.result.trajectory.x.last().unwrap(),
+        );
         eprintln!(
             "segment {i}: x {:.3} → {:.3} (reference {:.3}), y {:.3} → {:.3}, {} SQP iterations; {p:?}",
             x0[6], x1[6], edge.reference.base[0], x0[7], x1[7], seg.result.iterations
@@ -187,4 +241,24 @@ fn every_segment_of_the_walk_is_physically_consistent() {
             "segment {i}: mean stance force {mean} N, weight {weight} N"
         );
     }
+}
+
+#[test]
+fn turning_across_the_cut_reaches_a_yaw_goal() {
+    let ir = compile_text(TURN);
+    let out = plan_walk(&ir);
+    let plan = out.plan.unwrap_or_else(|| panic!("{:?}", out.failure));
+    assert!(plan.solved);
+    plan.validate().unwrap();
+    let last = plan.samples.last().unwrap();
+    let [_, _, z, w] = last.base_quaternion;
+    // Roll and pitch stay small, so the yaw is 2·atan2(q_z, q_w).
+    let yaw = (2.0 * z.atan2(w)).to_degrees();
+    let yaw = (yaw + 180.0).rem_euclid(360.0) - 180.0;
+    assert!((-150.0..=-120.0).contains(&yaw), "ends facing {yaw}°");
+    let [x, y, _] = last.base_position;
+    assert!(
+        (-0.8..=-0.4).contains(&x) && (-0.6..=-0.2).contains(&y),
+        "ends at {x}, {y}"
+    );
 }

@@ -67,15 +67,40 @@ fn a_solved_walk_is_written_once_and_replaced_only_with_force() {
     let text = std::fs::read_to_string(dir.join("out.plan.json")).unwrap();
     let plan = Plan::from_json(&text).expect("a valid plan");
     assert!(plan.solved && plan.task == "walk.loco" && plan.seed == 2);
-    let again = locoman(&dir, &["plan", "walk.loco", "-o", "out.plan.json", "--seed", "5"]);
-    assert_eq!(code(&again), 2, "{}", String::from_utf8_lossy(&again.stderr));
-    assert_eq!(std::fs::read_to_string(dir.join("out.plan.json")).unwrap(), text);
+    let again = locoman(
+        &dir,
+        &["plan", "walk.loco", "-o", "out.plan.json", "--seed", "5"],
+    );
+    assert_eq!(
+        code(&again),
+        2,
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("out.plan.json")).unwrap(),
+        text
+    );
     let forced = locoman(
         &dir,
-        &["plan", "walk.loco", "-o", "out.plan.json", "--seed", "5", "--force"],
+        &[
+            "plan",
+            "walk.loco",
+            "-o",
+            "out.plan.json",
+            "--seed",
+            "5",
+            "--force",
+        ],
     );
-    assert_eq!(code(&forced), 0, "{}", String::from_utf8_lossy(&forced.stderr));
-    let plan = Plan::from_json(&std::fs::read_to_string(dir.join("out.plan.json")).unwrap()).unwrap();
+    assert_eq!(
+        code(&forced),
+        0,
+        "{}",
+        String::from_utf8_lossy(&forced.stderr)
+    );
+    let plan =
+        Plan::from_json(&std::fs::read_to_string(dir.join("out.plan.json")).unwrap()).unwrap();
     assert_eq!(plan.seed, 5);
     let names: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()

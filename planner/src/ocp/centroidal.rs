@@ -372,6 +372,58 @@ impl CentroidalModel {
         }
     }
 
+    /// World poses of robot `frames` at state `x` and, if `jac` is given, their Jacobians
+    /// (6 × nx: world linear velocity of the origin, then world angular velocity, per unit
+    /// rate of each state coordinate) — for terms on bodies other than the end effectors
+    /// (collision avoidance).
+    pub fn frame_poses(
+        &self,
+        ws: &mut ModelWorkspace,
+        x: &[f64],
+        frames: &[usize],
+        poses: &mut [nalgebra::Isometry3<f64>],
+        jac: Option<&mut [DMatrix<f64>]>,
+    ) {
+        self.write_configuration(x, &mut ws.q);
+        self.robot.forward_kinematics(&mut ws.data, &ws.q);
+        for (i, &f) in frames.iter().enumerate() {
+            let rot = nalgebra::Rotation3::from_matrix_unchecked(*ws.data.frame_rotation(f));
+            poses[i] = nalgebra::Isometry3::from_parts(
+                (*ws.data.frame_position(f)).into(),
+                nalgebra::UnitQuaternion::from_rotation_matrix(&rot),
+            );
+        }
+        let Some(jac) = jac else { return };
+        let e = Vector3::new(
+            x[Layout::BASE_EULER],
+            x[Layout::BASE_EULER + 1],
+            x[Layout::BASE_EULER + 2],
+        );
+        let rot = euler::rotation(&e);
+        let eb = rot.transpose() * euler::rate_to_world(&e);
+        let (cq, nj) = (self.layout.configuration(), self.layout.nj);
+        for (i, &f) in frames.iter().enumerate() {
+            self.robot.frame_jacobian(&ws.data, f, &mut ws.jac);
+            let out = &mut jac[i];
+            out.fill(0.0);
+            for r in 0..6 {
+                for c in 0..3 {
+                    let mut a = 0.0;
+                    let mut b = 0.0;
+                    for k in 0..3 {
+                        a += ws.jac[(r, k)] * rot[(c, k)];
+                        b += ws.jac[(r, 3 + k)] * eb[(k, c)];
+                    }
+                    out[(r, cq + c)] = a;
+                    out[(r, cq + 3 + c)] = b;
+                }
+                for j in 0..nj {
+                    out[(r, cq + 6 + j)] = ws.jac[(r, 6 + j)];
+                }
+            }
+        }
+    }
+
     /// Evaluate `f(x, u)`, kinematic quantities and, if asked, all first derivatives.
     ///
     /// Fails (without panicking) on a non-finite state or a singular base map

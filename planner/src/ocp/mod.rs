@@ -2,13 +2,19 @@
 //! and its multiple-shooting SQP solver.
 //!
 //! Pieces, one concept per module:
-//! - [`layout`]: where each quantity sits in `x = (h̄, q_b, q_j)` and `u = (w_e, v_j)`;
+//! - [`layout`]: where each quantity sits in `x = (h̄, q_b, q_j, q_o, v_o)` and `u = (w_e, v_j)`;
 //! - [`euler`]: the ZYX Euler base parametrisation (`q̇_b = v_b` exactly);
-//! - [`centroidal`]: full centroidal dynamics with `A_G` from the multibody model, and Jacobians;
+//! - [`centroidal`]: full centroidal dynamics with `A_G` from the multibody model, the object's
+//!   forward dynamics driven by the mode's active object contacts ([`ObjectLoad`]; the object
+//!   gets the reaction `−w_e`), and all Jacobians;
 //! - [`integrator`]: one shooting interval (RK2/RK4) with sensitivities;
 //! - [`structure`]: the OCP structure of a mode as plain data (phases, weights, reference, grid);
+//!   object contacts are phases too: [`PhaseKind::Nonprehensile`] (point or surface),
+//!   [`PhaseKind::Prehensile`] (grasp), each with an `establish` flag for a switch inside the
+//!   segment, and [`PhaseKind::Release`] after breaking one;
 //! - [`gait`]: periodic gait schedules and the swing-height profile;
-//! - [`terms`]: constraint terms, one module per kind; [`cost`]: cost terms, one per kind;
+//! - [`terms`]: constraint terms, one module per kind (stance, swing, friction cone, joint
+//!   limits, object contacts, grasps, collision avoidance); [`cost`]: cost terms, one per kind;
 //! - [`sqp`]: multiple-shooting transcription and the Gauss–Newton SQP with a filter line search;
 //! - [`settings`], [`result`]: what the solver takes and returns.
 //!
@@ -20,10 +26,15 @@
 //!   stand;
 //! - wrenches a mode holds at zero (swing feet, a free arm) are removed from the QP's inputs
 //!   instead of being constrained there; their zero value is still reported as a term kind;
-//! - once the cost settles, a projection step restores feasibility at Newton's rate ([`sqp`]).
+//! - once the cost settles, a projection step restores feasibility at Newton's rate ([`sqp`]);
+//! - object contacts hold position (and, for grasps, rotation) over each shooting interval in
+//!   the affordance frame rather than the relative twist at the node
+//!   ([`terms::object_contact`], [`terms::grasp`]): the node form let a grasped valve handle
+//!   turn 5 mrad against the gripper over one segment.
 //!
-//! Not yet here: the object state `(q_o, v_o)` and its contact-driven dynamics, prehensile and
-//! nonprehensile arm contacts, collision avoidance.
+//! Collision rows are given to the solver as [`terms::collision::CollisionTerms`]
+//! ([`SegmentSolver::with_collision`]): the shapes are not plain data, so they are not in the
+//! serialisable structure.
 
 pub mod centroidal;
 pub mod cost;
@@ -48,6 +59,7 @@ pub use settings::SqpSettings;
 pub use sqp::SegmentSolver;
 pub use structure::{OcpStructure, Phase, PhaseKind, Se2, Weights};
 pub use terms::TermKind;
+pub use terms::collision::CollisionTerms;
 
 /// What can go wrong when building or solving an OCP.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

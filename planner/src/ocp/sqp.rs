@@ -31,6 +31,7 @@ use super::layout::Layout;
 use super::result::{IterationLog, SegmentResult, SqpStatus, TimeSplit, Trajectory};
 use super::settings::SqpSettings;
 use super::structure::{OcpStructure, PhaseKind, Se2};
+use super::terms::collision::CollisionTerms;
 use super::terms::object_contact::{self, AffordanceFrame};
 use super::terms::swing::Swing;
 use super::terms::{TermKind, friction_cone, grasp, joint_limits, stance, swing};
@@ -129,6 +130,9 @@ pub struct SegmentSolver<'m> {
     ground: f64,
     obj_start: Vec<f64>,
     n_pos_joints: usize,
+    collision: Option<CollisionTerms>,
+    col_val: Vec<f64>,
+    col_jac: DMatrix<f64>,
 }
 
 impl<'m> SegmentSolver<'m> {
@@ -138,6 +142,18 @@ impl<'m> SegmentSolver<'m> {
         structure: OcpStructure,
         settings: SqpSettings,
     ) -> Result<Self, OcpError> {
+        Self::with_collision(model, structure, settings, None)
+    }
+
+    /// [`Self::new`] with collision-avoidance rows `d − margin ≥ 0` at every node after the
+    /// first ([`CollisionTerms`]).
+    pub fn with_collision(
+        model: &'m CentroidalModel,
+        structure: OcpStructure,
+        settings: SqpSettings,
+        collision: Option<CollisionTerms>,
+    ) -> Result<Self, OcpError> {
+        let n_col = collision.as_ref().map_or(0, |c| c.rows());
         settings.validate()?;
         let lay = model.layout();
         structure.validate(lay)?;
@@ -224,7 +240,7 @@ impl<'m> SegmentSolver<'m> {
                         establish,
                     } => {
                         push_aff(TermKind::ContactSticking, affordance, 3, None);
-                        push_aff(TermKind::GraspAngularVelocity, affordance, 3, None);
+                        push_aff(TermKind::GraspRotation, affordance, 3, None);
                         if establish && first_node {
                             push_aff(TermKind::ContactEstablish, affordance, 3, None);
                             push_aff(TermKind::GraspOrientation, affordance, 3, None);
@@ -311,7 +327,7 @@ impl<'m> SegmentSolver<'m> {
                 nx,
                 nu: p.active.len(),
                 n_eq: p.n_eq,
-                n_ineq: p.n_ineq,
+                n_ineq: p.n_ineq + if k > 0 { n_col } else { 0 },
                 x_bounded: if k == 0 {
                     Vec::new()
                 } else {
@@ -329,7 +345,7 @@ impl<'m> SegmentSolver<'m> {
             nx,
             nu: 0,
             n_eq: 0,
-            n_ineq: 0,
+            n_ineq: n_col,
             x_bounded: x_bounded.iter().map(|j| Layout::JOINTS + j).collect(),
             u_bounded: Vec::new(),
             cones: Vec::new(),
@@ -363,6 +379,9 @@ impl<'m> SegmentSolver<'m> {
             ground,
             obj_start: vec![0.0; lay.no],
             n_pos_joints,
+            collision,
+            col_val: vec![0.0; n_col],
+            col_jac: DMatrix::zeros(n_col, nx),
         })
     }
 
@@ -865,20 +884,35 @@ impl<'m> SegmentSolver<'m> {
                         };
                         stance::evaluate(&d, value, Some((jx, ju)));
                     }
-                    TermKind::GraspAngularVelocity => {
+                    TermKind::GraspRotation => {
                         let e = item.ee;
                         let obj = model.object().expect("validated: grasps need an object");
-                        let w_e = Vector3::new(ev.ee_vel[e][3], ev.ee_vel[e][4], ev.ee_vel[e][5]);
-                        let wx = ev.ee_vel_x[e].rows(3, 3).into_owned();
-                        let wu = ev.ee_vel_u[e].rows(3, 3).into_owned();
-                        grasp::relative_angular_velocity(
+                        let (r0, w0) = grasp::relative_rotation(
                             &lay,
                             obj,
                             x.as_slice(),
                             item.aff,
-                            &w_e,
-                            &wx,
-                            &wu,
+                            &ev.ee_rot[e],
+                            &ev.ee_rot_x[e],
+                        );
+                        let frame = [model.end_effectors()[e].frame];
+                        let mut pose = [nalgebra::Isometry3::identity()];
+                        let mut j6 = [DMatrix::zeros(6, lay.nx())];
+                        let xn = self.shoot.x_next.as_slice();
+                        model.frame_poses(&mut self.ws, xn, &frame, &mut pose, Some(&mut j6));
+                        let re1 = *pose[0].rotation.to_rotation_matrix().matrix();
+                        let rot1 = j6[0].rows(3, 3).into_owned();
+                        let (r1, w1) =
+                            grasp::relative_rotation(&lay, obj, xn, item.aff, &re1, &rot1);
+                        let w1x = &w1 * &self.shoot.a;
+                        let w1u = &w1 * &self.shoot.b;
+                        grasp::rotation_holding(
+                            &r0,
+                            &w0,
+                            &r1,
+                            &w1x,
+                            &w1u,
+                            dt,
                             value,
                             Some((jx, ju)),
                         );
@@ -970,7 +1004,12 @@ impl<'m> SegmentSolver<'m> {
                 }
             }
             self.bounds(k, x, Some(u));
+            if k > 0 {
+                let n0 = self.plans[k].n_ineq;
+                self.collision_rows(k, n0, x)?;
+            }
         }
+        self.collision_rows(n, 0, &traj.x[n])?;
         self.cost(start, n, &traj.x[n], None, true);
         let st = &mut self.qp.stages[n];
         st.q.copy_from(&self.quad.q);
@@ -1072,22 +1111,27 @@ impl<'m> SegmentSolver<'m> {
                         let (r0, _) = rel_at(model, x, item.aff, &ev.ee_pos[item.ee], None);
                         value.copy_from_slice(&r0.as_slice()[3 - m..]);
                     }
-                    TermKind::GraspAngularVelocity => {
+                    TermKind::GraspRotation => {
                         let e = item.ee;
                         let obj = model.object().expect("validated: grasps need an object");
-                        let w_e = Vector3::new(ev.ee_vel[e][3], ev.ee_vel[e][4], ev.ee_vel[e][5]);
                         let empty = DMatrix::zeros(0, 0);
-                        grasp::relative_angular_velocity(
+                        let xs = x.as_slice();
+                        let (r0, _) = grasp::relative_rotation(
                             &lay,
                             obj,
-                            x.as_slice(),
+                            xs,
                             item.aff,
-                            &w_e,
+                            &ev.ee_rot[e],
                             &empty,
-                            &empty,
-                            value,
-                            None,
                         );
+                        let frame = [model.end_effectors()[e].frame];
+                        let mut pose = [nalgebra::Isometry3::identity()];
+                        let xn = self.shoot.x_next.as_slice();
+                        model.frame_poses(&mut self.ws, xn, &frame, &mut pose, None);
+                        let re1 = *pose[0].rotation.to_rotation_matrix().matrix();
+                        let (r1, _) =
+                            grasp::relative_rotation(&lay, obj, xn, item.aff, &re1, &empty);
+                        grasp::rotation_holding(&r0, &empty, &r1, &empty, &empty, dt, value, None);
                     }
                     TermKind::GraspOrientation => {
                         let obj = model.object().expect("validated: grasps need an object");
@@ -1148,6 +1192,7 @@ impl<'m> SegmentSolver<'m> {
             note(TermKind::JointVelocity, v, &mut max);
             if k > 0 {
                 self.note_position_limits(x, dt, &mut g2, &mut max);
+                self.note_collisions(x, dt, &mut g2, &mut max)?;
             }
         }
         let xn = &traj.x[n];
@@ -1161,6 +1206,7 @@ impl<'m> SegmentSolver<'m> {
         self.cost(start, n, xn, None, false);
         cost += self.quad.value;
         self.note_position_limits(xn, dt, &mut g2, &mut max);
+        self.note_collisions(xn, dt, &mut g2, &mut max)?;
         Ok(PointEval {
             cost,
             g: g2.sqrt(),
@@ -1170,6 +1216,58 @@ impl<'m> SegmentSolver<'m> {
 }
 
 impl SegmentSolver<'_> {
+    /// Linearised collision rows of node `k` from row `n0` of its inequalities.
+    fn collision_rows(&mut self, k: usize, n0: usize, x: &DVector<f64>) -> Result<(), OcpError> {
+        let Some(col) = self.collision.as_mut() else {
+            return Ok(());
+        };
+        col.evaluate(
+            self.model,
+            &mut self.ws,
+            x.as_slice(),
+            &mut self.col_val,
+            Some(&mut self.col_jac),
+        )?;
+        let st = &mut self.qp.stages[k];
+        for (i, &v) in self.col_val.iter().enumerate() {
+            let row = n0 + i;
+            st.ineq.gx.row_mut(row).copy_from(&self.col_jac.row(i));
+            if st.ineq.gu.ncols() > 0 {
+                st.ineq.gu.row_mut(row).fill(0.0);
+            }
+            st.ineq.lb[row] = if v.is_finite() { -v } else { f64::NEG_INFINITY };
+            st.ineq.ub[row] = f64::INFINITY;
+        }
+        Ok(())
+    }
+
+    /// Collision violations `max(0, margin − d)` of a node state.
+    fn note_collisions(
+        &mut self,
+        x: &DVector<f64>,
+        dt: f64,
+        g2: &mut f64,
+        max: &mut [f64; TermKind::ALL.len()],
+    ) -> Result<(), OcpError> {
+        let Some(col) = self.collision.as_mut() else {
+            return Ok(());
+        };
+        col.evaluate(
+            self.model,
+            &mut self.ws,
+            x.as_slice(),
+            &mut self.col_val,
+            None,
+        )?;
+        let i = kind_index(TermKind::Collision);
+        for &v in &self.col_val {
+            let viol = (-v).max(0.0);
+            *g2 += dt * viol * viol;
+            max[i] = max[i].max(viol);
+        }
+        Ok(())
+    }
+
     /// Joint position and object range violations of a node state.
     fn note_position_limits(
         &self,

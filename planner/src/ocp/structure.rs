@@ -8,8 +8,12 @@
 //!
 //! Invariants checked by [`OcpStructure::validate`]: `horizon = N · dt` for an integer `N ≥ 1`;
 //! one contact plan per end effector of the model, whose phases tile `[0, horizon]` in order
-//! with every event on the grid; stance and swing only on point contacts; finite, non-negative
-//! weights; friction coefficients `> 0`.
+//! with every event on the grid; stance and swing only on point contacts; object-contact phases
+//! only with an object in the layout, grasps only on wrench end effectors, an establishing phase
+//! right after a free one and a release right after an object contact; an object target per
+//! object coordinate; finite, non-negative weights; friction coefficients `> 0`. That each
+//! affordance exists and has the phase's kind is checked against the object model when the
+//! solver is built.
 
 use super::OcpError;
 use super::centroidal::ObjectLoad;

@@ -26,9 +26,10 @@ use std::time::Instant;
 use nalgebra::{DMatrix, DVector};
 
 use super::cones;
+use super::dense::{self, Op};
 use super::layout::Layout;
 use super::problem::{OcpQp, StageDims};
-use super::riccati::{Regularization, Riccati};
+use super::riccati::{Regularization, Riccati, StageHessian};
 use super::{IpmSettings, QpError, QpSolution, QpStatus};
 
 /// Per-stage data and iterate of the IPM.
@@ -166,8 +167,6 @@ pub struct IpmSolver {
     layout: Layout,
     ws: Vec<Ws>,
     riccati: Riccati,
-    /// The stage matrices the Riccati recursion factors: `hpen + Tᵀ(WᵀW)⁻¹T`.
-    hw: Vec<DMatrix<f64>>,
     /// Cost Hessian plus the equality penalty, `H + CᵀC/δ` (fixed during a solve).
     hpen: Vec<DMatrix<f64>>,
     rho: Vec<DVector<f64>>,
@@ -197,7 +196,6 @@ impl IpmSolver {
             layout: Layout::default(),
             ws: Vec::new(),
             riccati: Riccati::new(qp),
-            hw: Vec::new(),
             hpen: Vec::new(),
             rho: Vec::new(),
             dvec: Vec::new(),
@@ -294,7 +292,6 @@ impl IpmSolver {
             .map(|k| nxs.get(k + 1).copied().unwrap_or(0))
             .collect();
         let nes: Vec<usize> = layout.stages.iter().map(|l| l.eq_rows.len()).collect();
-        self.hw = nzs.iter().map(|&m| DMatrix::zeros(m, m)).collect();
         self.hpen = nzs.iter().map(|&m| DMatrix::zeros(m, m)).collect();
         self.rho = nzs.iter().map(|&m| DVector::zeros(m)).collect();
         self.dvec = nx1s.iter().map(|&m| DVector::zeros(m)).collect();
@@ -359,6 +356,7 @@ impl IpmSolver {
     /// Copy the problem data into z-form matrices.
     fn load(&mut self, qp: &OcpQp) {
         let delta = self.settings.eq_reg;
+        self.riccati.load(qp);
         for (k, (w, lay)) in self.ws.iter_mut().zip(&self.layout.stages).enumerate() {
             let st = &qp.stages[k];
             let (nx, nu) = (w.nx, w.nu);
@@ -388,14 +386,14 @@ impl IpmSolver {
             w.tsc.fill(0.0);
             let hp = &mut self.hpen[k];
             hp.copy_from(&w.h);
-            super::dense::gemm(
+            dense::gemm(
                 1.0 / delta,
-                &w.ceq,
-                super::dense::Op::T,
-                &w.ceq,
-                super::dense::Op::N,
+                dense::whole(&w.ceq),
+                Op::T,
+                dense::whole(&w.ceq),
+                Op::N,
                 1.0,
-                hp,
+                dense::whole_mut(hp),
             );
         }
     }
@@ -406,6 +404,11 @@ impl IpmSolver {
 
     /// Compute the residuals of the current iterate (and the pieces of the infeasibility test).
     fn residuals(&mut self, qp: &OcpQp) -> Residuals {
+        super::simd::wide(|| self.residuals_body(qp))
+    }
+
+    #[inline(always)]
+    fn residuals_body(&mut self, qp: &OcpQp) -> Residuals {
         let n = self.n_stages();
         let mut r = Residuals::default();
         let mut znorm = 0.0_f64;
@@ -507,16 +510,22 @@ impl IpmSolver {
         r
     }
 
-    /// `hw = h + Tᵀ (WᵀW)⁻¹ T`; with `identity`, W = I.
+    /// Stage matrices `H + CᵀC/δ + Tᵀ(WᵀW)⁻¹T` (with `identity`, W = I), written straight
+    /// into the Riccati factor's storage.
     fn assemble(&mut self, identity: bool) {
+        super::simd::wide(|| self.assemble_body(identity))
+    }
+
+    #[inline(always)]
+    fn assemble_body(&mut self, identity: bool) {
         for (k, w) in self.ws.iter_mut().enumerate() {
             let lay = &self.layout.stages[k];
-            let hw = &mut self.hw[k];
-            hw.copy_from(&self.hpen[k]);
+            let mut hw = self.riccati.hessian(k);
+            hw.set(&self.hpen[k]);
             let nb = lay.box_rows.len();
             for (i, b) in lay.box_rows.iter().enumerate() {
                 let wt = if identity { 1.0 } else { w.lo[i] / w.so[i] };
-                hw[(b.col, b.col)] += wt;
+                hw.add_sym(b.col, b.col, wt);
             }
             if !lay.lin_rows.is_empty() {
                 w.coef.fill(0.0);
@@ -530,7 +539,7 @@ impl IpmSolver {
                         w.gsc[(r, c)] = sq * w.gmat[(r, c)];
                     }
                 }
-                add_gram(hw, &w.gsc, &w.g_cols);
+                add_gram(&mut hw, &w.gsc, &w.g_cols);
             }
             if w.tc.nrows() > 0 {
                 if identity {
@@ -548,7 +557,7 @@ impl IpmSolver {
                         }
                     }
                 }
-                add_gram(hw, &w.tsc, &w.tc_cols);
+                add_gram(&mut hw, &w.tsc, &w.tc_cols);
             }
         }
     }
@@ -581,7 +590,12 @@ impl IpmSolver {
 
     /// One solve with the regularised factorisation: `out = K_reg⁻¹ rhs`, `out` being `dir`
     /// or (`to_cor`) `cor`.
-    fn solve_reg(&mut self, qp: &OcpQp, to_cor: bool) {
+    fn solve_reg(&mut self, to_cor: bool) {
+        super::simd::wide(|| self.solve_reg_body(to_cor))
+    }
+
+    #[inline(always)]
+    fn solve_reg_body(&mut self, to_cor: bool) {
         let delta = self.settings.eq_reg;
         let n = self.n_stages();
         let b = &self.rhs;
@@ -598,7 +612,7 @@ impl IpmSolver {
         }
         let out = if to_cor { &mut self.cor } else { &mut self.dir };
         self.riccati
-            .solve(qp, &mut self.rho, &self.dvec, &mut out.z, &mut out.p);
+            .solve(&mut self.rho, &self.dvec, &mut out.z, &mut out.p);
         for k in 0..n {
             if !out.y[k].is_empty() {
                 out.y[k].copy_from(&b.y[k]);
@@ -608,8 +622,8 @@ impl IpmSolver {
     }
 
     /// `err = rhs − K dir` for the exact reduced system of the starting point (`W = I`, so
-    /// the stage matrix is `H + TᵀT`, applied factor by factor: `hw` also holds the
-    /// penalty); returns `‖err‖∞`.
+    /// the stage matrix is `H + TᵀT`, applied factor by factor: the factored matrix
+    /// also holds the penalty); returns `‖err‖∞`.
     fn kkt_residual(&mut self, qp: &OcpQp) -> f64 {
         let n = self.n_stages();
         let (d, b, e) = (&self.dir, &self.rhs, &mut self.err);
@@ -659,7 +673,7 @@ impl IpmSolver {
     /// residuals are large, skip refinement (an inexact Newton step; the error only feeds
     /// into the next iteration's residuals, which refinement then drives down).
     fn solve_kkt(&mut self, qp: &OcpQp, inexact: f64) {
-        self.solve_reg(qp, false);
+        self.solve_reg(false);
         let bnorm = self.rhs.amax();
         let tol = (self.settings.refine_abstol + self.settings.refine_reltol * bnorm).max(inexact);
         let mut enorm = self.kkt_residual(qp);
@@ -669,7 +683,7 @@ impl IpmSolver {
                 break;
             }
             std::mem::swap(&mut self.rhs, &mut self.err);
-            self.solve_reg(qp, true);
+            self.solve_reg(true);
             std::mem::swap(&mut self.rhs, &mut self.err);
             // Tentatively apply the correction; keep it only if it reduces the residual.
             self.dir.add(&self.cor);
@@ -721,6 +735,11 @@ impl IpmSolver {
     /// Reduce the full system with right-hand side `q` (in `err`, `e3*`, `e4*`) to the
     /// Riccati form in `rhs`: `b1 = q1 + Tᵀψ`, `ψ_o = (q4 + λ q3)/s`, `ψ_c = W⁻¹(q4 + W⁻¹q3)`.
     fn reduce(&mut self) {
+        super::simd::wide(|| self.reduce_body())
+    }
+
+    #[inline(always)]
+    fn reduce_body(&mut self) {
         for (k, w) in self.ws.iter_mut().enumerate() {
             let lay = &self.layout.stages[k];
             for i in 0..w.so.len() {
@@ -750,6 +769,11 @@ impl IpmSolver {
     /// From `Δz` (of `dir`, or `cor` with `to_cor`) and `q3`, `q4`: `Δs = TΔz − q3`,
     /// `Δλ_o = (q4 − λΔs)/s`, `Δλ_c = W⁻¹(q4 − W⁻¹Δs)`.
     fn expand(&mut self, to_cor: bool) {
+        super::simd::wide(|| self.expand_body(to_cor))
+    }
+
+    #[inline(always)]
+    fn expand_body(&mut self, to_cor: bool) {
         for (k, w) in self.ws.iter_mut().enumerate() {
             let lay = &self.layout.stages[k];
             let dz = if to_cor {
@@ -784,6 +808,11 @@ impl IpmSolver {
     /// Residual of the full (unreduced) Newton system at the current direction, written as
     /// the new right-hand side `q` into `err`, `e3*`, `e4*`; returns its ∞-norm.
     fn full_residual(&mut self, qp: &OcpQp) -> f64 {
+        super::simd::wide(|| self.full_residual_body(qp))
+    }
+
+    #[inline(always)]
+    fn full_residual_body(&mut self, qp: &OcpQp) -> f64 {
         let n = self.n_stages();
         let mut norm = 0.0_f64;
         for k in 0..n {
@@ -907,7 +936,7 @@ impl IpmSolver {
                 .fold(0.0, f64::max),
         );
         self.reduce();
-        self.solve_reg(qp, false);
+        self.solve_reg(false);
         self.expand(false);
         let tol = (self.settings.refine_abstol + self.settings.refine_reltol * qnorm).max(inexact);
         // The regularised solve is accurate to roughly 1e-8 relative on well-posed steps;
@@ -922,7 +951,7 @@ impl IpmSolver {
                 break;
             }
             self.reduce();
-            self.solve_reg(qp, true);
+            self.solve_reg(true);
             self.expand(true);
             self.add_correction(1.0);
             self.refine_steps += 1;
@@ -1047,7 +1076,7 @@ impl IpmSolver {
         }
         self.residuals(qp);
         self.assemble(true);
-        if !self.factor(qp) {
+        if !self.factor() {
             return false;
         }
         // b1 = −r_d exactly (no ψ terms): build it directly.
@@ -1109,13 +1138,13 @@ impl IpmSolver {
         true
     }
 
-    fn factor(&mut self, qp: &OcpQp) -> bool {
+    fn factor(&mut self) -> bool {
         let reg = Regularization {
             static_reg: self.settings.static_reg,
             dyn_eps: self.settings.dyn_reg_eps,
             dyn_delta: self.settings.dyn_reg_delta,
         };
-        let rep = self.riccati.factor(qp, &self.hw, reg);
+        let rep = self.riccati.factor(reg);
         self.reg_pivots += rep.regularized_pivots;
         !rep.non_finite
     }
@@ -1238,7 +1267,7 @@ impl IpmSolver {
                 break;
             }
             self.assemble(false);
-            if !self.factor(qp) {
+            if !self.factor() {
                 status = QpStatus::NumericalError;
                 break;
             }
@@ -1487,13 +1516,9 @@ fn support(m: &DMatrix<f64>, out: &mut Vec<usize>) {
     }
 }
 
-/// `hw += mᵀ m`, where `m` is zero outside the columns `cols`: a dense product when the
-/// support is wide, pairwise column dots on the support otherwise.
-fn add_gram(hw: &mut DMatrix<f64>, m: &DMatrix<f64>, cols: &[usize]) {
-    if cols.len() * 2 > m.ncols() {
-        super::dense::gemm(1.0, m, super::dense::Op::T, m, super::dense::Op::N, 1.0, hw);
-        return;
-    }
+/// `hw += mᵀ m`, where `m` is zero outside the columns `cols`: column dots on the support
+/// (a friction cone's map touches 3 columns, a collision row the ~24 joint and pose entries).
+fn add_gram(hw: &mut StageHessian, m: &DMatrix<f64>, cols: &[usize]) {
     let nr = m.nrows();
     let ms = m.as_slice();
     for (a, &ca) in cols.iter().enumerate() {
@@ -1501,10 +1526,7 @@ fn add_gram(hw: &mut DMatrix<f64>, m: &DMatrix<f64>, cols: &[usize]) {
         for &cb in &cols[..=a] {
             let colb = &ms[cb * nr..(cb + 1) * nr];
             let v: f64 = col_a.iter().zip(colb).map(|(x, y)| x * y).sum();
-            hw[(ca, cb)] += v;
-            if ca != cb {
-                hw[(cb, ca)] += v;
-            }
+            hw.add_sym(ca, cb, v);
         }
     }
 }

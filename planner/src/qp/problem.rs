@@ -286,7 +286,7 @@ fn check_mat(
     if m.shape() != (rows, cols) {
         return Err(shape_err(stage, field, (rows, cols), m.shape()));
     }
-    if let Some(i) = m.iter().position(|v| !v.is_finite()) {
+    if let Some(i) = first_non_finite(m.as_slice()) {
         return Err(QpError::NonFinite {
             stage,
             field,
@@ -294,6 +294,23 @@ fn check_mat(
         });
     }
     Ok(())
+}
+
+/// Index of the first NaN or infinite entry. Every solve validates its QP, so the common
+/// all-finite case is a branch-free scan (`0·v` is 0 for finite `v`, NaN otherwise).
+fn first_non_finite(v: &[f64]) -> Option<usize> {
+    let mut acc = [0.0_f64; 4];
+    let mut chunks = v.chunks_exact(4);
+    for c in &mut chunks {
+        for (a, x) in acc.iter_mut().zip(c) {
+            *a += x * 0.0;
+        }
+    }
+    let tail: f64 = chunks.remainder().iter().map(|x| x * 0.0).sum();
+    if acc.iter().sum::<f64>() + tail == 0.0 {
+        return None;
+    }
+    v.iter().position(|x| !x.is_finite())
 }
 
 fn check_vec(

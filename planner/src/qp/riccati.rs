@@ -5,28 +5,85 @@
 //! with `Ĥ_k` the stage Hessian with the inequality/cone scaling and the equality penalty
 //! already folded in (built by the IPM). The factorisation computes, from `k = N` down,
 //! `P_k` (value-function Hessian), `L_k` (Cholesky factor of `R̂_k = R + BᵀPB`) and
-//! `Y_kᵀ = Ŝ_kᵀ L_k⁻ᵀ` (stored transposed, `nx × nu`, so that every kernel runs down columns); the solve runs the vector recursion and the forward rollout, and returns
-//! the costates `Δπ_{k+1} = P_{k+1} Δx_{k+1} + p_{k+1}`.
+//! `Y_kᵀ = Ŝ_kᵀ L_k⁻ᵀ`; the solve runs the vector recursion and the forward rollout, and
+//! returns the costates `Δπ_{k+1} = P_{k+1} Δx_{k+1} + p_{k+1}`.
+//!
+//! Layout, chosen so that each step is three GEMMs and one fused panel Cholesky: the
+//! dynamics are stored as `[B A]` (`ba`, copied by [`Riccati::load`]), so `P[B A]` is one
+//! product and `[B A]ᵀ (P B)` updates `R̂` and `Ŝᵀ` together; `R̂` and `Ŝᵀ` are stacked into
+//! the panel `hu = [R̂; Ŝᵀ]` (`(nu+nx) × nu`), whose in-place panel Cholesky yields
+//! `[L; Yᵀ]`.
 //!
 //! Cost: `O(Σ_k (nx+nu)³)`; storage per stage is fixed at construction.
-//! Invariant: after `factor`, `hq` holds `P_k` (k ≥ 1), `hs` holds `Y_kᵀ` and `hr` holds `L_k`.
+//! Invariant: between [`Riccati::hessian`] and `factor`, `hq`/`hu` hold `Q̂_k` and
+//! `[R̂_k; Ŝ_kᵀ]` of the stage matrix; after `factor`, `P_k` (k ≥ 1) and `[L_k; Y_kᵀ]`.
 
 use nalgebra::{DMatrix, DVector};
 
 use super::dense::{self, Op};
 use super::problem::OcpQp;
+use super::simd::multiversion;
 
 pub(crate) struct RiccatiStage {
     nx: usize,
     nu: usize,
     hq: DMatrix<f64>,
-    hs: DMatrix<f64>,
-    hr: DMatrix<f64>,
-    ma: DMatrix<f64>,
-    mb: DMatrix<f64>,
+    /// `[R̂; Ŝᵀ]`, after `factor` `[L; Yᵀ]`.
+    hu: DMatrix<f64>,
+    /// `[B A]` of the dynamics out of this stage.
+    ba: DMatrix<f64>,
+    /// `P_{k+1} [B A]`.
+    pba: DMatrix<f64>,
     p: DVector<f64>,
     yr: DVector<f64>,
     w: DVector<f64>,
+}
+
+/// Write access to the stage matrix `Ĥ_k` before [`Riccati::factor`], in the factor's own
+/// storage (`Q̂` in `hq`, `[R̂; Ŝᵀ]` in `hu`), so the IPM assembles it in place instead of in
+/// a separate `nz × nz` matrix that the factorisation would copy again. Indices are
+/// `z = [x; u]` indices.
+pub(crate) struct StageHessian<'a> {
+    nx: usize,
+    nu: usize,
+    hq: &'a mut DMatrix<f64>,
+    hu: &'a mut DMatrix<f64>,
+}
+
+impl StageHessian<'_> {
+    /// Overwrite with the symmetric `nz × nz` matrix `h`.
+    pub fn set(&mut self, h: &DMatrix<f64>) {
+        let (nx, nu) = (self.nx, self.nu);
+        self.hq.copy_from(&h.view((0, 0), (nx, nx)));
+        self.hu
+            .rows_mut(0, nu)
+            .copy_from(&h.view((nx, nx), (nu, nu)));
+        self.hu
+            .rows_mut(nu, nx)
+            .copy_from(&h.view((0, nx), (nx, nu)));
+    }
+
+    /// Add `v` at `(i, j)` and `(j, i)` (once if `i == j`).
+    pub fn add_sym(&mut self, i: usize, j: usize, v: f64) {
+        let (nx, nu) = (self.nx, self.nu);
+        match (i < nx, j < nx) {
+            (true, true) => {
+                self.hq[(i, j)] += v;
+                if i != j {
+                    self.hq[(j, i)] += v;
+                }
+            }
+            (false, false) => {
+                let (a, b) = (i - nx, j - nx);
+                self.hu[(a, b)] += v;
+                if a != b {
+                    self.hu[(b, a)] += v;
+                }
+            }
+            (true, false) => self.hu[(nu + i, j - nx)] += v,
+            (false, true) => self.hu[(nu + j, i - nx)] += v,
+        }
+    }
 }
 
 /// Per-stage factor storage.
@@ -64,10 +121,9 @@ impl Riccati {
                     nx,
                     nu,
                     hq: DMatrix::zeros(nx, nx),
-                    hs: DMatrix::zeros(nx, nu),
-                    hr: DMatrix::zeros(nu, nu),
-                    ma: DMatrix::zeros(nx1, nx),
-                    mb: DMatrix::zeros(nx1, nu),
+                    hu: DMatrix::zeros(nu + nx, nu),
+                    ba: DMatrix::zeros(nx1, nu + nx),
+                    pba: DMatrix::zeros(nx1, nu + nx),
                     p: DVector::zeros(nx),
                     yr: DVector::zeros(nu),
                     w: DVector::zeros(nx1),
@@ -77,47 +133,85 @@ impl Riccati {
         Riccati { stages }
     }
 
-    /// Factor with stage Hessians `hw[k] + static_reg·I` (`hw[k]` already holds every term
-    /// folded into the stage: cost, scaling, equality penalty).
-    pub fn factor(&mut self, qp: &OcpQp, hw: &[DMatrix<f64>], reg: Regularization) -> FactorReport {
+    /// Copy the dynamics of `qp` (same structure as at construction) into `[B A]` form.
+    pub fn load(&mut self, qp: &OcpQp) {
+        for (st, stage) in self.stages.iter_mut().zip(&qp.stages) {
+            if let Some(d) = &stage.dynamics {
+                st.ba.columns_mut(0, st.nu).copy_from(&d.b);
+                st.ba.columns_mut(st.nu, st.nx).copy_from(&d.a);
+            }
+        }
+    }
+
+    /// The stage matrix of stage `k`, to be filled before [`Riccati::factor`].
+    pub fn hessian(&mut self, k: usize) -> StageHessian<'_> {
+        let st = &mut self.stages[k];
+        StageHessian {
+            nx: st.nx,
+            nu: st.nu,
+            hq: &mut st.hq,
+            hu: &mut st.hu,
+        }
+    }
+
+    /// Factor with stage matrices `Ĥ_k + static_reg·I`, `Ĥ_k` as filled through
+    /// [`Riccati::hessian`] (every term folded into the stage: cost, scaling, equality
+    /// penalty). Overwrites them with the factor.
+    pub fn factor(&mut self, reg: Regularization) -> FactorReport {
         let n = self.stages.len();
         let mut report = FactorReport::default();
         for k in (0..n).rev() {
             let (head, tail) = self.stages.split_at_mut(k + 1);
             let st = &mut head[k];
             let (nx, nu) = (st.nx, st.nu);
-            let h = &hw[k];
-            st.hq.copy_from(&h.view((0, 0), (nx, nx)));
-            st.hs.copy_from(&h.view((0, nx), (nx, nu)));
-            st.hr.copy_from(&h.view((nx, nx), (nu, nu)));
             for j in 0..nx {
                 st.hq[(j, j)] += reg.static_reg;
             }
             for j in 0..nu {
-                st.hr[(j, j)] += reg.static_reg;
+                st.hu[(j, j)] += reg.static_reg;
             }
             if let Some(next) = tail.first() {
-                let dynamics = qp.stages[k]
-                    .dynamics
-                    .as_ref()
-                    .expect("validated: non-terminal stage has dynamics");
-                let pn = &next.hq;
-                dense::gemm(1.0, pn, Op::N, &dynamics.a, Op::N, 0.0, &mut st.ma);
-                dense::gemm(1.0, pn, Op::N, &dynamics.b, Op::N, 0.0, &mut st.mb);
-                dense::gemm(1.0, &dynamics.a, Op::T, &st.ma, Op::N, 1.0, &mut st.hq);
-                dense::gemm(1.0, &dynamics.a, Op::T, &st.mb, Op::N, 1.0, &mut st.hs);
-                dense::gemm(1.0, &dynamics.b, Op::T, &st.mb, Op::N, 1.0, &mut st.hr);
+                let ba = dense::whole(&st.ba);
+                dense::gemm(
+                    1.0,
+                    dense::whole(&next.hq),
+                    Op::N,
+                    ba,
+                    Op::N,
+                    0.0,
+                    dense::whole_mut(&mut st.pba),
+                );
+                // Q̂ += Aᵀ P A; [R̂; Ŝᵀ] += [B A]ᵀ P B.
+                let a = st.ba.columns(nu, nx);
+                dense::gemm(
+                    1.0,
+                    a,
+                    Op::T,
+                    st.pba.columns(nu, nx),
+                    Op::N,
+                    1.0,
+                    dense::whole_mut(&mut st.hq),
+                );
+                dense::gemm(
+                    1.0,
+                    ba,
+                    Op::T,
+                    st.pba.columns(0, nu),
+                    Op::N,
+                    1.0,
+                    dense::whole_mut(&mut st.hu),
+                );
             }
             if nu > 0 {
-                let rep = dense::cholesky_in_place(&mut st.hr, reg.dyn_eps, reg.dyn_delta);
+                let rep = dense::cholesky_panel_in_place(&mut st.hu, reg.dyn_eps, reg.dyn_delta);
                 report.regularized_pivots += rep.regularized_pivots;
                 report.non_finite |= rep.non_finite;
                 if rep.non_finite {
                     return report;
                 }
-                dense::solve_lower_t_right_in_place(&st.hr, &mut st.hs);
                 if k > 0 {
-                    dense::gemm(-1.0, &st.hs, Op::N, &st.hs, Op::T, 1.0, &mut st.hq);
+                    let y = st.hu.rows(nu, nx);
+                    dense::gemm(-1.0, y, Op::N, y, Op::T, 1.0, dense::whole_mut(&mut st.hq));
                 }
             }
         }
@@ -129,63 +223,126 @@ impl Riccati {
     /// `dpi[0]` is set to zero).
     pub fn solve(
         &mut self,
-        qp: &OcpQp,
         rho: &mut [DVector<f64>],
         d: &[DVector<f64>],
         dz: &mut [DVector<f64>],
         dpi: &mut [DVector<f64>],
     ) {
-        let n = self.stages.len();
-        for k in (0..n).rev() {
-            let (head, tail) = self.stages.split_at_mut(k + 1);
-            let st = &mut head[k];
-            let (nx, nu) = (st.nx, st.nu);
-            let r = &mut rho[k];
-            if let Some(next) = tail.first() {
-                let dynamics = qp.stages[k].dynamics.as_ref().expect("validated");
-                st.w.copy_from(&next.p);
-                st.w.gemv(1.0, &next.hq, &d[k], 1.0);
-                r.rows_mut(0, nx).gemv_tr(1.0, &dynamics.a, &st.w, 1.0);
-                r.rows_mut(nx, nu).gemv_tr(1.0, &dynamics.b, &st.w, 1.0);
-            }
+        solve_stages(&mut self.stages, rho, d, dz, dpi);
+    }
+}
+
+multiversion! {
+/// The vector recursion and rollout of [`Riccati::solve`] (a free function so that it can be
+/// compiled for wider vectors; see [`multiversion!`]).
+fn solve_stages(
+    stages: &mut [RiccatiStage],
+    rho: &mut [DVector<f64>],
+    d: &[DVector<f64>],
+    dz: &mut [DVector<f64>],
+    dpi: &mut [DVector<f64>],
+) {
+    let n = stages.len();
+    for k in (0..n).rev() {
+        let (head, tail) = stages.split_at_mut(k + 1);
+        let st = &mut head[k];
+        let (nx, nu) = (st.nx, st.nu);
+        let r = &mut rho[k];
+        if let Some(next) = tail.first() {
+            st.w.copy_from(&next.p);
+            st.w.gemv(1.0, &next.hq, &d[k], 1.0);
+            r.rows_mut(0, nx)
+                .gemv_tr(1.0, &st.ba.columns(nu, nx), &st.w, 1.0);
+            r.rows_mut(nx, nu)
+                .gemv_tr(1.0, &st.ba.columns(0, nu), &st.w, 1.0);
+        }
+        if nu > 0 {
+            st.yr.copy_from(&r.rows(nx, nu));
+            dense::forward_subst(st.hu.as_slice(), nu + nx, nu, st.yr.as_mut_slice());
+        }
+        if k > 0 {
+            st.p.copy_from(&r.rows(0, nx));
             if nu > 0 {
-                st.yr.copy_from(&r.rows(nx, nu));
-                dense::solve_lower_vec(&st.hr, &mut st.yr);
-            }
-            if k > 0 {
-                st.p.copy_from(&r.rows(0, nx));
-                if nu > 0 {
-                    st.p.gemv(-1.0, &st.hs, &st.yr, 1.0);
-                }
+                st.p.gemv(-1.0, &st.hu.rows(nu, nx), &st.yr, 1.0);
             }
         }
-        // Forward rollout.
-        dz[0].rows_mut(0, self.stages[0].nx).fill(0.0);
-        dpi[0].fill(0.0);
-        for k in 0..n {
-            let st = &mut self.stages[k];
-            let (nx, nu) = (st.nx, st.nu);
-            if nu > 0 {
-                // Δu = −L⁻ᵀ (Y Δx + y_r); reuse yr as the workspace (it is recomputed per solve).
-                st.yr.gemv_tr(1.0, &st.hs, &dz[k].rows(0, nx), 1.0);
-                dense::solve_lower_t_vec(&st.hr, &mut st.yr);
-                dz[k].rows_mut(nx, nu).copy_from(&st.yr);
-                dz[k].rows_mut(nx, nu).neg_mut();
-            }
-            if k + 1 < n {
-                let dynamics = qp.stages[k].dynamics.as_ref().expect("validated");
-                let (lo, hi) = dz.split_at_mut(k + 1);
-                let cur = &lo[k];
-                let nxt = &mut hi[0];
-                let nx1 = nxt.len() - self.stages[k + 1].nu;
-                let mut xn = nxt.rows_mut(0, nx1);
-                xn.copy_from(&d[k]);
-                xn.gemv(1.0, &dynamics.a, &cur.rows(0, nx), 1.0);
-                xn.gemv(1.0, &dynamics.b, &cur.rows(nx, nu), 1.0);
-                let next = &self.stages[k + 1];
-                dpi[k + 1].copy_from(&next.p);
-                dpi[k + 1].gemv(1.0, &next.hq, &nxt.rows(0, nx1), 1.0);
+    }
+    // Forward rollout.
+    dz[0].rows_mut(0, stages[0].nx).fill(0.0);
+    dpi[0].fill(0.0);
+    for k in 0..n {
+        let st = &mut stages[k];
+        let (nx, nu) = (st.nx, st.nu);
+        if nu > 0 {
+            // Δu = −L⁻ᵀ (Y Δx + y_r); reuse yr as the workspace (it is recomputed per solve).
+            st.yr
+                .gemv_tr(1.0, &st.hu.rows(nu, nx), &dz[k].rows(0, nx), 1.0);
+            dense::backward_subst_t(st.hu.as_slice(), nu + nx, nu, st.yr.as_mut_slice());
+            dz[k].rows_mut(nx, nu).copy_from(&st.yr);
+            dz[k].rows_mut(nx, nu).neg_mut();
+        }
+        if k + 1 < n {
+            let (lo, hi) = dz.split_at_mut(k + 1);
+            let cur = &lo[k];
+            let nxt = &mut hi[0];
+            let nx1 = nxt.len() - stages[k + 1].nu;
+            let st = &stages[k];
+            let mut xn = nxt.rows_mut(0, nx1);
+            xn.copy_from(&d[k]);
+            xn.gemv(1.0, &st.ba.columns(nu, nx), &cur.rows(0, nx), 1.0);
+            xn.gemv(1.0, &st.ba.columns(0, nu), &cur.rows(nx, nu), 1.0);
+            let next = &stages[k + 1];
+            dpi[k + 1].copy_from(&next.p);
+            dpi[k + 1].gemv(1.0, &next.hq, &nxt.rows(0, nx1), 1.0);
+        }
+    }
+}
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::qp::{OcpQp, StageDims};
+
+    #[test]
+    fn stage_hessian_places_every_block_of_z_in_the_factor_storage() {
+        let (nx, nu) = (3, 2);
+        let dims = StageDims {
+            nx,
+            nu,
+            ..Default::default()
+        };
+        let qp = OcpQp::new(&[
+            dims,
+            StageDims {
+                nx,
+                ..Default::default()
+            },
+        ])
+        .expect("valid");
+        let mut ric = Riccati::new(&qp);
+        let nz = nx + nu;
+        let base = DMatrix::from_fn(nz, nz, |i, j| (i + j) as f64 + 0.5 * (i * j) as f64);
+        let mut want = base.clone();
+        let mut h = ric.hessian(0);
+        h.set(&base);
+        for (i, j, v) in [
+            (0, 0, 1.0),
+            (2, 1, 2.0),
+            (4, 3, 3.0),
+            (3, 3, 4.0),
+            (1, 4, 5.0),
+            (3, 0, 6.0),
+        ] {
+            h.add_sym(i, j, v);
+            want[(i, j)] += v;
+            if i != j {
+                want[(j, i)] += v;
             }
         }
+        let st = &ric.stages[0];
+        assert_eq!(st.hq, want.view((0, 0), (nx, nx)));
+        assert_eq!(st.hu.rows(0, nu), want.view((nx, nx), (nu, nu)));
+        assert_eq!(st.hu.rows(nu, nx), want.view((0, nx), (nx, nu)));
     }
 }

@@ -11,9 +11,7 @@ use locoman_compiler::ir::{GeometryIr, ProblemIr, ShapeIr};
 use locoman_model::collision::{
     BodyKind, CollisionBody, CollisionModel, CollisionShape, Geometry, PairFilter, robot_collision,
 };
-use locoman_model::nalgebra::{
-    DVector, Isometry3, Rotation3, Translation3, UnitQuaternion,
-};
+use locoman_model::nalgebra::{DVector, Isometry3, Rotation3, Translation3, UnitQuaternion};
 use locoman_model::{KinematicsData, RobotModel};
 
 /// Penetration depth (m) beyond which a node is in collision (GJK's touching tolerance).
@@ -66,10 +64,18 @@ impl SceneCheck {
         let data = ir.data();
         let rc = robot_collision(robot, &|_| None).map_err(|e| e.to_string())?;
         let n_robot = rc.bodies.len();
-        let mut names: Vec<String> = rc.bodies.iter().map(|b| format!("link `{}`", b.name)).collect();
+        let mut names: Vec<String> = rc
+            .bodies
+            .iter()
+            .map(|b| format!("link `{}`", b.name))
+            .collect();
         let mut bodies = rc.bodies;
         for o in &data.objects {
-            bodies.push(body(format!("object:{}", o.name), BodyKind::Object, &o.shapes)?);
+            bodies.push(body(
+                format!("object:{}", o.name),
+                BodyKind::Object,
+                &o.shapes,
+            )?);
             names.push(format!("object `{}`", o.name));
         }
         for s in &data.environment.obstacles {
@@ -145,7 +151,10 @@ impl SceneCheck {
             .min_by(|a, b| a.distance.distance.total_cmp(&b.distance.distance))
             .map(|r| {
                 let p = self.model.pairs()[r.pair];
-                format!("{} and {} overlap", self.names[p.body_a], self.names[p.body_b])
+                format!(
+                    "{} and {} overlap",
+                    self.names[p.body_a], self.names[p.body_b]
+                )
             })
     }
 }

@@ -5,7 +5,8 @@
 //! whole grid steps (a swing of at least one step, a stance of at least one step per cycle),
 //! because the OCP puts every contact event on its grid. The language's phase offset of a foot
 //! is read as the fraction of the cycle at which it lifts off, and its swing lasts
-//! `(1 − duty_factor) · period`. A standing gait keeps every foot in stance.
+//! `(1 − duty_factor) · period`. A standing gait, or one whose swing rounds to no step (a duty
+//! factor of 1), keeps every foot in stance.
 
 use locoman_compiler::ir::GaitKindIr;
 
@@ -40,7 +41,12 @@ impl GridGait {
                 phases,
             } => {
                 let p = ((period / dt).round() as usize).max(2);
-                let swing = (((1.0 - duty_factor) * period / dt).round() as usize).clamp(1, p - 1);
+                let swing = ((1.0 - duty_factor) * period / dt).round() as usize;
+                if swing == 0 {
+                    // A duty factor of (nearly) 1: every foot stands through the cycle.
+                    return GridGait::new(&GaitKindIr::Standing, dt, n_end_effectors);
+                }
+                let swing = swing.min(p - 1);
                 let offsets = (0..n_end_effectors)
                     .map(|e| {
                         phases
@@ -73,7 +79,14 @@ impl GridGait {
 
     /// The phases of foot `e` over the `n` steps from global step `start`, on flat ground at
     /// `ground` (the height of the foot frame in stance) with friction `mu`.
-    pub fn foot_phases(&self, e: usize, start: usize, n: usize, ground: f64, mu: f64) -> Vec<Phase> {
+    pub fn foot_phases(
+        &self,
+        e: usize,
+        start: usize,
+        n: usize,
+        ground: f64,
+        mu: f64,
+    ) -> Vec<Phase> {
         let dt = self.dt;
         let stance = PhaseKind::Stance {
             ground_height: ground,
@@ -126,13 +139,23 @@ mod tests {
         assert_eq!((g.period, g.swing), (14, 6)); // 0.28 s swing → 6 steps
         assert_eq!(g.offsets, vec![Some(0), Some(7), Some(7), Some(0), None]);
         let lf = g.foot_phases(0, 0, 28, 0.03, 0.7);
-        assert!(matches!(lf[0].kind, PhaseKind::Swing { start, end, .. } if start == 0.0 && (end - 0.3).abs() < 1e-12));
+        assert!(
+            matches!(lf[0].kind, PhaseKind::Swing { start, end, .. } if start == 0.0 && (end - 0.3).abs() < 1e-12)
+        );
         assert!((lf[0].t1 - 0.3).abs() < 1e-12);
         assert!(matches!(lf[1].kind, PhaseKind::Stance { .. }));
         assert!((lf.last().unwrap().t1 - 1.4).abs() < 1e-12);
         let rf = g.foot_phases(1, 0, 28, 0.03, 0.7);
         assert!(matches!(rf[0].kind, PhaseKind::Stance { .. }) && (rf[0].t1 - 0.35).abs() < 1e-12);
         assert!(!g.walks(4) && g.walks(0));
+        let always = GaitKindIr::Periodic {
+            period: 0.7,
+            duty_factor: 1.0,
+            phases: vec![Some(0.0); 4],
+        };
+        let g = GridGait::new(&always, 0.05, 4);
+        assert!(!g.walks(0));
+        assert!(g.foot_phases(0, 3, 28, 0.0, 0.7).len() == 1);
     }
 
     #[test]

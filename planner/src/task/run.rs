@@ -15,9 +15,7 @@ use super::solver::OcpModeSolver;
 use super::space::{goal_region, reference_space};
 use crate::ocp::{SqpSettings, SqpStatus};
 use crate::plan::{Plan, PlanStats};
-use crate::search::{
-    ModeSolver, Planner, SearchControl, SearchProblem, SearchStats, StopReason,
-};
+use crate::search::{ModeSolver, Planner, SearchControl, SearchProblem, SearchStats, StopReason};
 
 /// Overrides of the task's planner block, and solver settings.
 #[derive(Clone, Debug, Default)]
@@ -79,11 +77,7 @@ pub fn plan_task(
     let planner = Planner::new(problem, &solver, settings.clone())?;
     let result = planner.run(control)?;
     let path = result.path();
-    let actions = result
-        .modes()
-        .iter()
-        .map(|m| m.action.to_paper())
-        .collect();
+    let actions = result.modes().iter().map(|m| m.action.to_paper()).collect();
     let tree_nodes = result.tree.nodes().len();
     let plan = result.best().map(|best| {
         let tol = options.sqp.tol_feasibility;

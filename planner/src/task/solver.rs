@@ -19,15 +19,16 @@
 //!   joint limits are the task's (scaled) limits, imposed when the task enables them;
 //! - warm start: the parent's segment, moved rigidly in SE(2) so it starts at the new initial
 //!   base pose, when its contact phases are those of the new segment (same gait phase and
-//!   modes); otherwise the solver's default guess. A solve depends only on its request.
+//!   modes), falling back to the solver's default guess when that solve does not converge;
+//!   otherwise the default guess. A solve depends only on its request.
 //! - the reference yaw is unwrapped next to the initial yaw, so the base turns the short way.
 
+use locoman_compiler::ContactType;
 use locoman_compiler::ir::ProblemIr;
 use locoman_compiler::{ContactState, GatePositions, LimbCategory};
-use locoman_compiler::ContactType;
+use locoman_model::nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
 use locoman_model::object::ObjectModel;
 use locoman_model::{KinematicsData, RobotModel};
-use locoman_model::nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
 
 use super::TaskError;
 use super::collision::SceneCheck;
@@ -96,6 +97,7 @@ pub struct OcpModeSolver {
     sqp: SqpSettings,
     start: TaskState,
     scene: SceneCheck,
+    warm_start: bool,
 }
 
 /// The robot model with the task's joint position limits (scaled and overridden).
@@ -149,12 +151,17 @@ impl OcpModeSolver {
             .filter(|l| l.category == LimbCategory::Foot)
             .map(|l| l.radius)
             .fold(f64::INFINITY, f64::min);
-        let foot_radius = if foot_radius.is_finite() { foot_radius } else { 0.0 };
+        let foot_radius = if foot_radius.is_finite() {
+            foot_radius
+        } else {
+            0.0
+        };
         let ground = data.environment.ground_height;
         let x = start_state(&model, &data.start.q)?;
         let scene = SceneCheck::new(ir, model.robot()).map_err(TaskError::Robot)?;
         let solver = OcpModeSolver {
             scene,
+            warm_start: true,
             objects: ir.object_models().to_vec(),
             gait,
             dt,
@@ -176,6 +183,13 @@ impl OcpModeSolver {
         };
         solver.check_start()?;
         Ok(solver)
+    }
+
+    /// Whether segments are warm-started from their parent's (default true; see the module
+    /// docs).
+    pub fn with_warm_start(mut self, on: bool) -> Self {
+        self.warm_start = on;
+        self
     }
 
     /// The start state x₀ (at rest, global step 0).
@@ -441,11 +455,16 @@ impl ModeSolver for OcpModeSolver {
             .map_err(|e| SegmentFailure::new(format!("segment OCP could not be built: {e}")))?;
         let guess = request
             .warm_start
-            .filter(|g| g.structure.contacts == structure.contacts)
+            .filter(|g| self.warm_start && g.structure.contacts == structure.contacts)
             .map(|g| moved(&g.result.trajectory, self.model.layout(), &from.x));
-        let result = solver
-            .solve(&from.x, guess.as_ref())
-            .map_err(|e| SegmentFailure::new(format!("segment OCP failed: {e}")))?;
+        let failed =
+            |e: crate::ocp::OcpError| SegmentFailure::new(format!("segment OCP failed: {e}"));
+        let mut result = solver.solve(&from.x, guess.as_ref()).map_err(failed)?;
+        if guess.is_some() && result.status != SqpStatus::Converged {
+            // The moved parent can be a poor guess (the new reference turns away from it):
+            // the solver's default guess decides then.
+            result = solver.solve(&from.x, None).map_err(failed)?;
+        }
         if result.status != SqpStatus::Converged {
             return Err(SegmentFailure::new(format!(
                 "segment OCP did not converge ({:?})",
@@ -457,9 +476,12 @@ impl ModeSolver for OcpModeSolver {
                 "segment collides: {hit} (the OCP has no collision terms yet)"
             )));
         }
-        let x_end = result.trajectory.x.last().cloned().ok_or_else(|| {
-            SegmentFailure::new("segment OCP returned an empty trajectory")
-        })?;
+        let x_end = result
+            .trajectory
+            .x
+            .last()
+            .cloned()
+            .ok_or_else(|| SegmentFailure::new("segment OCP returned an empty trajectory"))?;
         let terminal = TaskState {
             x: x_end,
             step: from.step + self.intervals,

@@ -8,7 +8,8 @@
 //!   lengths per gait cycle (leg length = limb root to foot at the start posture, plus the foot
 //!   radius), capped at [`MAX_BASE_SPEED`]; the yaw rate is that speed over the largest planar
 //!   distance of a foot's limb root from the base. A standing gait only sways the base within
-//!   its support: [`STANDING_SPEED`] and [`STANDING_YAW_RATE`];
+//!   its support (as does a gait whose swing rounds to no grid step): [`STANDING_SPEED`] and
+//!   [`STANDING_YAW_RATE`];
 //! - object coordinates: an articulated joint's range; a planar body's x and y range over the
 //!   base bounds and its yaw over [−π, π]. Rates: [`REVOLUTE_RATE`], [`PRISMATIC_RATE`],
 //!   [`PLANAR_RATE`], [`PLANAR_YAW_RATE`]. Every contact on an object drives each of its
@@ -17,11 +18,12 @@
 use std::f64::consts::PI;
 
 use locoman_compiler::AffordanceId;
-use locoman_compiler::ir::{GaitKindIr, IrData, ObjectKindIr, ProblemIr};
 use locoman_compiler::LimbCategory;
+use locoman_compiler::ir::{GaitKindIr, IrData, ObjectKindIr, ProblemIr};
 use locoman_model::KinematicsData;
 use locoman_model::nalgebra::DVector;
 
+use super::gait::GridGait;
 use crate::search::{GoalRegion, ReferenceSpace};
 
 /// Margin around the task's places for the base bounds, m.
@@ -46,9 +48,12 @@ pub const PLANAR_YAW_RATE: f64 = 0.5;
 /// The base speed and yaw rate the task's gait allows.
 pub fn base_speed_limits(ir: &ProblemIr) -> (f64, f64) {
     let data = ir.data();
-    let GaitKindIr::Periodic { period, .. } = data.robot.gaits[data.gait].kind else {
+    let kind = &data.robot.gaits[data.gait].kind;
+    let grid = GridGait::new(kind, data.planner.time_step, data.n_end_effectors());
+    let (GaitKindIr::Periodic { period, .. }, true) = (kind, grid.period > 0) else {
         return (STANDING_SPEED, STANDING_YAW_RATE);
     };
+    let period = *period;
     let model = ir.robot_model();
     let mut kin = KinematicsData::new(model);
     model.forward_kinematics(&mut kin, &data.start.q);
@@ -113,7 +118,11 @@ fn task_points(ir: &ProblemIr) -> Vec<[f64; 2]> {
 fn object_rates(kind: &ObjectKindIr) -> Vec<f64> {
     match kind {
         ObjectKindIr::Articulated { prismatic, .. } => {
-            vec![if *prismatic { PRISMATIC_RATE } else { REVOLUTE_RATE }]
+            vec![if *prismatic {
+                PRISMATIC_RATE
+            } else {
+                REVOLUTE_RATE
+            }]
         }
         ObjectKindIr::Planar { .. } => vec![PLANAR_RATE, PLANAR_RATE, PLANAR_YAW_RATE],
     }
@@ -139,7 +148,12 @@ pub fn reference_space(ir: &ProblemIr) -> ReferenceSpace {
             .map(|k| AffordanceId((first_contact + k) as u16))
             .collect();
         first_contact += o.affordances.len();
-        for (j, (range, rate)) in o.ranges().into_iter().zip(object_rates(&o.kind)).enumerate() {
+        for (j, (range, rate)) in o
+            .ranges()
+            .into_iter()
+            .zip(object_rates(&o.kind))
+            .enumerate()
+        {
             let b = range.unwrap_or(match j {
                 0 => base_bounds[0],
                 1 => base_bounds[1],
@@ -187,6 +201,10 @@ pub fn goal_region(ir: &ProblemIr) -> GoalRegion {
 pub fn object_coordinate_names(data: &IrData) -> Vec<String> {
     data.objects
         .iter()
-        .flat_map(|o| o.coordinates().into_iter().map(move |c| format!("{}.{c}", o.name)))
+        .flat_map(|o| {
+            o.coordinates()
+                .into_iter()
+                .map(move |c| format!("{}.{c}", o.name))
+        })
         .collect()
 }

@@ -396,6 +396,12 @@ pub fn check_physics(model: &CentroidalModel, s: &OcpStructure, r: &SegmentResul
                         .max_swing_force
                         .max(u.rows(o, lay.contacts[e].dim()).amax())
                 }
+                PhaseKind::Prehensile { affordance, .. } => {
+                    let r0 = relative_position(model, x, e, affordance);
+                    let r1 = relative_position(model, &tr.x[k + 1], e, affordance);
+                    p.max_contact_relative_speed =
+                        p.max_contact_relative_speed.max((r1 - r0).norm() / s.dt);
+                }
                 PhaseKind::Nonprehensile { affordance, mu, .. } => {
                     let obj = model.object().unwrap();
                     let qo = DVector::from_column_slice(

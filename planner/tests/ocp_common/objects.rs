@@ -114,3 +114,55 @@ pub fn pressing(horizon: f64) -> Vec<Phase> {
         },
     }]
 }
+
+/// The gripper pose (position, rotation) in the standing state.
+pub fn gripper_pose_at_standing() -> nalgebra::Isometry3<f64> {
+    use locoman_planner::ocp::Derivatives;
+    let m = locobot();
+    let x = standing_state(&m);
+    let mut ws = m.workspace();
+    let mut ev = m.node_eval();
+    let u = DVector::zeros(m.layout().nu());
+    m.evaluate(
+        &mut ws,
+        x.as_slice(),
+        u.as_slice(),
+        Derivatives::None,
+        &mut ev,
+    )
+    .unwrap();
+    let rot = nalgebra::UnitQuaternion::from_matrix(&ev.ee_rot[GRIPPER]);
+    nalgebra::Isometry3::from_parts(ev.ee_pos[GRIPPER].into(), rot)
+}
+
+/// The valve of [`valve_at`] with a prehensile handle whose grasp frame is `grip` (world, at
+/// valve angle 0) instead of the pushable spoke.
+pub fn valve_with_handle(grip: nalgebra::Isometry3<f64>) -> ObjectModel {
+    let p_g = grip.translation.vector;
+    let anchor = p_g - Vector3::new(0.0, VALVE_RADIUS, 0.0);
+    let mut joint = ArticulatedJoint::about_world_axis(
+        JointType::Revolute,
+        Point3::from(anchor),
+        Vector3::x_axis(),
+        0.05,
+    );
+    joint.damping = 0.5;
+    joint.range = Some([-1.2, 1.2]);
+    let local = nalgebra::Isometry3::from_parts((p_g - anchor).into(), grip.rotation);
+    let handle = Affordance::prehensile_point("handle", local).unwrap();
+    ObjectModel::new("valve", ObjectKind::Articulated(joint), vec![handle]).unwrap()
+}
+
+/// The gripper grasping affordance 0 over the whole horizon.
+pub fn grasping(horizon: f64) -> Vec<Phase> {
+    vec![Phase {
+        t0: 0.0,
+        t1: horizon,
+        kind: PhaseKind::Prehensile {
+            affordance: 0,
+            max_force: 60.0,
+            max_torque: 10.0,
+            establish: false,
+        },
+    }]
+}

@@ -112,10 +112,9 @@ fn bar_message(p: &Progress) -> String {
         "none".into()
     };
     format!(
-        "tree {} nodes, {} extensions, {} segment solves | best cost {best} | {:.0} ms per extension",
+        "tree {} nodes, {} ext | best {best} | {:.0} ms/ext",
         p.nodes,
         p.extensions,
-        p.segment_solves,
         p.mean_extension.as_secs_f64() * 1e3
     )
 }
@@ -131,7 +130,8 @@ fn plan_with_progress(ir: &ProblemIr, options: &PlanOptions) -> Result<TaskOutco
     bar.enable_steady_tick(Duration::from_millis(200));
     let (tx, rx) = mpsc::channel::<Progress>();
     let outcome = std::thread::scope(|scope| {
-        let worker = scope.spawn(move || plan_task(ir, options, SearchControl::new().with_channel(tx)));
+        let worker =
+            scope.spawn(move || plan_task(ir, options, SearchControl::new().with_channel(tx)));
         // The sender drops when the planner returns, which ends this loop.
         for p in rx {
             bar.set_message(bar_message(&p));
@@ -152,7 +152,10 @@ pub fn run(args: PlanArgs) -> ExitCode {
     if let Some(b) = args.time_budget
         && !(b.is_finite() && b > 0.0)
     {
-        return fail(2, format!("--time-budget must be a positive number of seconds, got {b}"));
+        return fail(
+            2,
+            format!("--time-budget must be a positive number of seconds, got {b}"),
+        );
     }
     let variant = args.variant.as_deref();
     let output = args

@@ -5,6 +5,7 @@
 //! Invariant: terms read the model only through a [`NodeEval`](super::NodeEval) evaluated at
 //! the same `(x, u)`, so one model evaluation per node serves every term.
 
+pub mod collision;
 pub mod friction_cone;
 pub mod grasp;
 pub mod joint_limits;
@@ -46,17 +47,19 @@ pub enum TermKind {
     ReleaseClearance,
     /// Object coordinate range limits.
     ObjectRange,
-    /// Relative angular velocity of a grasp.
-    GraspAngularVelocity,
+    /// Relative rotation of a grasp over each interval.
+    GraspRotation,
     /// Gripper–grasp-frame alignment when a grasp is established.
     GraspOrientation,
     /// Wrench component limits of a grasp.
     WrenchLimits,
+    /// Collision avoidance `d − margin ≥ 0`.
+    Collision,
 }
 
 impl TermKind {
     /// Every kind, in reporting order.
-    pub const ALL: [TermKind; 16] = [
+    pub const ALL: [TermKind; 17] = [
         TermKind::Dynamics,
         TermKind::StanceVelocity,
         TermKind::FrictionCone,
@@ -70,9 +73,10 @@ impl TermKind {
         TermKind::SurfaceBounds,
         TermKind::ReleaseClearance,
         TermKind::ObjectRange,
-        TermKind::GraspAngularVelocity,
+        TermKind::GraspRotation,
         TermKind::GraspOrientation,
         TermKind::WrenchLimits,
+        TermKind::Collision,
     ];
 
     /// A short name for reports.
@@ -91,9 +95,10 @@ impl TermKind {
             TermKind::SurfaceBounds => "surface_bounds",
             TermKind::ReleaseClearance => "release_clearance",
             TermKind::ObjectRange => "object_range",
-            TermKind::GraspAngularVelocity => "grasp_angular_velocity",
+            TermKind::GraspRotation => "grasp_rotation",
             TermKind::GraspOrientation => "grasp_orientation",
             TermKind::WrenchLimits => "wrench_limits",
+            TermKind::Collision => "collision",
         }
     }
 }

@@ -1,0 +1,142 @@
+//! The OCP mode solver on the examples' push door (`examples/door.loco`): an arm grasping
+//! the handle is refused with the mode kind named (the OCP has no object terms yet), walking
+//! into the closed door is refused as a collision, and a short walk short of it solves and
+//! keeps the door where it is.
+
+#[path = "ocp_common/mod.rs"]
+mod ocp_common;
+
+use locoman_compiler::ir::{ProblemIr, compile_document};
+use locoman_compiler::{Action, AffordanceId, EndEffectorId, RuleTable};
+use locoman_dsl::{Document, MemoryLoader};
+use locoman_planner::search::{Mode, ModeSolver, RefPoint, SegmentRequest};
+use locoman_planner::task::{OcpModeSolver, reference_space};
+
+fn door() -> ProblemIr {
+    let root = ocp_common::workspace().join("examples");
+    let read = |p: &str| std::fs::read(root.join(p)).unwrap_or_else(|e| panic!("{p}: {e}"));
+    let loader = MemoryLoader::new()
+        .with("door.loco", read("door.loco"))
+        .with("robots/locobot.loco", read("robots/locobot.loco"))
+        .with(
+            "robots/locobot/locobot.urdf",
+            read("robots/locobot/locobot.urdf"),
+        )
+        .with(
+            "robots/locobot/locobot.srdf",
+            read("robots/locobot/locobot.srdf"),
+        );
+    let doc = Document::load("door.loco", &loader).expect("readable");
+    let c = compile_document(&doc, &loader);
+    c.variant(Some("push_no_recoil"))
+        .and_then(|v| v.ir.clone())
+        .expect("the door compiles")
+}
+
+fn mode(table: &RuleTable, ir: &ProblemIr, action: Action) -> Mode {
+    let space = table.space();
+    let state = ir.start_state();
+    let next = space.apply_index(state, action).expect("a valid action");
+    Mode {
+        state,
+        action,
+        next,
+        from_contacts: space.state(state).unwrap(),
+        to_contacts: space.state(next).unwrap(),
+    }
+}
+
+#[test]
+fn object_modes_are_refused_by_kind_and_walls_are_not_walked_through() {
+    let ir = door();
+    let solver = OcpModeSolver::new(&ir, Default::default()).unwrap();
+    let table = RuleTable::build(ir.rules().clone());
+    let gripper = ir
+        .data()
+        .robot
+        .end_effectors
+        .iter()
+        .position(|e| e.name == "gripper")
+        .unwrap();
+    let start = solver.start().clone();
+    let horizon = ir.data().planner.horizon;
+    let here = solver.reference_point(&start);
+    assert_eq!(here.dim(), reference_space(&ir).dim());
+    let solve = |mode: &Mode, reference: &RefPoint| {
+        solver.solve(SegmentRequest {
+            from: &start,
+            mode,
+            reference,
+            horizon,
+            warm_start: None,
+        })
+    };
+
+    let grasp = mode(
+        &table,
+        &ir,
+        Action::Establish(EndEffectorId(gripper as u16), AffordanceId(0)),
+    );
+    let why = solve(&grasp, &here)
+        .expect_err("no object terms yet")
+        .reason;
+    assert!(
+        why.contains("unsupported mode: an arm establishes an object contact"),
+        "{why}"
+    );
+
+    // The gripper sits 0.74 m ahead of the base and the door 1.2 m: 0.6 m forward hits it.
+    let keep = mode(&table, &ir, Action::Keep);
+    let into_door = RefPoint::new([0.6, 0.0, 0.0], here.objects.clone());
+    let why = solve(&keep, &into_door)
+        .expect_err("the door is closed")
+        .reason;
+    assert!(
+        why.contains("segment collides") && why.contains("door"),
+        "{why}"
+    );
+
+    let short = RefPoint::new([0.2, 0.0, 0.0], here.objects.clone());
+    let out = solve(&keep, &short).expect("a short walk solves");
+    let end = solver.reference_point(&out.terminal);
+    assert!((end.base[0] - 0.2).abs() < 0.05, "walks to {:?}", end.base);
+    assert_eq!(end.objects, here.objects, "nothing moves the door");
+    assert!(out.merit.is_finite() && out.violation <= 1e-6);
+    let gate = solver.gate(&out.terminal).expect("gate positions");
+    assert_eq!(gate.affordances.len(), 3, "handle, front, back");
+    assert_eq!(gate.limb_roots.len(), 5);
+}
+
+#[test]
+fn the_door_task_maps_onto_the_search_problem() {
+    use locoman_planner::task::{goal_region, search_settings};
+    let ir = door();
+    let space = reference_space(&ir);
+    space.validate(3).expect("a valid space");
+    assert_eq!(space.n_objects(), 1, "the hinge");
+    let deg = std::f64::consts::PI / 180.0;
+    let [lo, hi] = space.object_bounds[0];
+    assert!((lo + 100.0 * deg).abs() < 1e-9 && (hi - 100.0 * deg).abs() < 1e-9);
+    assert_eq!(
+        space.object_drivers[0].len(),
+        3,
+        "every door contact drives the hinge"
+    );
+    // Start (0, 0) and goal x ∈ [2.0, 2.4] lie well inside the base bounds.
+    let [xl, xh] = space.base_bounds[0];
+    assert!(xl < -1.0 && xh > 3.0, "{:?}", space.base_bounds);
+    // A trot of period 0.7 s on ~0.5 m legs: a few tenths of a metre per second.
+    assert!(
+        (0.2..0.6).contains(&space.max_base_speed),
+        "{}",
+        space.max_base_speed
+    );
+    let goal = goal_region(&ir);
+    goal.validate(&space).unwrap();
+    let [gl, gh] = goal.base[0].expect("a goal on base x");
+    assert!((gl - 2.0).abs() < 1e-9 && (gh - 2.4).abs() < 1e-9);
+    assert_eq!(goal.objects, vec![None]);
+    let s = search_settings(&ir.data().planner).unwrap();
+    assert_eq!(s.seed, 1);
+    assert_eq!(s.time_budget, std::time::Duration::from_secs(120));
+}
