@@ -170,8 +170,16 @@ fn locobot_walks_one_metre_through_search_and_ocp() {
         "the feet lift"
     );
 
-    // Same seed, same plan.
-    let again = plan_walk(&ir).plan.expect("solved again");
+    // Same seed, same plan, also on one thread instead of the global pool.
+    let options = PlanOptions {
+        task: "walk.loco".into(),
+        threads: 1,
+        ..PlanOptions::default()
+    };
+    let again = plan_task(&ir, &options, SearchControl::new())
+        .unwrap()
+        .plan
+        .expect("solved again");
     assert_eq!(timeless(&again), timeless(&plan));
 }
 

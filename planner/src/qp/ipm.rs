@@ -1518,6 +1518,7 @@ fn support(m: &DMatrix<f64>, out: &mut Vec<usize>) {
 
 /// `hw += mᵀ m`, where `m` is zero outside the columns `cols`: column dots on the support
 /// (a friction cone's map touches 3 columns, a collision row the ~24 joint and pose entries).
+#[inline(always)]
 fn add_gram(hw: &mut StageHessian, m: &DMatrix<f64>, cols: &[usize]) {
     let nr = m.nrows();
     let ms = m.as_slice();

@@ -54,13 +54,17 @@ impl StageHessian<'_> {
     /// Overwrite with the symmetric `nz × nz` matrix `h`.
     pub fn set(&mut self, h: &DMatrix<f64>) {
         let (nx, nu) = (self.nx, self.nu);
-        self.hq.copy_from(&h.view((0, 0), (nx, nx)));
-        self.hu
-            .rows_mut(0, nu)
-            .copy_from(&h.view((nx, nx), (nu, nu)));
-        self.hu
-            .rows_mut(nu, nx)
-            .copy_from(&h.view((0, nx), (nx, nu)));
+        let nz = nx + nu;
+        let hs = h.as_slice();
+        // Column by column: every piece is a contiguous slice of a column of `h`.
+        for (j, col) in self.hq.as_mut_slice().chunks_exact_mut(nx.max(1)).enumerate() {
+            col.copy_from_slice(&hs[j * nz..j * nz + nx]);
+        }
+        for (j, col) in self.hu.as_mut_slice().chunks_exact_mut(nz.max(1)).enumerate() {
+            let src = &hs[(nx + j) * nz..(nx + j + 1) * nz];
+            col[..nu].copy_from_slice(&src[nx..]);
+            col[nu..].copy_from_slice(&src[..nx]);
+        }
     }
 
     /// Add `v` at `(i, j)` and `(j, i)` (once if `i == j`).
