@@ -57,10 +57,20 @@ impl StageHessian<'_> {
         let nz = nx + nu;
         let hs = h.as_slice();
         // Column by column: every piece is a contiguous slice of a column of `h`.
-        for (j, col) in self.hq.as_mut_slice().chunks_exact_mut(nx.max(1)).enumerate() {
+        for (j, col) in self
+            .hq
+            .as_mut_slice()
+            .chunks_exact_mut(nx.max(1))
+            .enumerate()
+        {
             col.copy_from_slice(&hs[j * nz..j * nz + nx]);
         }
-        for (j, col) in self.hu.as_mut_slice().chunks_exact_mut(nz.max(1)).enumerate() {
+        for (j, col) in self
+            .hu
+            .as_mut_slice()
+            .chunks_exact_mut(nz.max(1))
+            .enumerate()
+        {
             let src = &hs[(nx + j) * nz..(nx + j + 1) * nz];
             col[..nu].copy_from_slice(&src[nx..]);
             col[nu..].copy_from_slice(&src[..nx]);
