@@ -1,5 +1,6 @@
-//! The OCP mode solver on the examples' push door (`examples/door.loco`): an arm grasping
-//! the handle is refused with the mode kind named (the OCP has no object terms yet), walking
+//! The OCP mode solver on the examples' push door (`examples/door.loco`): a foot grasping
+//! the handle is refused with the reason named, the gripper's grasp maps onto an establishing
+//! prehensile phase, walking
 //! into the closed door is refused as a collision, and a short walk short of it solves and
 //! keeps the door where it is.
 
@@ -47,7 +48,7 @@ fn mode(table: &RuleTable, ir: &ProblemIr, action: Action) -> Mode {
 }
 
 #[test]
-fn object_modes_are_refused_by_kind_and_walls_are_not_walked_through() {
+fn object_modes_map_onto_phases_and_walls_are_not_walked_through() {
     let ir = door();
     let solver = OcpModeSolver::new(&ir, Default::default()).unwrap();
     let table = RuleTable::build(ir.rules().clone());
@@ -72,18 +73,42 @@ fn object_modes_are_refused_by_kind_and_walls_are_not_walked_through() {
         })
     };
 
+    // A foot is a point contact: it cannot grasp the handle (affordance 0), whatever the
+    // rules allow; the refusal names why.
+    let foot = ir
+        .data()
+        .robot
+        .end_effectors
+        .iter()
+        .position(|e| e.name == "LF_FOOT")
+        .unwrap();
+    let space = table.space();
+    let grasp = Action::Establish(EndEffectorId(foot as u16), AffordanceId(0));
+    if space.apply_index(ir.start_state(), grasp).is_ok() {
+        let why = solve(&mode(&table, &ir, grasp), &here)
+            .expect_err("a foot cannot grasp")
+            .reason;
+        assert!(
+            why.contains("unsupported mode") && why.contains("cannot grasp"),
+            "{why}"
+        );
+    }
+    // The gripper grasping the handle is a mode the OCP expresses: its structure is Free,
+    // then an establishing grasp at the switch time.
     let grasp = mode(
         &table,
         &ir,
         Action::Establish(EndEffectorId(gripper as u16), AffordanceId(0)),
     );
-    let why = solve(&grasp, &here)
-        .expect_err("no object terms yet")
-        .reason;
-    assert!(
-        why.contains("unsupported mode: an arm establishes an object contact"),
-        "{why}"
-    );
+    let (s, object) = solver
+        .structure(&start, &grasp.from_contacts, &grasp.to_contacts, &here)
+        .expect("a grasp is expressible");
+    assert_eq!(object, Some(0));
+    assert_eq!(s.object_target, here.objects);
+    assert!(matches!(
+        s.contacts[gripper][1].kind,
+        locoman_planner::ocp::PhaseKind::Prehensile { establish: true, .. }
+    ));
 
     // The gripper sits 0.74 m ahead of the base and the door 1.2 m: 0.6 m forward hits it.
     let keep = mode(&table, &ir, Action::Keep);

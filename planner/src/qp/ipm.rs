@@ -10,6 +10,11 @@
 //! equalities exact and keeps the dual residual accurate when the barrier weights `λ/s` are
 //! huge. Predictor steps and early iterations skip refinement (inexact Newton).
 //!
+//! Performance: products with the constraint maps run over their nonzero columns only, the
+//! stage matrices are assembled in the Riccati factor's own storage, and the per-stage vector
+//! passes are compiled for AVX2 when the CPU has it ([`simd`](super::simd); bit-identical to
+//! the baseline build).
+//!
 //! Starting point (CVXOPT's): the solution of the QP with the slacks penalised quadratically,
 //! shifted into the cone interior. Termination: relative primal/dual residuals and gap
 //! (`Solved`), a Farkas certificate (`PrimalInfeasible`), a recession direction
@@ -407,6 +412,7 @@ impl IpmSolver {
         super::simd::wide(|| self.residuals_body(qp))
     }
 
+    /// Body of [`Self::residuals`], inlined into its AVX2 copy.
     #[inline(always)]
     fn residuals_body(&mut self, qp: &OcpQp) -> Residuals {
         let n = self.n_stages();
@@ -516,6 +522,7 @@ impl IpmSolver {
         super::simd::wide(|| self.assemble_body(identity))
     }
 
+    /// Body of [`Self::assemble`], inlined into its AVX2 copy.
     #[inline(always)]
     fn assemble_body(&mut self, identity: bool) {
         for (k, w) in self.ws.iter_mut().enumerate() {
@@ -594,6 +601,7 @@ impl IpmSolver {
         super::simd::wide(|| self.solve_reg_body(to_cor))
     }
 
+    /// Body of [`Self::solve_reg`], inlined into its AVX2 copy.
     #[inline(always)]
     fn solve_reg_body(&mut self, to_cor: bool) {
         let delta = self.settings.eq_reg;
@@ -738,6 +746,7 @@ impl IpmSolver {
         super::simd::wide(|| self.reduce_body())
     }
 
+    /// Body of [`Self::reduce`], inlined into its AVX2 copy.
     #[inline(always)]
     fn reduce_body(&mut self) {
         for (k, w) in self.ws.iter_mut().enumerate() {
@@ -772,6 +781,7 @@ impl IpmSolver {
         super::simd::wide(|| self.expand_body(to_cor))
     }
 
+    /// Body of [`Self::expand`], inlined into its AVX2 copy.
     #[inline(always)]
     fn expand_body(&mut self, to_cor: bool) {
         for (k, w) in self.ws.iter_mut().enumerate() {
@@ -811,6 +821,7 @@ impl IpmSolver {
         super::simd::wide(|| self.full_residual_body(qp))
     }
 
+    /// Body of [`Self::full_residual`], inlined into its AVX2 copy.
     #[inline(always)]
     fn full_residual_body(&mut self, qp: &OcpQp) -> f64 {
         let n = self.n_stages();

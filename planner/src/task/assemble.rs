@@ -5,8 +5,10 @@
 //! interval that starts there; the terminal node repeats the last interval's (zero-order
 //! hold). Centroidal momentum is `m · h̄` (linear, then angular about the CoM); CoM and
 //! end-effector positions come from forward kinematics of each node's configuration. An end
-//! effector's contact is `ground` in a stance phase, the object contact's name when its slot
-//! holds one, and `none` otherwise.
+//! effector's contact is `ground` in a stance phase, the object contact's (catalog) name in an
+//! object-contact phase (from an establishing switch on, until a release), and `none`
+//! otherwise. The object the segment's OCP carried follows its trajectory (coordinates and
+//! velocities); the others keep the segment's start coordinates, at rest.
 //!
 //! No long-horizon polish runs yet, so `cost_after_polish` equals `cost_before_polish`.
 
@@ -35,6 +37,11 @@ pub struct PlanMeta {
     pub stats: PlanStats,
 }
 
+/// Offset of object `o`'s coordinates in the flat object vector.
+fn object_offset(data: &locoman_compiler::ir::IrData, o: usize) -> usize {
+    data.objects[..o].iter().map(|ob| ob.coordinates().len()).sum()
+}
+
 /// Concatenates `path` (root first) into a plan.
 pub fn assemble_plan(
     ir: &ProblemIr,
@@ -45,7 +52,6 @@ pub fn assemble_plan(
     let data = ir.data();
     let model = solver.model();
     let robot = model.robot();
-    let lay = model.layout();
     let dt = solver.dt();
     let object_contacts: Vec<String> = data
         .objects
@@ -58,6 +64,7 @@ pub fn assemble_plan(
     for (i, edge) in path.iter().enumerate() {
         let seg = &edge.segment;
         let tr = &seg.result.trajectory;
+        let lay = solver.model_for(seg.object).layout();
         let n = tr.u.len();
         let t0 = seg.start_step as f64 * dt;
         let (e, c) = edge.mode.action.to_paper();
@@ -101,10 +108,10 @@ pub fn assemble_plan(
                     } else {
                         [0.0; 3]
                     };
-                    let slot = edge.mode.from_contacts.slots()[ee];
-                    let contact = match seg.structure.phase(ee, k.min(n - 1)).kind {
-                        _ if slot > 0 => object_contacts[usize::from(slot) - 1].clone(),
-                        PhaseKind::Stance { .. } => "ground".to_string(),
+                    let kind = seg.structure.phase(ee, k.min(n - 1)).kind;
+                    let contact = match (kind.object_contact(), seg.object) {
+                        (Some(a), Some(o)) => data.objects[o].affordances[a].catalog_name.clone(),
+                        _ if matches!(kind, PhaseKind::Stance { .. }) => "ground".to_string(),
                         _ => "none".to_string(),
                     };
                     EndEffectorSample {
@@ -115,6 +122,16 @@ pub fn assemble_plan(
                     }
                 })
                 .collect();
+            let mut object_positions = seg.objects.clone();
+            let mut object_velocities = vec![0.0; seg.objects.len()];
+            if let Some(o) = seg.object {
+                let at = object_offset(data, o);
+                let no = lay.no;
+                object_positions[at..at + no]
+                    .copy_from_slice(&x.as_slice()[lay.object_q()..lay.object_q() + no]);
+                object_velocities[at..at + no]
+                    .copy_from_slice(&x.as_slice()[lay.object_v()..lay.object_v() + no]);
+            }
             samples.push(Sample {
                 t: t0 + k as f64 * dt,
                 base_position: [
@@ -127,8 +144,8 @@ pub fn assemble_plan(
                 centroidal_momentum: std::array::from_fn(|i| m * x[Layout::H_LIN + i]),
                 com: (*kin.com()).into(),
                 end_effectors,
-                object_positions: seg.objects.clone(),
-                object_velocities: vec![0.0; seg.objects.len()],
+                object_positions,
+                object_velocities,
             });
         }
     }

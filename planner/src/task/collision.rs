@@ -1,9 +1,8 @@
 //! A check that a segment's motion does not pass through the task's obstacles or objects:
 //! robot links against obstacles and objects at every grid node (model crate collision).
 //!
-//! Why here: the segment OCP has no collision terms yet, so nothing in the solve keeps the
-//! robot out of a wall or a closed door; a segment that penetrates one is rejected instead of
-//! planned through it. Robot self-collision and object–obstacle contact are not checked (the
+//! Why here: a final guard on converged segments (a segment that penetrates an obstacle or
+//! object is rejected instead of planned through). Robot self-collision and object–obstacle contact are not checked (the
 //! first is the OCP's own business, the second cannot change while no mode moves an object).
 //! Mesh shapes of objects and obstacles are left out, as in the compiler's start check.
 
@@ -108,13 +107,14 @@ impl SceneCheck {
     }
 
     /// The deepest penetration at configuration `q` with object coordinates `objects`, as
-    /// "link `X` and obstacle `Y` overlap".
+    /// "link `X` and obstacle `Y` overlap"; pairs with object `skip_object` are not checked.
     pub fn penetration(
         &self,
         robot: &RobotModel,
         kin: &mut KinematicsData,
         q: &[f64],
         objects: &[f64],
+        skip_object: Option<usize>,
     ) -> Option<String> {
         if self.is_empty() {
             return None;
@@ -148,6 +148,13 @@ impl SceneCheck {
         results
             .iter()
             .filter(|r| r.distance.distance < -PENETRATION_TOLERANCE)
+            .filter(|r| {
+                let p = self.model.pairs()[r.pair];
+                skip_object.is_none_or(|i| {
+                    let b = self.n_robot + i;
+                    p.body_a != b && p.body_b != b
+                })
+            })
             .min_by(|a, b| a.distance.distance.total_cmp(&b.distance.distance))
             .map(|r| {
                 let p = self.model.pairs()[r.pair];

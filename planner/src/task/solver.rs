@@ -1,15 +1,34 @@
 //! [`OcpModeSolver`]: the search's inner level over the contact-driven segment OCP.
 //!
-//! For a mode (s, a) and reference r̃ it builds the [`OcpStructure`] — feet whose slot is open
-//! on both sides of the action follow the task's gait ([`GridGait`]) from the segment's global
-//! grid step, open arms are free — solves it with a fresh [`SegmentSolver`] (one per call, so
-//! parallel successors share nothing mutable) and accepts only a converged solve.
+//! For a mode (s, a) and reference r̃ it builds the [`OcpStructure`], solves it with a fresh
+//! [`SegmentSolver`] (one per call, so parallel successors share nothing mutable) and accepts
+//! only a converged solve. Per end effector e with slots `s[e]` before and after the action:
+//! - open on both sides: a foot follows the task's gait ([`GridGait`]) from the segment's
+//!   global grid step, an arm is [`PhaseKind::Free`];
+//! - the same object contact c on both sides (kept): the contact phase of c over the whole
+//!   segment — [`PhaseKind::Prehensile`] for a prehensile end effector on a prehensile
+//!   affordance, [`PhaseKind::Nonprehensile`] otherwise (a gripper on a point or surface
+//!   pushes); a point end effector on a grasp point cannot hold it (a failure);
+//! - establishing c: `Free` until the switch time, then the contact phase with
+//!   `establish = true`;
+//! - breaking c: the contact phase until the switch time, then [`PhaseKind::Release`] with
+//!   [`RELEASE_CLEARANCE`].
 //!
-//! Modes with an object contact on either side (an arm or foot holding, establishing or
-//! breaking a contact) need the OCP's object state and contact terms, which it does not have
-//! yet: they fail with a [`SegmentFailure`] naming the mode kind, never a stand-in. Nor does
-//! the OCP keep the robot out of obstacles yet: a converged segment whose nodes penetrate an
-//! obstacle or object ([`SceneCheck`]) fails too.
+//! The switch time is [`SWITCH_FRACTION`] of the horizon, on the grid (at least one interval
+//! on each side): early enough that the contact carries the object for most of the segment,
+//! late enough for the limb to travel to the affordance.
+//!
+//! Feet in an object contact leave the gait; a periodic gait needs all its feet, so the
+//! remaining feet then stand for the segment.
+//!
+//! Objects: the OCP carries one object's state `(q_o, v_o)`: the object of the first contact
+//! the mode touches (before or after the action), else the task's first object. The others
+//! keep their coordinates, at rest. The object's start is the node's, its target the object
+//! coordinates of r̃.
+//!
+//! A converged segment whose nodes penetrate an obstacle or object ([`SceneCheck`]) fails: the
+//! check skips the links of limbs in an object contact and the touched object (they touch by
+//! design).
 //!
 //! Choices:
 //! - stance feet stand on the ground plane: the OCP's ground height is the height of the foot
@@ -17,14 +36,17 @@
 //!   height above the ground minus that radius;
 //! - the nominal joint posture and friction are the task's start posture and ground friction;
 //!   joint limits are the task's (scaled) limits, imposed when the task enables them;
+//! - grasp wrench limits: the OCP bounds each component by the end effector's force
+//!   (torque) norm bound — a box around the IR's ball, so looser by up to √3; an unbounded
+//!   torque gets [`UNBOUNDED_TORQUE`];
 //! - warm start: the parent's segment, moved rigidly in SE(2) so it starts at the new initial
-//!   base pose, when its contact phases are those of the new segment (same gait phase and
-//!   modes), falling back to the solver's default guess when that solve does not converge;
-//!   otherwise the default guess. A solve depends only on its request.
+//!   base pose, when its contact phases and object are those of the new segment (same gait
+//!   phase and modes), falling back to the solver's default guess when that solve does not
+//!   converge; otherwise the default guess. A solve depends only on its request.
 //! - the reference yaw is unwrapped next to the initial yaw, so the base turns the short way.
 
 use locoman_compiler::ContactType;
-use locoman_compiler::ir::ProblemIr;
+use locoman_compiler::ir::{AffordanceKindIr, ProblemIr};
 use locoman_compiler::{ContactState, GatePositions, LimbCategory};
 use locoman_model::nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
 use locoman_model::object::ObjectModel;
@@ -46,6 +68,15 @@ use crate::search::{
 /// Largest distance (m) of a stance foot from the ground at the start state.
 pub const START_GROUND_TOLERANCE: f64 = 0.01;
 
+/// Switch time of an establishing or breaking action, as a fraction of the horizon.
+pub const SWITCH_FRACTION: f64 = 0.4;
+
+/// Distance (m) off the affordance plane at the end of a release.
+pub const RELEASE_CLEARANCE: f64 = 0.03;
+
+/// Per-component torque bound (N·m) of a grasp whose end effector has no torque bound.
+pub const UNBOUNDED_TORQUE: f64 = 1e3;
+
 /// The continuous state at a tree node.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TaskState {
@@ -64,11 +95,15 @@ pub struct TaskState {
 pub struct TaskSegment {
     /// Global grid step of the segment's first node.
     pub start_step: usize,
+    /// The object whose state the OCP carried (index in the task's objects), if any: its
+    /// coordinates and velocities are in the trajectory's states.
+    pub object: Option<usize>,
     /// The OCP structure it was solved with (the contact phases the plan reports).
     pub structure: OcpStructure,
     /// The solve's result (trajectory, cost, merit, violation per term kind).
     pub result: SegmentResult,
-    /// Object coordinates over the segment (constant: no mode moves an object yet).
+    /// Object coordinates at the segment start (flat order); the carried object's then
+    /// follow the trajectory, the others stay.
     pub objects: Vec<f64>,
 }
 
@@ -77,13 +112,30 @@ pub struct TaskSegment {
 struct Limb {
     name: String,
     category: LimbCategory,
+    contact: ContactType,
     radius: f64,
     limb_root_frame: usize,
+    max_force: f64,
+    max_torque: Option<f64>,
+}
+
+/// Per catalog affordance: its object, index in the object and kind.
+#[derive(Clone, Debug)]
+struct CatalogAffordance {
+    object: usize,
+    local: usize,
+    prehensile: bool,
+    mu: f64,
 }
 
 /// The segment OCP as a [`ModeSolver`].
 pub struct OcpModeSolver {
     model: CentroidalModel,
+    /// The model with each object's state (task object order).
+    object_models: Vec<CentroidalModel>,
+    /// Offset of each object's coordinates in the flat object vector.
+    object_offsets: Vec<usize>,
+    affordances: Vec<CatalogAffordance>,
     objects: Vec<ObjectModel>,
     limbs: Vec<Limb>,
     gait: GridGait,
@@ -140,8 +192,11 @@ impl OcpModeSolver {
             .map(|e| Limb {
                 name: e.name.clone(),
                 category: e.category,
+                contact: e.contact,
                 radius: e.radius,
                 limb_root_frame: e.limb_root_frame,
+                max_force: e.max_force,
+                max_torque: e.max_torque,
             })
             .collect();
         let gait = GridGait::new(&data.robot.gaits[data.gait].kind, dt, limbs.len());
@@ -159,7 +214,37 @@ impl OcpModeSolver {
         let ground = data.environment.ground_height;
         let x = start_state(&model, &data.start.q)?;
         let scene = SceneCheck::new(ir, model.robot()).map_err(TaskError::Robot)?;
+        let object_models: Vec<CentroidalModel> = ir
+            .object_models()
+            .iter()
+            .map(|om| model.clone().with_object(om.clone()))
+            .collect();
+        let mut object_offsets = Vec::new();
+        let mut k0 = 0;
+        for om in ir.object_models() {
+            object_offsets.push(k0);
+            k0 += om.nq();
+        }
+        let affordances = data
+            .objects
+            .iter()
+            .enumerate()
+            .flat_map(|(i, o)| {
+                o.affordances
+                    .iter()
+                    .enumerate()
+                    .map(move |(k, a)| CatalogAffordance {
+                        object: i,
+                        local: k,
+                        prehensile: matches!(a.kind, AffordanceKindIr::PrehensilePoint { .. }),
+                        mu: a.friction,
+                    })
+            })
+            .collect();
         let solver = OcpModeSolver {
+            object_models,
+            object_offsets,
+            affordances,
             scene,
             warm_start: true,
             objects: ir.object_models().to_vec(),
@@ -243,78 +328,188 @@ impl OcpModeSolver {
         Ok(())
     }
 
-    /// Why the OCP cannot express a mode yet, if it cannot.
-    fn unsupported(&self, from: &ContactState, to: &ContactState) -> Option<String> {
-        for (e, l) in self.limbs.iter().enumerate() {
-            let (a, b) = (from.slots()[e], to.slots()[e]);
-            if a == 0 && b == 0 {
-                continue;
-            }
-            let limb = match l.category {
-                LimbCategory::Foot => "foot",
-                LimbCategory::Arm => "arm",
-            };
-            let what = match (a, b) {
-                (0, _) => "establishes",
-                (_, 0) => "breaks",
-                _ => "holds",
-            };
-            return Some(format!(
-                "unsupported mode: a{} {limb} {what} an object contact (the segment OCP has no object contact terms yet)",
-                if limb == "arm" { "n" } else { "" }
-            ));
-        }
-        None
-    }
-
-    /// The first collision of a trajectory's nodes with obstacles or objects.
-    fn collision(&self, traj: &Trajectory, objects: &[f64]) -> Option<String> {
+    /// The first collision of a trajectory's nodes with obstacles or objects. The carried
+    /// `object`'s coordinates follow the trajectory; when the mode touches it (`touched`) its
+    /// pairs are skipped (the contact touches by design).
+    fn collision(
+        &self,
+        traj: &Trajectory,
+        start_objects: &[f64],
+        object: Option<usize>,
+        touched: bool,
+    ) -> Option<String> {
         if self.scene.is_empty() {
             return None;
         }
         let robot = self.model.robot();
         let mut kin = KinematicsData::new(robot);
+        let lay = self.model_for(object).layout();
+        let mut objects = start_objects.to_vec();
+        let skip = object.filter(|_| touched);
         traj.x.iter().find_map(|x| {
+            if let Some(i) = object {
+                let o = self.object_offsets[i];
+                objects[o..o + lay.no]
+                    .copy_from_slice(&x.as_slice()[lay.object_q()..lay.object_q() + lay.no]);
+            }
             let q = self.model.configuration(x.as_slice());
-            self.scene.penetration(robot, &mut kin, &q, objects)
+            self.scene.penetration(robot, &mut kin, &q, &objects, skip)
         })
     }
 
-    /// The contact phases of a locomotion mode from global step `start`.
-    fn phases(&self, start: usize) -> Vec<Vec<Phase>> {
+    /// The object the OCP carries for a mode: that of the first object contact on either
+    /// side of the action, else the task's first object (see the module docs).
+    fn segment_object(&self, from: &ContactState, to: &ContactState) -> Option<usize> {
+        from.slots()
+            .iter()
+            .chain(to.slots())
+            .find(|&&c| c > 0)
+            .and_then(|&c| self.affordances.get(usize::from(c) - 1))
+            .map(|a| a.object)
+            .or(if self.objects.is_empty() { None } else { Some(0) })
+    }
+
+    /// The switch time of an establishing or breaking action (on the grid).
+    pub fn switch_time(&self) -> f64 {
+        let n = self.intervals;
+        let k = ((SWITCH_FRACTION * n as f64).round() as usize).clamp(1, n.saturating_sub(1).max(1));
+        k as f64 * self.dt
+    }
+
+    /// The closed-contact phase kind of end effector `e` on catalog contact `c` (1-based).
+    fn contact_kind(
+        &self,
+        e: usize,
+        c: u8,
+        object: Option<usize>,
+        establish: bool,
+    ) -> Result<PhaseKind, String> {
+        let l = &self.limbs[e];
+        let a = usize::from(c)
+            .checked_sub(1)
+            .and_then(|i| self.affordances.get(i))
+            .ok_or_else(|| format!("contact {c} of `{}` is not in the catalog", l.name))?;
+        if Some(a.object) != object {
+            return Err(format!(
+                "mode touches two objects (the segment OCP carries one object): `{}` on object {}",
+                l.name, a.object
+            ));
+        }
+        match (l.contact, a.prehensile) {
+            (ContactType::Prehensile, true) => Ok(PhaseKind::Prehensile {
+                affordance: a.local,
+                max_force: l.max_force,
+                max_torque: l.max_torque.unwrap_or(UNBOUNDED_TORQUE),
+                establish,
+            }),
+            (ContactType::Nonprehensile, true) => Err(format!(
+                "`{}` is a point contact and cannot grasp a prehensile affordance",
+                l.name
+            )),
+            (_, false) => Ok(PhaseKind::Nonprehensile {
+                affordance: a.local,
+                mu: a.mu,
+                establish,
+            }),
+        }
+    }
+
+    /// The contact phases of mode `from → to` from global step `start`, the OCP carrying
+    /// `object`.
+    fn phases(
+        &self,
+        start: usize,
+        from: &ContactState,
+        to: &ContactState,
+        object: Option<usize>,
+    ) -> Result<Vec<Vec<Phase>>, String> {
         let horizon = self.intervals as f64 * self.dt;
+        let ts = self.switch_time();
+        let whole = |kind| vec![Phase { t0: 0.0, t1: horizon, kind }];
+        let split = |a, b| {
+            vec![
+                Phase { t0: 0.0, t1: ts, kind: a },
+                Phase { t0: ts, t1: horizon, kind: b },
+            ]
+        };
+        // A foot in an object contact leaves the gait; the gait needs all its feet.
+        let gait_kept = self.limbs.iter().enumerate().all(|(e, l)| {
+            l.category != LimbCategory::Foot
+                || !self.gait.walks(e)
+                || (from.slots()[e] == 0 && to.slots()[e] == 0)
+        });
         (0..self.limbs.len())
             .map(|e| {
                 let l = &self.limbs[e];
-                match l.category {
-                    LimbCategory::Foot if self.gait.walks(e) => self.gait.foot_phases(
-                        e,
-                        start,
-                        self.intervals,
-                        self.stance_height(e),
-                        self.mu,
-                    ),
-                    LimbCategory::Foot => vec![Phase {
-                        t0: 0.0,
-                        t1: horizon,
-                        kind: PhaseKind::Stance {
+                let (a, b) = (from.slots()[e], to.slots()[e]);
+                Ok(match (a, b) {
+                    (0, 0) => match l.category {
+                        LimbCategory::Foot if gait_kept && self.gait.walks(e) => self
+                            .gait
+                            .foot_phases(e, start, self.intervals, self.stance_height(e), self.mu),
+                        LimbCategory::Foot => whole(PhaseKind::Stance {
                             ground_height: self.stance_height(e),
                             mu: self.mu,
-                        },
-                    }],
-                    LimbCategory::Arm => vec![Phase {
-                        t0: 0.0,
-                        t1: horizon,
-                        kind: PhaseKind::Free,
-                    }],
-                }
+                        }),
+                        LimbCategory::Arm => whole(PhaseKind::Free),
+                    },
+                    (0, c) => split(PhaseKind::Free, self.contact_kind(e, c, object, true)?),
+                    (c, 0) => {
+                        let kind = self.contact_kind(e, c, object, false)?;
+                        let affordance = kind.object_contact().expect("a contact phase");
+                        split(
+                            kind,
+                            PhaseKind::Release {
+                                affordance,
+                                clearance: RELEASE_CLEARANCE,
+                            },
+                        )
+                    }
+                    (c, d) if c == d => whole(self.contact_kind(e, c, object, false)?),
+                    (c, d) => {
+                        return Err(format!(
+                            "`{}` switches from contact {c} to {d} in one action",
+                            l.name
+                        ));
+                    }
+                })
             })
             .collect()
     }
 
-    /// The OCP structure of a locomotion segment from `from` toward `reference`.
-    pub fn structure(&self, from: &TaskState, reference: &RefPoint) -> OcpStructure {
-        let yaw0 = from.x[Layout::BASE_EULER];
+    /// The OCP model carrying `object` (the robot alone for `None`).
+    pub fn model_for(&self, object: Option<usize>) -> &CentroidalModel {
+        object.map_or(&self.model, |i| &self.object_models[i])
+    }
+
+    /// The OCP state of node state `x` with `object` appended (its coordinates, velocities).
+    pub fn ocp_state(&self, x: &TaskState, object: Option<usize>) -> DVector<f64> {
+        let Some(i) = object else {
+            return x.x.clone();
+        };
+        let nq = self.objects[i].nq();
+        let o = self.object_offsets[i];
+        let mut out = DVector::zeros(x.x.len() + 2 * nq);
+        out.rows_mut(0, x.x.len()).copy_from(&x.x);
+        out.rows_mut(x.x.len(), nq)
+            .copy_from_slice(&x.objects[o..o + nq]);
+        out.rows_mut(x.x.len() + nq, nq)
+            .copy_from_slice(&x.object_velocities[o..o + nq]);
+        out
+    }
+
+    /// The OCP structure of mode `from → to` from node `state` toward `reference`, and the
+    /// object it carries; an error names why the mode cannot be expressed.
+    pub fn structure(
+        &self,
+        state: &TaskState,
+        from: &ContactState,
+        to: &ContactState,
+        reference: &RefPoint,
+    ) -> Result<(OcpStructure, Option<usize>), String> {
+        let object = self.segment_object(from, to);
+        let phases = self.phases(state.step, from, to, object)?;
+        let yaw0 = state.x[Layout::BASE_EULER];
         let target = Se2 {
             x: reference.base[0],
             y: reference.base[1],
@@ -323,13 +518,28 @@ impl OcpModeSolver {
         let mut s = OcpStructure::new(
             self.intervals as f64 * self.dt,
             self.dt,
-            self.phases(from.step),
+            phases,
             self.nominal_joints.clone(),
             self.nominal_height,
             target,
         );
         s.joint_limits = self.joint_limits;
-        s
+        if let Some(i) = object {
+            let (o, nq) = (self.object_offsets[i], self.objects[i].nq());
+            s.object_target = reference
+                .objects
+                .get(o..o + nq)
+                .ok_or_else(|| {
+                    format!(
+                        "the reference has {} object coordinates, object {i} needs {}..{}",
+                        reference.objects.len(),
+                        o,
+                        o + nq
+                    )
+                })?
+                .to_vec();
+        }
+        Ok((s, object))
     }
 }
 
@@ -439,9 +649,6 @@ impl ModeSolver for OcpModeSolver {
         request: SegmentRequest<'_, TaskState, TaskSegment>,
     ) -> Result<SegmentOutcome<TaskState, TaskSegment>, SegmentFailure> {
         let mode = request.mode;
-        if let Some(why) = self.unsupported(&mode.from_contacts, &mode.to_contacts) {
-            return Err(SegmentFailure::new(why));
-        }
         let horizon = self.intervals as f64 * self.dt;
         if (request.horizon - horizon).abs() > 1e-9 {
             return Err(SegmentFailure::new(format!(
@@ -450,20 +657,31 @@ impl ModeSolver for OcpModeSolver {
             )));
         }
         let from = request.from;
-        let structure = self.structure(from, request.reference);
-        let mut solver = SegmentSolver::new(&self.model, structure.clone(), self.sqp.clone())
+        let (structure, object) = self
+            .structure(
+                from,
+                &mode.from_contacts,
+                &mode.to_contacts,
+                request.reference,
+            )
+            .map_err(|why| SegmentFailure::new(format!("unsupported mode: {why}")))?;
+        let model = self.model_for(object);
+        let x0 = self.ocp_state(from, object);
+        let mut solver = SegmentSolver::new(model, structure.clone(), self.sqp.clone())
             .map_err(|e| SegmentFailure::new(format!("segment OCP could not be built: {e}")))?;
         let guess = request
             .warm_start
-            .filter(|g| self.warm_start && g.structure.contacts == structure.contacts)
-            .map(|g| moved(&g.result.trajectory, self.model.layout(), &from.x));
+            .filter(|g| {
+                self.warm_start && g.object == object && g.structure.contacts == structure.contacts
+            })
+            .map(|g| moved(&g.result.trajectory, model.layout(), &x0));
         let failed =
             |e: crate::ocp::OcpError| SegmentFailure::new(format!("segment OCP failed: {e}"));
-        let mut result = solver.solve(&from.x, guess.as_ref()).map_err(failed)?;
+        let mut result = solver.solve(&x0, guess.as_ref()).map_err(failed)?;
         if guess.is_some() && result.status != SqpStatus::Converged {
             // The moved parent can be a poor guess (the new reference turns away from it):
             // the solver's default guess decides then.
-            result = solver.solve(&from.x, None).map_err(failed)?;
+            result = solver.solve(&x0, None).map_err(failed)?;
         }
         if result.status != SqpStatus::Converged {
             return Err(SegmentFailure::new(format!(
@@ -471,10 +689,14 @@ impl ModeSolver for OcpModeSolver {
                 result.status
             )));
         }
-        if let Some(hit) = self.collision(&result.trajectory, &from.objects) {
-            return Err(SegmentFailure::new(format!(
-                "segment collides: {hit} (the OCP has no collision terms yet)"
-            )));
+        let touched = mode
+            .from_contacts
+            .slots()
+            .iter()
+            .chain(mode.to_contacts.slots())
+            .any(|&c| c > 0);
+        if let Some(hit) = self.collision(&result.trajectory, &from.objects, object, touched) {
+            return Err(SegmentFailure::new(format!("segment collides: {hit}")));
         }
         let x_end = result
             .trajectory
@@ -482,18 +704,28 @@ impl ModeSolver for OcpModeSolver {
             .last()
             .cloned()
             .ok_or_else(|| SegmentFailure::new("segment OCP returned an empty trajectory"))?;
-        let terminal = TaskState {
-            x: x_end,
+        let nx_robot = from.x.len();
+        let mut terminal = TaskState {
+            x: x_end.rows(0, nx_robot).into_owned(),
             step: from.step + self.intervals,
             objects: from.objects.clone(),
-            object_velocities: vec![0.0; from.objects.len()],
+            object_velocities: from.object_velocities.clone(),
         };
+        if let Some(i) = object {
+            let lay = model.layout();
+            let o = self.object_offsets[i];
+            terminal.objects[o..o + lay.no]
+                .copy_from_slice(&x_end.as_slice()[lay.object_q()..lay.object_q() + lay.no]);
+            terminal.object_velocities[o..o + lay.no]
+                .copy_from_slice(&x_end.as_slice()[lay.object_v()..lay.object_v() + lay.no]);
+        }
         Ok(SegmentOutcome {
             terminal,
             merit: result.merit.max(0.0),
             violation: result.max_violation(),
             segment: TaskSegment {
                 start_step: from.step,
+                object,
                 structure,
                 objects: from.objects.clone(),
                 result,

@@ -1,0 +1,131 @@
+//! The OCP mode solver on the push door without recoil (`examples/door.loco`,
+//! `push_no_recoil`), through the IR bridge: the gripper establishes the door's front surface
+//! inside a segment and pushes it open; the segment converges and is physically consistent
+//! (dynamics, Newton–Euler balance, cones, sticking contacts) by an evaluation separate from the
+//! solver's residuals.
+
+#[path = "ocp_common/mod.rs"]
+mod ocp_common;
+
+use locoman_compiler::ir::{ProblemIr, compile_document};
+use locoman_compiler::{Action, AffordanceId, EndEffectorId, RuleTable, StateIndex};
+use locoman_dsl::{Document, MemoryLoader};
+use locoman_planner::ocp::{PhaseKind, SqpStatus};
+use locoman_planner::search::{Mode, ModeSolver, RefPoint, SegmentRequest};
+use locoman_planner::task::OcpModeSolver;
+
+fn door() -> ProblemIr {
+    let root = ocp_common::workspace().join("examples");
+    let read = |p: &str| std::fs::read(root.join(p)).unwrap_or_else(|e| panic!("{p}: {e}"));
+    let loader = MemoryLoader::new()
+        .with("door.loco", read("door.loco"))
+        .with("robots/locobot.loco", read("robots/locobot.loco"))
+        .with(
+            "robots/locobot/locobot.urdf",
+            read("robots/locobot/locobot.urdf"),
+        )
+        .with(
+            "robots/locobot/locobot.srdf",
+            read("robots/locobot/locobot.srdf"),
+        );
+    let doc = Document::load("door.loco", &loader).expect("readable");
+    let c = compile_document(&doc, &loader);
+    c.variant(Some("push_no_recoil"))
+        .and_then(|v| v.ir.clone())
+        .expect("the door compiles")
+}
+
+fn mode(table: &RuleTable, state: StateIndex, action: Action) -> Mode {
+    let space = table.space();
+    let next = space.apply_index(state, action).expect("a valid action");
+    Mode {
+        state,
+        action,
+        next,
+        from_contacts: space.state(state).unwrap(),
+        to_contacts: space.state(next).unwrap(),
+    }
+}
+
+#[test]
+fn gripper_establishes_the_door_surface_and_pushes_it_open() {
+    let ir = door();
+    let solver = OcpModeSolver::new(&ir, Default::default()).unwrap();
+    let table = RuleTable::build(ir.rules().clone());
+    let data = ir.data();
+    let gripper = data
+        .robot
+        .end_effectors
+        .iter()
+        .position(|e| e.name == "gripper")
+        .unwrap();
+    let front = data
+        .objects
+        .iter()
+        .flat_map(|o| &o.affordances)
+        .position(|a| a.name == "front")
+        .unwrap();
+    let horizon = data.planner.horizon;
+    let start = solver.start().clone();
+    // Walk up to the door (the gripper 0.74 m ahead of the base, the panel at 1.18 m).
+    let keep = mode(&table, ir.start_state(), Action::Keep);
+    let near = RefPoint::new([0.35, 0.0, 0.0], vec![0.0]);
+    let walk = solver
+        .solve(SegmentRequest {
+            from: &start,
+            mode: &keep,
+            reference: &near,
+            horizon,
+            warm_start: None,
+        })
+        .expect("walking up to the door solves");
+    let at_door = walk.terminal;
+
+    let push = mode(
+        &table,
+        ir.start_state(),
+        Action::Establish(EndEffectorId(gripper as u16), AffordanceId(front as u16)),
+    );
+    let target = 0.2;
+    let here = solver.reference_point(&at_door);
+    let reference = RefPoint::new(here.base, vec![target]);
+    let out = solver
+        .solve(SegmentRequest {
+            from: &at_door,
+            mode: &push,
+            reference: &reference,
+            horizon,
+            warm_start: None,
+        })
+        .unwrap_or_else(|f| panic!("the push segment fails: {}", f.reason));
+    let seg = &out.segment;
+    assert_eq!(seg.object, Some(0));
+    assert_eq!(seg.result.status, SqpStatus::Converged);
+    let arm = &seg.structure.contacts[gripper];
+    assert_eq!(arm.len(), 2);
+    assert_eq!(arm[0].kind, PhaseKind::Free);
+    assert!(
+        matches!(arm[1].kind, PhaseKind::Nonprehensile { establish: true, .. }),
+        "{:?}",
+        arm[1].kind
+    );
+    assert!((arm[1].t0 - solver.switch_time()).abs() < 1e-9);
+    let model = solver.model_for(seg.object);
+    let p = ocp_common::check_physics(model, &seg.structure, &seg.result);
+    eprintln!("{p:?}");
+    ocp_common::assert_object_physical(model, solver.dt(), &p);
+    let q_end = out.terminal.objects[0];
+    eprintln!(
+        "door at {:.1}° after the push (target {:.1}°), {} iterations",
+        q_end.to_degrees(),
+        target.to_degrees(),
+        seg.result.iterations
+    );
+    assert!(q_end > 0.1, "the door opens: {q_end} rad");
+    // The door only moves because it is pushed: it is at rest before the switch.
+    let lay = model.layout();
+    let k_s = (solver.switch_time() / solver.dt()).round() as usize;
+    for x in &seg.result.trajectory.x[..=k_s] {
+        assert!(x[lay.object_q()].abs() < 1e-6);
+    }
+}
