@@ -1,7 +1,7 @@
 //! The OCP mode solver on the examples' push door (`examples/door.loco`): a foot grasping
 //! the handle is refused with the reason named, the gripper's grasp maps onto an establishing
-//! prehensile phase, walking
-//! into the closed door is refused as a collision, and a short walk short of it solves and
+//! prehensile phase, walking into the closed door is kept off it by the OCP's collision rows
+//! (and refused by the final check without them), and a short walk short of it solves and
 //! keeps the door where it is.
 
 #[path = "ocp_common/mod.rs"]
@@ -107,13 +107,46 @@ fn object_modes_map_onto_phases_and_walls_are_not_walked_through() {
     assert_eq!(s.object_target, here.objects);
     assert!(matches!(
         s.contacts[gripper][1].kind,
-        locoman_planner::ocp::PhaseKind::Prehensile { establish: true, .. }
+        locoman_planner::ocp::PhaseKind::Prehensile {
+            establish: true,
+            ..
+        }
     ));
 
-    // The gripper sits 0.74 m ahead of the base and the door 1.2 m: 0.6 m forward hits it.
+    // The gripper sits 0.74 m ahead of the base and the door 1.2 m: 0.6 m forward would hit
+    // it. The OCP's collision rows keep the robot off the door, so either the segment stops
+    // short of it (and the final check finds no overlap) or the solve fails; it never passes
+    // through.
     let keep = mode(&table, &ir, Action::Keep);
     let into_door = RefPoint::new([0.6, 0.0, 0.0], here.objects.clone());
-    let why = solve(&keep, &into_door)
+    match solve(&keep, &into_door) {
+        Err(f) => assert!(
+            f.reason.contains("did not converge") || f.reason.contains("segment collides"),
+            "{}",
+            f.reason
+        ),
+        Ok(out) => {
+            let end = solver.reference_point(&out.terminal);
+            assert!(
+                end.base[0] < 0.46,
+                "stops short of the door: {:?}",
+                end.base
+            );
+        }
+    }
+    // Without the rows, the converged walk goes through the door and the final check
+    // rejects it.
+    let unguarded = OcpModeSolver::new(&ir, Default::default())
+        .unwrap()
+        .with_collision_rows(false);
+    let why = unguarded
+        .solve(SegmentRequest {
+            from: &start,
+            mode: &keep,
+            reference: &into_door,
+            horizon,
+            warm_start: None,
+        })
         .expect_err("the door is closed")
         .reason;
     assert!(

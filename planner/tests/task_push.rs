@@ -11,8 +11,9 @@ use locoman_compiler::ir::{ProblemIr, compile_document};
 use locoman_compiler::{Action, AffordanceId, EndEffectorId, RuleTable, StateIndex};
 use locoman_dsl::{Document, MemoryLoader};
 use locoman_planner::ocp::{PhaseKind, SqpStatus};
-use locoman_planner::search::{Mode, ModeSolver, RefPoint, SegmentRequest};
-use locoman_planner::task::OcpModeSolver;
+use locoman_planner::search::{Edge, Mode, ModeSolver, NodeId, RefPoint, SegmentRequest};
+use locoman_planner::task::assemble::{PlanMeta, assemble_plan};
+use locoman_planner::task::{OcpModeSolver, TaskSegment, TaskState};
 
 fn door() -> ProblemIr {
     let root = ocp_common::workspace().join("examples");
@@ -79,7 +80,7 @@ fn gripper_establishes_the_door_surface_and_pushes_it_open() {
             warm_start: None,
         })
         .expect("walking up to the door solves");
-    let at_door = walk.terminal;
+    let at_door = walk.terminal.clone();
 
     let push = mode(
         &table,
@@ -105,7 +106,13 @@ fn gripper_establishes_the_door_surface_and_pushes_it_open() {
     assert_eq!(arm.len(), 2);
     assert_eq!(arm[0].kind, PhaseKind::Free);
     assert!(
-        matches!(arm[1].kind, PhaseKind::Nonprehensile { establish: true, .. }),
+        matches!(
+            arm[1].kind,
+            PhaseKind::Nonprehensile {
+                establish: true,
+                ..
+            }
+        ),
         "{:?}",
         arm[1].kind
     );
@@ -128,4 +135,43 @@ fn gripper_establishes_the_door_surface_and_pushes_it_open() {
     for x in &seg.result.trajectory.x[..=k_s] {
         assert!(x[lay.object_q()].abs() < 1e-6);
     }
+
+    // The assembled plan: the door's angle follows the trajectory, the gripper's contact is
+    // `none` before the switch and the door's front after it.
+    let edge =
+        |m: &Mode,
+         r: &RefPoint,
+         o: &locoman_planner::search::SegmentOutcome<TaskState, TaskSegment>| Edge {
+            from: NodeId(0),
+            to: NodeId(1),
+            mode: m.clone(),
+            reference: r.clone(),
+            cost: o.merit,
+            merit: o.merit,
+            violation: o.violation,
+            segment: o.segment.clone(),
+            solve_time: std::time::Duration::ZERO,
+        };
+    let edges = [edge(&keep, &near, &walk), edge(&push, &reference, &out)];
+    let plan = assemble_plan(&ir, &solver, &[&edges[0], &edges[1]], PlanMeta::default());
+    let n = solver.intervals();
+    assert_eq!(plan.samples.len(), 2 * n + 1);
+    let traj = &seg.result.trajectory.x;
+    for (k, sample) in plan.samples[n..].iter().enumerate() {
+        assert!((sample.object_positions[0] - traj[k][lay.object_q()]).abs() < 1e-12);
+        assert!((sample.object_velocities[0] - traj[k][lay.object_v()]).abs() < 1e-12);
+        let contact = &sample.end_effectors[gripper].contact;
+        if k < k_s {
+            assert_eq!(contact, "none", "node {k}");
+        } else {
+            assert_eq!(contact, "front", "node {k}");
+        }
+        // The feet keep trotting while the arm pushes.
+        assert!(["ground", "none"].contains(&sample.end_effectors[0].contact.as_str()));
+    }
+    assert!(
+        plan.samples[..n]
+            .iter()
+            .all(|s| s.object_positions[0] == 0.0)
+    );
 }

@@ -39,7 +39,10 @@ pub struct PlanMeta {
 
 /// Offset of object `o`'s coordinates in the flat object vector.
 fn object_offset(data: &locoman_compiler::ir::IrData, o: usize) -> usize {
-    data.objects[..o].iter().map(|ob| ob.coordinates().len()).sum()
+    data.objects[..o]
+        .iter()
+        .map(|ob| ob.coordinates().len())
+        .sum()
 }
 
 /// Concatenates `path` (root first) into a plan.

@@ -1,10 +1,11 @@
 //! A check that a segment's motion does not pass through the task's obstacles or objects:
 //! robot links against obstacles and objects at every grid node (model crate collision).
 //!
-//! Why here: a final guard on converged segments (a segment that penetrates an obstacle or
-//! object is rejected instead of planned through). Robot self-collision and object–obstacle contact are not checked (the
-//! first is the OCP's own business, the second cannot change while no mode moves an object).
-//! Mesh shapes of objects and obstacles are left out, as in the compiler's start check.
+//! Why here: a final guard on converged segments, behind the OCP's own collision rows
+//! ([`super::avoidance`]): a segment that still penetrates an obstacle or object (deeper than
+//! [`PENETRATION_TOLERANCE`]) is rejected instead of planned through. Robot self-collision and
+//! object–obstacle contact are not checked (neither is imposed by the rows either). Mesh shapes
+//! of objects and obstacles are left out, as in the compiler's start check.
 
 use locoman_compiler::ir::{GeometryIr, ProblemIr, ShapeIr};
 use locoman_model::collision::{
@@ -45,7 +46,11 @@ fn shape(s: &ShapeIr) -> Result<Option<CollisionShape>, String> {
         .map_err(|e| format!("shape `{}`: {e}", s.name))
 }
 
-fn body(name: String, kind: BodyKind, shapes: &[ShapeIr]) -> Result<CollisionBody, String> {
+pub(crate) fn body(
+    name: String,
+    kind: BodyKind,
+    shapes: &[ShapeIr],
+) -> Result<CollisionBody, String> {
     let mut out = Vec::new();
     for s in shapes {
         out.extend(shape(s)?);

@@ -5,12 +5,14 @@
 //! - [`space`]: the reference space and goal region of a problem (bounds, speed limits,
 //!   object drivers, goal intervals);
 //! - [`settings`]: the search settings from the task's planner block;
-//! - [`collision`]: the check that a segment does not pass through obstacles or objects;
+//! - [`avoidance`]: the OCP's collision rows per segment (robot against obstacles and objects);
+//! - [`collision`]: the final check that a segment does not pass through obstacles or objects;
 //! - [`gait`]: the task's gait as per-foot contact phases on the OCP grid, at any global time;
 //! - [`solver`]: [`OcpModeSolver`], the [`ModeSolver`](crate::search::ModeSolver) over the
 //!   contact-driven OCP;
 //! - [`assemble`]: concatenating a path's segments into a [`Plan`];
-//! - [`run`](mod@run): [`plan_task`], the whole pipeline with progress and cancellation.
+//! - [`run`](mod@run): [`plan_task`], the whole pipeline with progress and cancellation;
+//! - [`single`]: [`solve_mode`], one segment of a given mode from the start (`locoman solve`).
 //!
 //! Invariants: everything here is a function of the IR and the options (no IO, no clock
 //! except the search's time budget), so a seed fixes the plan; a mode the OCP cannot express
@@ -21,10 +23,12 @@
 //! [`Plan`]: crate::plan::Plan
 
 pub mod assemble;
+pub mod avoidance;
 pub mod collision;
 pub mod gait;
 pub mod run;
 pub mod settings;
+pub mod single;
 pub mod solver;
 pub mod space;
 
@@ -32,6 +36,7 @@ pub use assemble::assemble_plan;
 pub use gait::GridGait;
 pub use run::{PlanOptions, TaskOutcome, plan_task};
 pub use settings::search_settings;
+pub use single::{SingleOutcome, solve_mode};
 pub use solver::{OcpModeSolver, TaskSegment, TaskState};
 pub use space::{goal_region, reference_space};
 

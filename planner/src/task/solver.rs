@@ -22,13 +22,16 @@
 //! remaining feet then stand for the segment.
 //!
 //! Objects: the OCP carries one object's state `(q_o, v_o)`: the object of the first contact
-//! the mode touches (before or after the action), else the task's first object. The others
-//! keep their coordinates, at rest. The object's start is the node's, its target the object
-//! coordinates of r̃.
+//! the mode touches (before or after the action), else the first object still moving (after a
+//! release), else none — an untouched object at rest stays where it is (carrying it would let
+//! passive loads such as a dishwasher door's weight push it against its range bound, which the
+//! OCP imposes as a hard bound, not as a stop). The others keep their coordinates, at rest.
+//! The carried object's start is the node's, its target the object coordinates of r̃.
 //!
-//! A converged segment whose nodes penetrate an obstacle or object ([`SceneCheck`]) fails: the
-//! check skips the links of limbs in an object contact and the touched object (they touch by
-//! design).
+//! Collisions: the OCP carries collision rows against obstacles and objects ([`Avoidance`],
+//! margins of the model crate: 5 cm to obstacles, 2 cm to objects). As a final guard a
+//! converged segment whose nodes still penetrate an obstacle or object ([`SceneCheck`]) fails;
+//! that check skips the object a mode touches.
 //!
 //! Choices:
 //! - stance feet stand on the ground plane: the OCP's ground height is the height of the foot
@@ -53,6 +56,7 @@ use locoman_model::object::ObjectModel;
 use locoman_model::{KinematicsData, RobotModel};
 
 use super::TaskError;
+use super::avoidance::Avoidance;
 use super::collision::SceneCheck;
 use super::gait::GridGait;
 use super::settings::grid_intervals;
@@ -70,6 +74,10 @@ pub const START_GROUND_TOLERANCE: f64 = 0.01;
 
 /// Switch time of an establishing or breaking action, as a fraction of the horizon.
 pub const SWITCH_FRACTION: f64 = 0.4;
+
+/// Object coordinate speed (rad/s or m/s) below which an untouched object is at rest and not
+/// carried by the OCP.
+pub const OBJECT_AT_REST: f64 = 1e-6;
 
 /// Distance (m) off the affordance plane at the end of a release.
 pub const RELEASE_CLEARANCE: f64 = 0.03;
@@ -149,6 +157,8 @@ pub struct OcpModeSolver {
     sqp: SqpSettings,
     start: TaskState,
     scene: SceneCheck,
+    avoidance: Avoidance,
+    collision_rows: bool,
     warm_start: bool,
 }
 
@@ -214,6 +224,7 @@ impl OcpModeSolver {
         let ground = data.environment.ground_height;
         let x = start_state(&model, &data.start.q)?;
         let scene = SceneCheck::new(ir, model.robot()).map_err(TaskError::Robot)?;
+        let avoidance = Avoidance::new(ir, model.robot()).map_err(TaskError::Robot)?;
         let object_models: Vec<CentroidalModel> = ir
             .object_models()
             .iter()
@@ -246,6 +257,8 @@ impl OcpModeSolver {
             object_offsets,
             affordances,
             scene,
+            avoidance,
+            collision_rows: true,
             warm_start: true,
             objects: ir.object_models().to_vec(),
             gait,
@@ -274,6 +287,13 @@ impl OcpModeSolver {
     /// docs).
     pub fn with_warm_start(mut self, on: bool) -> Self {
         self.warm_start = on;
+        self
+    }
+
+    /// Whether the segment OCPs carry collision rows ([`Avoidance`]; default true). Without
+    /// them only the final check keeps segments out of obstacles.
+    pub fn with_collision_rows(mut self, on: bool) -> Self {
+        self.collision_rows = on;
         self
     }
 
@@ -358,21 +378,36 @@ impl OcpModeSolver {
     }
 
     /// The object the OCP carries for a mode: that of the first object contact on either
-    /// side of the action, else the task's first object (see the module docs).
-    fn segment_object(&self, from: &ContactState, to: &ContactState) -> Option<usize> {
-        from.slots()
+    /// side of the action, else the first object still moving at node `x` (see the module
+    /// docs); none when the mode touches no object and all are at rest.
+    fn segment_object(
+        &self,
+        x: &TaskState,
+        from: &ContactState,
+        to: &ContactState,
+    ) -> Option<usize> {
+        let touched = from
+            .slots()
             .iter()
             .chain(to.slots())
             .find(|&&c| c > 0)
             .and_then(|&c| self.affordances.get(usize::from(c) - 1))
-            .map(|a| a.object)
-            .or(if self.objects.is_empty() { None } else { Some(0) })
+            .map(|a| a.object);
+        touched.or_else(|| {
+            (0..self.objects.len()).find(|&i| {
+                let o = self.object_offsets[i];
+                x.object_velocities[o..o + self.objects[i].nq()]
+                    .iter()
+                    .any(|v| v.abs() > OBJECT_AT_REST)
+            })
+        })
     }
 
     /// The switch time of an establishing or breaking action (on the grid).
     pub fn switch_time(&self) -> f64 {
         let n = self.intervals;
-        let k = ((SWITCH_FRACTION * n as f64).round() as usize).clamp(1, n.saturating_sub(1).max(1));
+        let k =
+            ((SWITCH_FRACTION * n as f64).round() as usize).clamp(1, n.saturating_sub(1).max(1));
         k as f64 * self.dt
     }
 
@@ -425,11 +460,25 @@ impl OcpModeSolver {
     ) -> Result<Vec<Vec<Phase>>, String> {
         let horizon = self.intervals as f64 * self.dt;
         let ts = self.switch_time();
-        let whole = |kind| vec![Phase { t0: 0.0, t1: horizon, kind }];
+        let whole = |kind| {
+            vec![Phase {
+                t0: 0.0,
+                t1: horizon,
+                kind,
+            }]
+        };
         let split = |a, b| {
             vec![
-                Phase { t0: 0.0, t1: ts, kind: a },
-                Phase { t0: ts, t1: horizon, kind: b },
+                Phase {
+                    t0: 0.0,
+                    t1: ts,
+                    kind: a,
+                },
+                Phase {
+                    t0: ts,
+                    t1: horizon,
+                    kind: b,
+                },
             ]
         };
         // A foot in an object contact leaves the gait; the gait needs all its feet.
@@ -507,7 +556,7 @@ impl OcpModeSolver {
         to: &ContactState,
         reference: &RefPoint,
     ) -> Result<(OcpStructure, Option<usize>), String> {
-        let object = self.segment_object(from, to);
+        let object = self.segment_object(state, from, to);
         let phases = self.phases(state.step, from, to, object)?;
         let yaw0 = state.x[Layout::BASE_EULER];
         let target = Se2 {
@@ -667,8 +716,32 @@ impl ModeSolver for OcpModeSolver {
             .map_err(|why| SegmentFailure::new(format!("unsupported mode: {why}")))?;
         let model = self.model_for(object);
         let x0 = self.ocp_state(from, object);
-        let mut solver = SegmentSolver::new(model, structure.clone(), self.sqp.clone())
-            .map_err(|e| SegmentFailure::new(format!("segment OCP could not be built: {e}")))?;
+        let built = |e: crate::ocp::OcpError| {
+            SegmentFailure::new(format!("segment OCP could not be built: {e}"))
+        };
+        let rows = if self.collision_rows {
+            let touching: Vec<usize> = (0..self.limbs.len())
+                .filter(|&e| {
+                    [mode.from_contacts.slots()[e], mode.to_contacts.slots()[e]]
+                        .iter()
+                        .any(|&c| {
+                            c > 0
+                                && self
+                                    .affordances
+                                    .get(usize::from(c) - 1)
+                                    .is_some_and(|a| Some(a.object) == object)
+                        })
+                })
+                .collect();
+            self.avoidance
+                .terms(model, object, &touching, &from.objects)
+                .map_err(built)?
+        } else {
+            None
+        };
+        let mut solver =
+            SegmentSolver::with_collision(model, structure.clone(), self.sqp.clone(), rows)
+                .map_err(built)?;
         let guess = request
             .warm_start
             .filter(|g| {

@@ -8,6 +8,7 @@ pub mod fmt;
 pub mod model;
 pub mod pack;
 pub mod plan;
+pub mod solve;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -39,6 +40,8 @@ pub enum Command {
     Pack(pack::PackCommand),
     /// Plan a task: contact schedule and whole-body motion (exit 0 solved, 1 not solved, 2 I/O).
     Plan(plan::PlanArgs),
+    /// Solve one segment OCP for a mode and reference from the task's start (plan format).
+    Solve(solve::SolveArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
@@ -50,5 +53,6 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Explain(args) => explain::run(args),
         Command::Pack(cmd) => pack::run(cmd),
         Command::Plan(args) => plan::run(args),
+        Command::Solve(args) => solve::run(args),
     }
 }

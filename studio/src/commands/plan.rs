@@ -51,13 +51,13 @@ pub struct PlanArgs {
     pub force: bool,
 }
 
-fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
+pub(crate) fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
     eprintln!("error: {msg}");
     ExitCode::from(code)
 }
 
 /// The IR of one variant, from a pack or a task file.
-fn problem(file: &Path, variant: Option<&str>) -> Result<ProblemIr, ExitCode> {
+pub(crate) fn problem(file: &Path, variant: Option<&str>) -> Result<ProblemIr, ExitCode> {
     let bytes = std::fs::read(file)
         .map_err(|e| fail(2, format!("cannot read `{}`: {e}", file.display())))?;
     if bytes.starts_with(&MAGIC) {
