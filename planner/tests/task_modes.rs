@@ -6,32 +6,16 @@
 
 #[path = "ocp_common/mod.rs"]
 mod ocp_common;
+#[path = "task_common/mod.rs"]
+mod task_common;
 
-use locoman_compiler::ir::{ProblemIr, compile_document};
+use locoman_compiler::ir::ProblemIr;
 use locoman_compiler::{Action, AffordanceId, EndEffectorId, RuleTable};
-use locoman_dsl::{Document, MemoryLoader};
 use locoman_planner::search::{Mode, ModeSolver, RefPoint, SegmentRequest};
 use locoman_planner::task::{OcpModeSolver, reference_space};
 
 fn door() -> ProblemIr {
-    let root = ocp_common::workspace().join("examples");
-    let read = |p: &str| std::fs::read(root.join(p)).unwrap_or_else(|e| panic!("{p}: {e}"));
-    let loader = MemoryLoader::new()
-        .with("door.loco", read("door.loco"))
-        .with("robots/locobot.loco", read("robots/locobot.loco"))
-        .with(
-            "robots/locobot/locobot.urdf",
-            read("robots/locobot/locobot.urdf"),
-        )
-        .with(
-            "robots/locobot/locobot.srdf",
-            read("robots/locobot/locobot.srdf"),
-        );
-    let doc = Document::load("door.loco", &loader).expect("readable");
-    let c = compile_document(&doc, &loader);
-    c.variant(Some("push_no_recoil"))
-        .and_then(|v| v.ir.clone())
-        .expect("the door compiles")
+    task_common::example("door.loco", Some("push_no_recoil"))
 }
 
 fn mode(table: &RuleTable, ir: &ProblemIr, action: Action) -> Mode {

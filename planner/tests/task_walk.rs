@@ -8,9 +8,10 @@
 
 #[path = "ocp_common/mod.rs"]
 mod ocp_common;
+#[path = "task_common/mod.rs"]
+mod task_common;
 
-use locoman_compiler::ir::{ProblemIr, compile_document};
-use locoman_dsl::{Document, MemoryLoader};
+use locoman_compiler::ir::ProblemIr;
 use locoman_planner::ocp::PhaseKind;
 use locoman_planner::plan::Plan;
 use locoman_planner::search::SearchControl;
@@ -70,26 +71,12 @@ task {
 }
 "#;
 
-fn loader_with(task: &str) -> MemoryLoader {
-    let root = ocp_common::workspace().join("examples/robots");
-    let read = |p: &str| std::fs::read(root.join(p)).unwrap_or_else(|e| panic!("{p}: {e}"));
-    MemoryLoader::new()
-        .with("walk.loco", task)
-        .with("robots/locobot.loco", read("locobot.loco"))
-        .with("robots/locobot/locobot.urdf", read("locobot/locobot.urdf"))
-        .with("robots/locobot/locobot.srdf", read("locobot/locobot.srdf"))
-}
-
 fn compile() -> ProblemIr {
     compile_text(WALK)
 }
 
 fn compile_text(task: &str) -> ProblemIr {
-    let loader = loader_with(task);
-    let doc = Document::load("walk.loco", &loader).expect("readable");
-    let c = compile_document(&doc, &loader);
-    assert!(!c.has_errors(), "{:#?}", c.diagnostics);
-    c.variant(None).and_then(|v| v.ir.clone()).expect("an IR")
+    task_common::compile_text("walk.loco", task.as_bytes(), None)
 }
 
 fn plan_walk(ir: &ProblemIr) -> TaskOutcome {

@@ -1,0 +1,50 @@
+//! Tasks for the planner's task-level tests: compiled from text through the real dsl and
+//! compiler, with the examples' robot files served from memory (no working-directory
+//! dependence).
+#![allow(dead_code)]
+
+use locoman_compiler::ir::{ProblemIr, compile_document};
+use locoman_dsl::{Document, MemoryLoader};
+use std::path::PathBuf;
+
+fn examples() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace root")
+        .join("examples")
+}
+
+fn read(path: &str) -> Vec<u8> {
+    std::fs::read(examples().join(path)).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// A loader holding `name` with `task` as its text, plus the robot block and URDF it uses.
+pub fn loader_with(name: &str, task: &[u8]) -> MemoryLoader {
+    MemoryLoader::new()
+        .with(name, task.to_vec())
+        .with("robots/locobot.loco", read("robots/locobot.loco"))
+        .with(
+            "robots/locobot/locobot.urdf",
+            read("robots/locobot/locobot.urdf"),
+        )
+        .with(
+            "robots/locobot/locobot.srdf",
+            read("robots/locobot/locobot.srdf"),
+        )
+}
+
+/// The IR of one variant of a task text named `name`; panics with the diagnostics on errors.
+pub fn compile_text(name: &str, task: &[u8], variant: Option<&str>) -> ProblemIr {
+    let loader = loader_with(name, task);
+    let doc = Document::load(name, &loader).expect("readable");
+    let c = compile_document(&doc, &loader);
+    assert!(!c.has_errors(), "{name}: {:#?}", c.diagnostics);
+    c.variant(variant)
+        .and_then(|v| v.ir.clone())
+        .unwrap_or_else(|| panic!("{name}: no IR for variant {variant:?}"))
+}
+
+/// The IR of one variant of an example task file (`examples/NAME`).
+pub fn example(name: &str, variant: Option<&str>) -> ProblemIr {
+    compile_text(name, &read(name), variant)
+}
