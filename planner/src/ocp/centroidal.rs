@@ -681,6 +681,53 @@ impl CentroidalModel {
         Ok(())
     }
 
+    /// The object rows `(q̇_o, v̇_o)` of `f`, `∂f/∂x`, `∂f/∂u` at `(x, u)` with the end-effector
+    /// positions (and, for `First`, their Jacobians `ee_pos_x`) taken as already in `out`; the
+    /// other rows of `out` are left as they are. Used by the object substeps of
+    /// [`super::integrator::Shooting`], which freeze the robot within an interval.
+    pub fn evaluate_object(
+        &self,
+        x: &[f64],
+        u: &[f64],
+        loads: &[ObjectLoad],
+        deriv: Derivatives,
+        out: &mut NodeEval,
+    ) -> Result<(), OcpError> {
+        let Some(obj) = &self.object else {
+            return Ok(());
+        };
+        let lay = &self.layout;
+        let (oq, no) = (lay.object_q(), lay.no);
+        if x[oq..oq + 2 * no].iter().any(|v| !v.is_finite()) {
+            return Err(OcpError::Numerical("object state is not finite".into()));
+        }
+        let wrenches = self.object_wrenches(x, u, loads, &out.ee_pos);
+        let (qo, vo) = (self.object_coordinates(x), self.object_velocities(x));
+        let acc = obj.forward_dynamics(&qo, &vo, &wrenches);
+        out.f.rows_mut(lay.object_q(), no).copy_from(&vo);
+        out.f.rows_mut(lay.object_v(), no).copy_from(&acc);
+        if deriv == Derivatives::First {
+            out.fx.rows_mut(oq, 2 * no).fill(0.0);
+            out.fu.rows_mut(oq, 2 * no).fill(0.0);
+            self.object_derivatives(x, u, loads, &wrenches, out);
+        }
+        Ok(())
+    }
+
+    /// Stiffness `max |∂v̇_o/∂v_o|` (row-sum bound, 1/s) of the free object at rest, where the
+    /// smoothed stiction `tanh(v/ε)` is steepest; zero without an object.
+    pub fn object_stiffness(&self) -> f64 {
+        let Some(obj) = &self.object else {
+            return 0.0;
+        };
+        let n = obj.nq();
+        let z = DVector::zeros(n);
+        let d = obj.forward_dynamics_derivatives(&z, &z, &[]);
+        (0..n)
+            .map(|i| d.d_v.row(i).iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    }
+
     /// The wrenches `w_{o,e}` the object receives from the active contacts (module doc).
     fn object_wrenches(
         &self,
