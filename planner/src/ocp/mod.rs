@@ -7,7 +7,8 @@
 //! - [`centroidal`]: full centroidal dynamics with `A_G` from the multibody model, the object's
 //!   forward dynamics driven by the mode's active object contacts ([`ObjectLoad`]; the object
 //!   gets the reaction `−w_e`), and all Jacobians;
-//! - [`integrator`]: one shooting interval (RK2/RK4) with sensitivities;
+//! - [`integrator`]: one shooting interval (RK2/RK4) with sensitivities; a stiff object
+//!   (smoothed stiction with `dt·∂v̇_o/∂v_o > 2`) is substepped inside the interval;
 //! - [`structure`]: the OCP structure of a mode as plain data (phases, weights, reference, grid);
 //!   object contacts are phases too: [`PhaseKind::Nonprehensile`] (point or surface),
 //!   [`PhaseKind::Prehensile`] (grasp), each with an `establish` flag for a switch inside the

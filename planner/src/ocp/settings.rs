@@ -20,7 +20,9 @@ pub struct SqpSettings {
     pub tol_cost: f64,
     /// Smallest line-search step. Default 1e-4.
     pub alpha_min: f64,
-    /// Filter: above this violation `g` only a decrease of `g` is accepted. Default 1e-2.
+    /// Filter: above this violation `g` only a decrease of `g` is accepted. Default 1 (1e-2
+    /// stalled the stiff valve of `examples/valve.loco` at `g ≈ 1e-2` with steps of 1e-4:
+    /// its first Gauss–Newton step overshoots the tanh stiction and needs `g ≈ 0.5` for a while).
     pub g_max: f64,
     /// Filter: below this violation the Armijo condition on the cost decides. Default 1e-6.
     pub g_min: f64,
@@ -45,7 +47,7 @@ impl Default for SqpSettings {
             tol_step: 1e-4,
             tol_cost: 1e-4,
             alpha_min: 1e-4,
-            g_max: 1e-2,
+            g_max: 1.0,
             g_min: 1e-6,
             gamma: 1e-6,
             armijo: 1e-4,

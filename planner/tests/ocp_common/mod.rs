@@ -365,7 +365,25 @@ pub fn check_physics(model: &CentroidalModel, s: &OcpStructure, r: &SegmentResul
         let f2 = independent_rate_with(model, &x_pred, u, &loads);
         let mean = (&f1 + &f2) * 0.5;
         let step = (&tr.x[k + 1] - x) / s.dt;
-        let res = &step - &mean;
+        let mut res = &step - &mean;
+        // A stiff object is integrated in substeps with the robot frozen at x_k (module doc of
+        // `integrator`): re-integrate the object rows the same way with the independent rate.
+        let m_sub = sh.object_substeps(s.dt);
+        if m_sub > 1 {
+            let (oq, nz) = (lay.object_q(), 2 * lay.no);
+            let h = s.dt / m_sub as f64;
+            let mut xs = x.clone();
+            for _ in 0..m_sub {
+                let k1 = independent_rate_with(model, &xs, u, &loads);
+                let mut x2 = xs.clone();
+                x2.rows_mut(oq, nz).axpy(h, &k1.rows(oq, nz), 1.0);
+                let k2 = independent_rate_with(model, &x2, u, &loads);
+                let inc = (k1.rows(oq, nz) + k2.rows(oq, nz)) * (0.5 * h);
+                xs.rows_mut(oq, nz).axpy(1.0, &inc, 1.0);
+            }
+            let r_obj = (tr.x[k + 1].rows(oq, nz) - xs.rows(oq, nz)) / s.dt;
+            res.rows_mut(oq, nz).copy_from(&r_obj);
+        }
         p.max_linear_balance = p.max_linear_balance.max(res.rows(0, 3).amax() * m);
         p.max_angular_balance = p.max_angular_balance.max(res.rows(3, 3).amax() * m);
         p.max_kinematic_mismatch = p.max_kinematic_mismatch.max(res.rows(6, 6 + lay.nj).amax());
