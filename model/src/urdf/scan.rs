@@ -20,6 +20,38 @@ pub(crate) struct Scan {
     pub explicit_inertial: HashSet<String>,
 }
 
+/// 1-based line numbers of increasing byte offsets, counting each newline once: the scan asks
+/// for the line of every element in document order, and counting from the start each time made
+/// loading quadratic in the file's size.
+struct LineCounter<'t> {
+    text: &'t str,
+    offset: usize,
+    line: usize,
+}
+
+impl<'t> LineCounter<'t> {
+    fn new(text: &'t str) -> Self {
+        LineCounter {
+            text,
+            offset: 0,
+            line: 1,
+        }
+    }
+
+    fn line_at(&mut self, offset: usize) -> usize {
+        let end = offset.min(self.text.len());
+        if end < self.offset {
+            return line_of(self.text, end);
+        }
+        self.line += self.text.as_bytes()[self.offset..end]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
+        self.offset = end;
+        self.line
+    }
+}
+
 /// 1-based line number of a byte offset.
 pub(crate) fn line_of(text: &str, offset: usize) -> usize {
     let end = offset.min(text.len());
@@ -123,6 +155,7 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
     reader.config_mut().check_end_names = true;
     let mut out = Scan::default();
     // Stack of open element names; the link name of the enclosing <link>, if any.
+    let mut lines = LineCounter::new(text);
     let mut stack: Vec<String> = Vec::new();
     let mut current_link: Option<String> = None;
     let mut owner: Option<Owner> = None;
@@ -156,7 +189,7 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
         };
         let Some(e) = start else { continue };
         let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
-        let line = line_of(text, pos);
+        let line = lines.line_at(pos);
         if stack.len() >= 2
             && let Some(o) = &mut owner
         {
@@ -255,4 +288,18 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ModelError> {
         ));
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod line_counter_tests {
+    use super::{LineCounter, line_of};
+
+    #[test]
+    fn counts_like_line_of_forwards_and_backwards() {
+        let text = "a\nbb\n\nccc\nd";
+        let mut lines = LineCounter::new(text);
+        for offset in (0..=text.len() + 2).chain([3, 0, 9]) {
+            assert_eq!(lines.line_at(offset), line_of(text, offset), "offset {offset}");
+        }
+    }
 }
