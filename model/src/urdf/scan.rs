@@ -299,7 +299,11 @@ mod line_counter_tests {
         let text = "a\nbb\n\nccc\nd";
         let mut lines = LineCounter::new(text);
         for offset in (0..=text.len() + 2).chain([3, 0, 9]) {
-            assert_eq!(lines.line_at(offset), line_of(text, offset), "offset {offset}");
+            assert_eq!(
+                lines.line_at(offset),
+                line_of(text, offset),
+                "offset {offset}"
+            );
         }
     }
 }
