@@ -342,6 +342,17 @@ impl CentroidalModel {
             pos[i] = *ws.data.frame_position(ee.frame);
         }
         let Some(jac) = jac else { return };
+        let map = self.base_velocity_map(x);
+        for (i, ee) in self.ees.iter().enumerate() {
+            self.robot.frame_jacobian(&ws.data, ee.frame, &mut ws.jac);
+            self.jacobian_in_state(&ws.jac, 3, &map, &mut jac[i]);
+        }
+    }
+
+    /// The maps from the state's base rates to the model's base twist (in the base frame): the
+    /// linear part is `Rᵀ ṗ`, the angular part `Rᵀ E(e) ė` for ZYX Euler angles `e`. Returns
+    /// `(R, Rᵀ E(e))`.
+    fn base_velocity_map(&self, x: &[f64]) -> (nalgebra::Matrix3<f64>, nalgebra::Matrix3<f64>) {
         let e = Vector3::new(
             x[Layout::BASE_EULER],
             x[Layout::BASE_EULER + 1],
@@ -349,25 +360,34 @@ impl CentroidalModel {
         );
         let rot = euler::rotation(&e);
         let eb = rot.transpose() * euler::rate_to_world(&e);
+        (rot, eb)
+    }
+
+    /// The first `rows` rows of a model Jacobian (columns: base twist in the base frame, then
+    /// joints) written per unit rate of the state's configuration coordinates (base position,
+    /// Euler angles, joints) into `out` (rows × nx, other columns zero).
+    fn jacobian_in_state(
+        &self,
+        model_jac: &nalgebra::Matrix6xX<f64>,
+        rows: usize,
+        (rot, eb): &(nalgebra::Matrix3<f64>, nalgebra::Matrix3<f64>),
+        out: &mut DMatrix<f64>,
+    ) {
         let (cq, nj) = (self.layout.configuration(), self.layout.nj);
-        for (i, ee) in self.ees.iter().enumerate() {
-            self.robot.frame_jacobian(&ws.data, ee.frame, &mut ws.jac);
-            let out = &mut jac[i];
-            out.fill(0.0);
-            for r in 0..3 {
-                for c in 0..3 {
-                    let mut a = 0.0;
-                    let mut b = 0.0;
-                    for k in 0..3 {
-                        a += ws.jac[(r, k)] * rot[(c, k)];
-                        b += ws.jac[(r, 3 + k)] * eb[(k, c)];
-                    }
-                    out[(r, cq + c)] = a;
-                    out[(r, cq + 3 + c)] = b;
+        out.fill(0.0);
+        for r in 0..rows {
+            for c in 0..3 {
+                let mut a = 0.0;
+                let mut b = 0.0;
+                for k in 0..3 {
+                    a += model_jac[(r, k)] * rot[(c, k)];
+                    b += model_jac[(r, 3 + k)] * eb[(k, c)];
                 }
-                for j in 0..nj {
-                    out[(r, cq + 6 + j)] = ws.jac[(r, 6 + j)];
-                }
+                out[(r, cq + c)] = a;
+                out[(r, cq + 3 + c)] = b;
+            }
+            for j in 0..nj {
+                out[(r, cq + 6 + j)] = model_jac[(r, 6 + j)];
             }
         }
     }
@@ -394,33 +414,10 @@ impl CentroidalModel {
             );
         }
         let Some(jac) = jac else { return };
-        let e = Vector3::new(
-            x[Layout::BASE_EULER],
-            x[Layout::BASE_EULER + 1],
-            x[Layout::BASE_EULER + 2],
-        );
-        let rot = euler::rotation(&e);
-        let eb = rot.transpose() * euler::rate_to_world(&e);
-        let (cq, nj) = (self.layout.configuration(), self.layout.nj);
+        let map = self.base_velocity_map(x);
         for (i, &f) in frames.iter().enumerate() {
             self.robot.frame_jacobian(&ws.data, f, &mut ws.jac);
-            let out = &mut jac[i];
-            out.fill(0.0);
-            for r in 0..6 {
-                for c in 0..3 {
-                    let mut a = 0.0;
-                    let mut b = 0.0;
-                    for k in 0..3 {
-                        a += ws.jac[(r, k)] * rot[(c, k)];
-                        b += ws.jac[(r, 3 + k)] * eb[(k, c)];
-                    }
-                    out[(r, cq + c)] = a;
-                    out[(r, cq + 3 + c)] = b;
-                }
-                for j in 0..nj {
-                    out[(r, cq + 6 + j)] = ws.jac[(r, 6 + j)];
-                }
-            }
+            self.jacobian_in_state(&ws.jac, 6, &map, &mut jac[i]);
         }
     }
 
