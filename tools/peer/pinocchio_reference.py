@@ -17,44 +17,17 @@ import sys
 
 import numpy as np
 import pinocchio as pin
+from pinocchio_common import PeerModel
 
 
 def main():
     with open(sys.argv[1]) as f:
         inp = json.load(f)
-    model = pin.buildModelFromUrdf(inp["urdf"], pin.JointModelFreeFlyer())
-    data = model.createData()
-    names = inp["joints"]
-    jids = []
-    for n in names:
-        if not model.existJointName(n):
-            raise SystemExit(f"pinocchio has no joint named {n!r}")
-        jids.append(model.getJointId(n))
-    cols = list(range(6)) + [model.joints[j].idx_v for j in jids]
-    if len(cols) != model.nv:
-        raise SystemExit(f"nv mismatch: pinocchio {model.nv}, locoman {len(cols)}")
-    fids = {}
-    for n in inp["frames"]:
-        cands = [i for i, fr in enumerate(model.frames) if fr.name == n
-                 and fr.type in (pin.FrameType.BODY, pin.FrameType.FIXED_JOINT)]
-        if not cands:
-            raise SystemExit(f"pinocchio has no body/fixed-joint frame named {n!r}")
-        body = [i for i in cands if model.frames[i].type == pin.FrameType.BODY]
-        fids[n] = (body or cands)[0]
+    peer = PeerModel(inp)
+    model, data, cols, fids = peer.model, peer.data, peer.cols, peer.fids
     results = []
     for ql in inp["configs"]:
-        q = np.zeros(model.nq)
-        q[:7] = ql[:7]
-        for k, j in enumerate(jids):
-            jm = model.joints[j]
-            val = ql[7 + k]
-            if jm.nq == 1:
-                q[jm.idx_q] = val
-            elif jm.nq == 2:
-                q[jm.idx_q] = np.cos(val)
-                q[jm.idx_q + 1] = np.sin(val)
-            else:
-                raise SystemExit(f"unexpected joint nq {jm.nq}")
+        q = peer.q(ql)
         pin.forwardKinematics(model, data, q)
         pin.updateFramePlacements(model, data)
         pin.computeJointJacobians(model, data, q)
