@@ -1,5 +1,6 @@
 //! Compiling each example, URDF load included: read (from memory), parse, lower every variant,
-//! build the rule tables and encode the pack. Target ≤ 50 ms per example (issue 4).
+//! build the rule tables and the OCP structures of every admitted pair, and encode the pack.
+//! Target ≤ 50 ms per example (issue 4).
 //! `cargo bench -p locoman-compiler --bench compile`.
 
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -7,6 +7,10 @@
 //! [`RuleTable::admitted_actions`] add the rules that need the previous step or the
 //! continuous state. [`RuleSet::explain`] says which rule admits or prunes an action and why.
 //!
+//! [`ocp`] turns a problem IR into the OCP problem structures of its modes (per end effector
+//! the contact phases of a segment, the always-on terms, weights, references, layout, grid);
+//! [`pack`] writes them into task packs with the IR and the rule table.
+//!
 //! The crate does no IO and knows nothing of the robot model: positions for the reach gate
 //! come through the [`GateContext`] trait.
 //!
@@ -54,6 +58,7 @@
 pub mod contact;
 pub mod error;
 pub mod ir;
+pub mod ocp;
 pub mod pack;
 pub mod rules;
 

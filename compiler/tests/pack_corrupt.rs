@@ -4,7 +4,7 @@
 #[path = "lower_common/mod.rs"]
 mod common;
 use common::*;
-use locoman_compiler::pack::{HEADER_LEN, Pack, PackError};
+use locoman_compiler::pack::{FORMAT_VERSION, HEADER_LEN, Pack, PackError};
 use sha2::{Digest, Sha256};
 
 fn valid() -> Vec<u8> {
@@ -55,10 +55,22 @@ fn corrupt_corpus_is_refused_with_clear_errors() {
     assert_eq!(err(&b), PackError::BadMagic);
 
     let mut b = good.clone();
-    b[8..10].copy_from_slice(&2u16.to_le_bytes());
+    b[8..10].copy_from_slice(&(FORMAT_VERSION + 1).to_le_bytes());
     let e = err(&b);
-    assert_eq!(e, PackError::NewerFormat { found: 2 });
+    assert_eq!(
+        e,
+        PackError::NewerFormat {
+            found: FORMAT_VERSION + 1
+        }
+    );
     assert!(e.to_string().contains("newer"), "{e}");
+
+    // Format 1 (no OCP structures) is refused with its own message, before decoding.
+    let mut b = good.clone();
+    b[8..10].copy_from_slice(&1u16.to_le_bytes());
+    let e = err(&b);
+    assert_eq!(e, PackError::OlderFormat { found: 1 });
+    assert!(e.to_string().contains("compile the task again"), "{e}");
 
     let mut b = good.clone();
     b[8..10].copy_from_slice(&0u16.to_le_bytes());

@@ -60,6 +60,8 @@ fn packs_load_without_sources_and_round_trip() {
             assert_eq!(a.ir.object_models(), b.ir.object_models());
             assert_eq!(a.table, b.table);
             assert!(a.table_stored);
+            assert!(a.structures.is_some(), "{p}: OCP structures stored");
+            assert_eq!(a.ocp, b.ocp);
         }
     }
 }
@@ -265,9 +267,15 @@ task {
         "a {} byte table should not be stored",
         v.table.bits().len() * 8
     );
+    assert!(
+        v.structures.is_none(),
+        "the structures of {} pairs are made per mode, not stored",
+        v.table.admitted_pairs()
+    );
     assert!(Pack::variant_size(v) <= 1_000_000);
     let bytes = pack.to_bytes();
     let loaded = Pack::from_bytes(&bytes).unwrap();
     assert_eq!(loaded, pack);
     assert_eq!(loaded.variants[0].table.bits(), v.table.bits());
+    assert!(!pack.summary().variants[0].ocp_structures_stored);
 }

@@ -83,6 +83,8 @@ pub struct HqpSolution {
     pub slacks: Vec<f64>,
     /// How many levels needed a QP solve (the rest took the fast path).
     pub qp_solves: usize,
+    /// Levels whose QP stalled and were left at the solution of the levels above.
+    pub fallbacks: usize,
 }
 
 /// Solves the hierarchy over `n` variables.
@@ -94,6 +96,7 @@ pub fn solve(levels: &[Level], n: usize, settings: &HqpSettings) -> Result<HqpSo
     let mut residuals = Vec::with_capacity(levels.len());
     let mut slacks = Vec::with_capacity(levels.len());
     let mut qp_solves = 0;
+    let mut fallbacks = 0;
     for level in levels {
         check(level, n)?;
         let r = z_basis.ncols();
@@ -124,9 +127,25 @@ pub fn solve(levels: &[Level], n: usize, settings: &HqpSettings) -> Result<HqpSo
                 for i in 0..r {
                     hess[(i, i)] += settings.damping * scale;
                 }
-                solve_with_working_set(
+                match solve_with_working_set(
                     level, &hess, &grad, &x, &z_basis, &hard_c, &hard_d, &x0, settings,
-                )?
+                ) {
+                    Ok(sol) => sol,
+                    // The interior-point solver stalled (MaxIterations, InsufficientProgress on
+                    // a nearly degenerate level): keep the levels above (z = 0 is feasible, see
+                    // below) and give this level its slacks there, rather than failing the
+                    // whole control step.
+                    Err(HqpError::Solver { .. }) => {
+                        fallbacks += 1;
+                        let w = if level.c.nrows() > 0 {
+                            (&level.c * &x - &level.d).map(|v| v.max(0.0))
+                        } else {
+                            DVector::zeros(0)
+                        };
+                        (DVector::zeros(r), w)
+                    }
+                    Err(e) => return Err(e),
+                }
             }
         };
         if r > 0 {
@@ -139,6 +158,15 @@ pub fn solve(levels: &[Level], n: usize, settings: &HqpSettings) -> Result<HqpSo
             hard_c = stack(&hard_c, &level.c);
             hard_d = concat(&hard_d, &relaxed);
         }
+        // The interior-point solution meets the constraints only to the QP tolerance; keep the
+        // current x feasible for the levels below (z = 0 must stay admissible), or a lower
+        // level can face an empty feasible set and stall.
+        if hard_c.nrows() > 0 {
+            let at_x = &hard_c * &x;
+            for i in 0..hard_d.len() {
+                hard_d[i] = hard_d[i].max(at_x[i] + settings.feas_tol);
+            }
+        }
         if let Some(null) = null {
             z_basis = &z_basis * null;
         }
@@ -148,6 +176,7 @@ pub fn solve(levels: &[Level], n: usize, settings: &HqpSettings) -> Result<HqpSo
         residuals,
         slacks,
         qp_solves,
+        fallbacks,
     })
 }
 

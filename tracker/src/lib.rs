@@ -3,10 +3,16 @@
 //!
 //! Modules: [`plant`] (the simulated robot), [`objects`] (articulated objects in its world), [`hqp`] (cascaded prioritised QPs, the only user
 //! of clarabel), [`wbc`] (the task hierarchy of the reactive controller), [`standing`] (the
-//! closed loop of controller and plant used by tests, benches and the tracker).
+//! closed loop of controller and plant used by tests, benches and the tracker), [`reference`]
+//! (a plan as a continuous-time reference), [`playback`] (a plan run in the plant), [`log`] (the
+//! tracking log), [`mpc`] (the centroidal MPC layer on the planner's Riccati QP solver).
 
 pub mod hqp;
+pub mod log;
+pub mod mpc;
 pub mod objects;
 pub mod plant;
+pub mod playback;
+pub mod reference;
 pub mod standing;
 pub mod wbc;

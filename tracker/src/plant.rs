@@ -115,6 +115,11 @@ pub struct RobotPlant {
     /// Per contact frame: its colliders.
     contact_colliders: Vec<Vec<ColliderHandle>>,
     contact_forces: Vec<Vector3<f64>>,
+    /// Friction (tangential) part of `contact_forces`, same order and averaging.
+    friction_forces: Vec<Vector3<f64>>,
+    /// Linear velocity of each rigid body at the start of the engine step, keyed by handle:
+    /// rapier picks the friction basis from it, so the read-out must too.
+    pre_step_linvel: Vec<(RigidBodyHandle, Vector3<f64>)>,
     // Model data copied for read-out and actuation.
     parent: Vec<usize>,
     joint_rot: Vec<Matrix3<f64>>,
@@ -130,6 +135,27 @@ pub struct RobotPlant {
     pub(crate) boxes: Vec<RigidBodyHandle>,
     /// Collision shapes that could not be represented (meshes), as (link, kind).
     pub skipped_shapes: Vec<(String, &'static str)>,
+}
+
+/// rapier 0.30's friction basis for a contact (`compute_tangent_contact_directions`): with
+/// `dir = −normal`, the first tangent is the tangential part of the bodies' relative linear
+/// velocity (body1 − body2) at the start of the step, or a fixed orthonormal vector of `dir`
+/// when that is below 1e-4 m/s; the second is `dir × t1`. rapier stores friction impulses in
+/// this basis without the basis itself, so the read-out recomputes it.
+fn friction_basis(normal: &Vector3<f64>, relative_linvel: &Vector3<f64>) -> [Vector3<f64>; 2] {
+    let dir = -normal;
+    let tangential = relative_linvel - dir * dir.dot(relative_linvel);
+    let norm = tangential.norm();
+    let t1 = if norm < 1.0e-4 {
+        // rapier's `SimdBasis::orthonormal_vector` (Pixar's branchless basis, second vector).
+        let sign = 1.0f64.copysign(dir.z);
+        let a = -1.0 / (sign + dir.z);
+        let b = dir.x * dir.y * a;
+        Vector3::new(b, sign + dir.y * dir.y * a, -dir.y)
+    } else {
+        tangential / norm
+    };
+    [t1, dir.cross(&t1)]
 }
 
 /// The rotation taking the x axis onto `axis` (rapier's free revolute/prismatic axis is local x).
@@ -323,6 +349,8 @@ impl RobotPlant {
             ground,
             handles,
             contact_forces: vec![Vector3::zeros(); contact_colliders.len()],
+            friction_forces: vec![Vector3::zeros(); contact_colliders.len()],
+            pre_step_linvel: Vec::new(),
             contact_colliders,
             parent: model.bodies.iter().map(|b| b.parent.unwrap_or(0)).collect(),
             joint_rot: model
@@ -535,12 +563,22 @@ impl RobotPlant {
     /// Advances the simulation by one controller period.
     pub fn step(&mut self) {
         let h = self.params.dt;
-        for f in &mut self.contact_forces {
+        for f in self
+            .contact_forces
+            .iter_mut()
+            .chain(self.friction_forces.iter_mut())
+        {
             *f = Vector3::zeros();
         }
         for _ in 0..self.config.substeps {
             let t = self.time;
             self.apply_forces(t);
+            self.pre_step_linvel.clear();
+            for (h, b) in self.bodies.iter() {
+                if b.is_dynamic() {
+                    self.pre_step_linvel.push((h, *b.linvel()));
+                }
+            }
             self.pipeline.step(
                 &self.config.gravity,
                 &self.params,
@@ -559,9 +597,23 @@ impl RobotPlant {
             self.accumulate_contact_forces(h);
         }
         let n = self.config.substeps as f64;
-        for f in &mut self.contact_forces {
+        for f in self
+            .contact_forces
+            .iter_mut()
+            .chain(self.friction_forces.iter_mut())
+        {
             *f /= n;
         }
+    }
+
+    fn pre_step_velocity(&self, body: Option<RigidBodyHandle>) -> Vector3<f64> {
+        body.and_then(|h| {
+            self.pre_step_linvel
+                .iter()
+                .find(|(k, _)| *k == h)
+                .map(|(_, v)| *v)
+        })
+        .unwrap_or_else(Vector3::zeros)
     }
 
     fn accumulate_contact_forces(&mut self, h: f64) {
@@ -587,23 +639,39 @@ impl RobotPlant {
             };
             for m in &pair.manifolds {
                 let n = m.data.normal * sign;
+                let tangents = friction_basis(
+                    &m.data.normal,
+                    &(self.pre_step_velocity(m.data.rigid_body1)
+                        - self.pre_step_velocity(m.data.rigid_body2)),
+                );
                 for p in &m.points {
+                    // Friction impulses act on collider1 along the basis (and oppositely on
+                    // collider2); the warm start is removed as for the normal part.
+                    let dt = p.data.tangent_impulse - p.data.warmstart_tangent_impulse;
+                    let on_first = tangents[0] * dt[0] + tangents[1] * dt[1];
+                    self.friction_forces[i] -= on_first * (sign / h);
                     // rapier 0.30's `impulse` also counts the warm-start impulse it started the
                     // step from (measured: it reports (k + 1)/k × the weight at rest with k
                     // solver substeps); that warm start is the last substep's impulse of the
                     // previous step, which `warmstart_impulse` (this step's last substep)
                     // approximates to within one substep's change.
                     let impulse = p.data.impulse - p.data.warmstart_impulse;
-                    self.contact_forces[i] += n * (impulse / h);
+                    self.contact_forces[i] += n * (impulse / h) - on_first * (sign / h);
                 }
             }
         }
     }
 
     /// Ground reaction force on each contact frame (world axes, averaged over the last period),
-    /// in the order of [`PlantConfig::contact_frames`]: the normal part from the contact solver.
+    /// in the order of [`PlantConfig::contact_frames`]: normal plus friction impulses of the
+    /// contact solver.
     pub fn contact_forces(&self) -> &[Vector3<f64>] {
         &self.contact_forces
+    }
+
+    /// The friction (tangential) part of [`Self::contact_forces`].
+    pub fn friction_forces(&self) -> &[Vector3<f64>] {
+        &self.friction_forces
     }
 
     /// Reads the state (q, v) in the model's conventions.

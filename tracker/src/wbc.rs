@@ -129,6 +129,8 @@ pub struct WbcCommand {
     pub residuals: Vec<f64>,
     pub slacks: Vec<f64>,
     pub qp_solves: usize,
+    /// Levels whose QP stalled (kept at the levels above; see `hqp`).
+    pub qp_fallbacks: usize,
 }
 
 /// Why a control step failed.
@@ -189,6 +191,18 @@ impl WholeBodyController {
 
     pub fn contacts(&self) -> &[Contact] {
         &self.contacts
+    }
+
+    /// Diagonal of the joint block of M(q) at the last step: each joint's inertia with the
+    /// others held (what bounds a stable explicit drive gain).
+    pub fn joint_inertias(&self) -> impl Iterator<Item = f64> + '_ {
+        let m = self.dynd.mass_matrix();
+        (6..self.model.nv()).map(move |k| m[(k, k)])
+    }
+
+    /// The command of the last successful [`Self::step`].
+    pub fn last_command(&self) -> &WbcCommand {
+        &self.command
     }
 
     fn check(&self, q: &[f64], v: &[f64], r: &WbcReference) -> Result<(), WbcError> {
@@ -422,6 +436,7 @@ impl WholeBodyController {
         cmd.residuals = sol.residuals;
         cmd.slacks = sol.slacks;
         cmd.qp_solves = sol.qp_solves;
+        cmd.qp_fallbacks = sol.fallbacks;
         Ok(&self.command)
     }
 }

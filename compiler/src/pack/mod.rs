@@ -15,9 +15,12 @@
 //! The body holds the compiler version, the SHA-256 of all sources (task files, URDF, SRDF:
 //! path and content, sorted by path), the per-file hashes, and per variant the problem IR
 //! (URDF text embedded) and its rules: the precomputed [`RuleTable`] when its bits fit in
-//! [`TABLE_BUDGET_BYTES`], else only the [`RuleSet`], from which loading rebuilds the table.
-//! Either way loading re-validates the IR (robot rebuilt from its URDF text) and checks the
-//! table against the IR's rules ([`RuleTable::verify`]).
+//! [`TABLE_BUDGET_BYTES`], else only the [`RuleSet`], from which loading rebuilds the table;
+//! and (format 2) its OCP data: the shared [`OcpProblem`] and the [`StructureTable`] of every
+//! admitted (state, action) pair in every gait situation, deduplicated per end-effector phase
+//! list. Loading re-validates the IR (robot rebuilt from its URDF text), checks the table
+//! against the IR's rules ([`RuleTable::verify`]) and the OCP data against what the compiler
+//! makes from the IR ([`StructureTable::verify`]).
 //!
 //! Invariants: the same sources give byte-identical packs (no maps, no timestamps, fixed
 //! orders); a pack that is truncated, corrupted (checksum), of a newer format or inconsistent
@@ -31,16 +34,20 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::ir::{CompiledDocument, ProblemIr};
+use crate::ocp::{OcpProblem, StructureTable};
 use crate::rules::{RuleSet, RuleTable};
 
 /// First bytes of every pack.
 pub const MAGIC: [u8; 8] = *b"LOCOPACK";
 /// The format this compiler writes and the newest it reads.
-pub const FORMAT_VERSION: u16 = 1;
+pub const FORMAT_VERSION: u16 = 2;
 /// Header length in bytes.
 pub const HEADER_LEN: usize = 52;
 /// Largest rule-table bit array stored as such; larger tables are rebuilt on load.
 pub const TABLE_BUDGET_BYTES: usize = 768 * 1024;
+/// Largest structure table stored (plan indices: pairs × gait situations × end effectors);
+/// above it the structures are made per mode from the stored [`OcpProblem`] when planning.
+pub const STRUCTURE_BUDGET_ENTRIES: usize = 320 * 1024;
 /// The compiler version written into packs.
 pub const COMPILER_VERSION: &str = env!("CARGO_PKG_VERSION");
 
@@ -61,6 +68,14 @@ pub enum PackError {
         "pack format version {found} is newer than this locoman reads (up to {FORMAT_VERSION}); upgrade locoman"
     )]
     NewerFormat {
+        /// The pack's version.
+        found: u16,
+    },
+    /// Written by an older locoman in a format this one no longer reads.
+    #[error(
+        "pack format version {found} is older than this locoman reads ({FORMAT_VERSION}): it has no OCP structures; compile the task again"
+    )]
+    OlderFormat {
         /// The pack's version.
         found: u16,
     },
@@ -98,6 +113,14 @@ pub enum PackError {
         /// What disagrees.
         reason: String,
     },
+    /// A variant's OCP data cannot be made (its planner settings give no whole grid).
+    #[error("cannot pack: variant {variant}: {reason}")]
+    Ocp {
+        /// The variant.
+        variant: String,
+        /// Why.
+        reason: String,
+    },
     /// The document has errors, so some variant has no IR.
     #[error("cannot pack: variant {0} has errors")]
     HasErrors(String),
@@ -123,6 +146,8 @@ enum StoredRules {
 struct StoredVariant {
     ir: ProblemIr,
     rules: StoredRules,
+    ocp: OcpProblem,
+    structures: Option<StructureTable>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -142,6 +167,11 @@ pub struct PackVariant {
     pub table: RuleTable,
     /// Whether the pack stores the table's bits (else the table was rebuilt on load).
     pub table_stored: bool,
+    /// The OCP data shared by the variant's modes.
+    pub ocp: OcpProblem,
+    /// The OCP structure of every admitted pair; `None` when the table would exceed
+    /// [`STRUCTURE_BUDGET_ENTRIES`] (the structures are then made per mode from `ocp`).
+    pub structures: Option<StructureTable>,
 }
 
 /// A loaded or freshly built pack.
@@ -186,10 +216,21 @@ impl Pack {
             }
             let table = RuleTable::build(ir.rules().clone());
             let table_stored = table.bits().len() * 8 <= TABLE_BUDGET_BYTES;
+            let ocp = OcpProblem::new(ir).map_err(|e| PackError::Ocp {
+                variant: variant_label(v.variant.as_deref()),
+                reason: e.to_string(),
+            })?;
+            let situations = ocp.modes.gait.segment_starts(ocp.grid().intervals).len();
+            let entries =
+                table.admitted_pairs() as usize * situations * ir.data().n_end_effectors();
+            let structures =
+                (entries <= STRUCTURE_BUDGET_ENTRIES).then(|| StructureTable::build(&ocp, &table));
             variants.push(PackVariant {
                 ir: ir.clone(),
                 table,
                 table_stored,
+                ocp,
+                structures,
             });
         }
         files.sort();
@@ -258,7 +299,8 @@ impl Pack {
         })
     }
 
-    /// Encoded size of one variant's IR and rules, in bytes (the 1 MB budget's measure).
+    /// Encoded size of one variant's IR, rules and OCP data, in bytes (the 1 MB budget's
+    /// measure).
     pub fn variant_size(v: &PackVariant) -> usize {
         rmp_serde::to_vec(&stored(v)).map_or(0, |b| b.len())
     }
@@ -273,6 +315,8 @@ fn stored(v: &PackVariant) -> StoredVariant {
     StoredVariant {
         ir: v.ir.clone(),
         rules,
+        ocp: v.ocp.clone(),
+        structures: v.structures.clone(),
     }
 }
 
@@ -292,10 +336,21 @@ fn loaded(v: StoredVariant) -> Result<PackVariant, PackError> {
     if table.rules() != v.ir.rules() {
         return Err(bad("the stored rules are not the IR's rules".into()));
     }
+    let ocp = OcpProblem::new(&v.ir).map_err(|e| bad(e.to_string()))?;
+    if ocp != v.ocp {
+        return Err(bad(
+            "the stored OCP data is not what the IR compiles to".into()
+        ));
+    }
+    if let Some(s) = &v.structures {
+        s.verify(&ocp, &table).map_err(bad)?;
+    }
     Ok(PackVariant {
         ir: v.ir,
         table,
         table_stored,
+        ocp,
+        structures: v.structures,
     })
 }
 
@@ -316,6 +371,9 @@ fn check_header(bytes: &[u8]) -> Result<&[u8], PackError> {
     }
     if version == 0 {
         return Err(PackError::UnknownFormat { found: version });
+    }
+    if version < FORMAT_VERSION {
+        return Err(PackError::OlderFormat { found: version });
     }
     let flags = u16::from_le_bytes([bytes[10], bytes[11]]);
     if flags != 0 {

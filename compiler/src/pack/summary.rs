@@ -49,6 +49,16 @@ pub struct VariantSummary {
     pub table_bytes: usize,
     /// Encoded bytes of the variant in the pack.
     pub encoded_bytes: usize,
+    /// OCP structures: admitted pairs × gait situations.
+    pub ocp_structures: usize,
+    /// Whether they are stored (else made per mode when planning).
+    pub ocp_structures_stored: bool,
+    /// Gait situations a segment can start in.
+    pub gait_situations: usize,
+    /// Distinct end-effector phase lists the structures are made of.
+    pub ocp_phase_lists: usize,
+    /// Structures whose mode the OCP cannot express (e.g. two objects at once).
+    pub ocp_inexpressible: usize,
 }
 
 /// The whole pack.
@@ -81,6 +91,12 @@ fn variant_summary(v: &PackVariant) -> VariantSummary {
         .and_then(|s| v.table.reachable_states(&s).ok())
         .map_or(0, |r| r.len());
     let model = v.ir.robot_model();
+    let situations = v
+        .ocp
+        .modes
+        .gait
+        .segment_starts(v.ocp.grid().intervals)
+        .len();
     VariantSummary {
         variant: d.variant.clone(),
         n_end_effectors: d.n_end_effectors(),
@@ -107,6 +123,11 @@ fn variant_summary(v: &PackVariant) -> VariantSummary {
         table_stored: v.table_stored,
         table_bytes: v.table.bits().len() * 8,
         encoded_bytes: Pack::variant_size(v),
+        ocp_structures: v.table.admitted_pairs() as usize * situations,
+        ocp_structures_stored: v.structures.is_some(),
+        gait_situations: situations,
+        ocp_phase_lists: v.structures.as_ref().map_or(0, |s| s.plans.len()),
+        ocp_inexpressible: v.structures.as_ref().map_or(0, |s| s.n_inexpressible()),
     }
 }
 
@@ -178,6 +199,19 @@ impl fmt::Display for PackSummary {
                 "  rule table {} bytes ({how}), variant {} bytes in the pack",
                 v.table_bytes, v.encoded_bytes
             )?;
+            if v.ocp_structures_stored {
+                writeln!(
+                    f,
+                    "  OCP structures {} stored ({} gait situations × admitted pairs; {} distinct phase lists; {} inexpressible)",
+                    v.ocp_structures, v.gait_situations, v.ocp_phase_lists, v.ocp_inexpressible
+                )?;
+            } else {
+                writeln!(
+                    f,
+                    "  OCP structures {} ({} gait situations × admitted pairs), made per mode when planning (over the pack's budget)",
+                    v.ocp_structures, v.gait_situations
+                )?;
+            }
         }
         Ok(())
     }

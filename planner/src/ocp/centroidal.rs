@@ -63,15 +63,8 @@ pub struct CentroidalModel {
     object: Option<ObjectModel>,
 }
 
-/// An active object contact of a mode: end effector `ee` presses on (or holds) affordance
-/// `affordance` of the model's object, so their wrenches couple the two dynamics.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct ObjectLoad {
-    /// End-effector index (input order).
-    pub ee: usize,
-    /// Affordance index in the object model.
-    pub affordance: usize,
-}
+/// An active object contact of a mode (compiler data: `locoman_compiler::ocp::ObjectLoad`).
+pub use locoman_compiler::ocp::ObjectLoad;
 
 /// Scratch space of one evaluation (the model's kinematics workspace and temporaries).
 #[derive(Clone, Debug)]

@@ -22,15 +22,8 @@ use nalgebra::{DMatrix, DVector};
 use super::OcpError;
 use super::centroidal::{CentroidalModel, Derivatives, ModelWorkspace, NodeEval, ObjectLoad};
 
-/// The integration scheme of each shooting interval.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-pub enum Scheme {
-    /// Heun's method (2 model evaluations per interval).
-    #[default]
-    Rk2,
-    /// Classical 4th-order Runge–Kutta (4 evaluations).
-    Rk4,
-}
+/// The integration scheme of each shooting interval (compiler data, part of a structure).
+pub use locoman_compiler::ocp::Scheme;
 
 /// Workspace and result of one interval.
 #[derive(Clone, Debug)]

@@ -635,7 +635,7 @@ impl<'m> SegmentSolver<'m> {
             qp_iterations += sol.info.iterations;
             let qp_its = sol.info.iterations;
             match sol.status {
-                QpStatus::Solved | QpStatus::MaxIterations => {}
+                QpStatus::Solved | QpStatus::AlmostSolved | QpStatus::MaxIterations => {}
                 QpStatus::PrimalInfeasible => {
                     status = SqpStatus::Infeasible;
                     message = Some(format!("QP of iteration {iterations} is primal infeasible"));

@@ -102,6 +102,15 @@ pub struct CholeskyReport {
     pub non_finite: bool,
 }
 
+/// Pivots at most this fraction of their column's original diagonal entry are regularised
+/// too (to that fraction): rounding in stage matrices that mix weights from 1e-5 to 1e10
+/// leaves such a pivot with no correct digit — often negative — and keeping it or replacing it
+/// by the tiny absolute `delta` amplifies the rest of its column by up to `1/sqrt(delta)` per
+/// column, which cascades to overflow within a few columns. Legitimate pivots in the OCP's
+/// stages (the input penalties left after eliminating penalty and barrier directions) stay
+/// above 1e-8 of their diagonal.
+const RELATIVE_PIVOT: f64 = 0.0;
+
 /// Columns per block of [`cholesky_panel_in_place`].
 const CHOL_BLOCK: usize = 12;
 
@@ -115,9 +124,11 @@ const CHOL_BLOCK: usize = 12;
 /// by column, then the trailing columns get one GEMM update, so most flops run in
 /// matrixmultiply's kernels.
 ///
-/// Dynamic regularisation: a pivot `≤ eps` is replaced by `delta` (absolute values: the
-/// stage Hessians mix O(1) cost entries with huge barrier and penalty weights, so a threshold
-/// relative to the largest diagonal would wipe out legitimate small pivots). That keeps the
+/// Dynamic regularisation: a pivot `≤ max(eps, ρ·d_j)` is replaced by `max(delta, ρ·d_j)`,
+/// `d_j` the column's own original diagonal entry and ρ = [`RELATIVE_PIVOT`] (relative to the
+/// column, not to the largest diagonal: the stage Hessians mix O(1) cost entries with huge
+/// barrier and penalty weights, so a threshold relative to the largest diagonal would wipe out
+/// legitimate small pivots). That keeps the
 /// recursion going on PSD-only or slightly indefinite (rounding) blocks; iterative refinement
 /// against the unregularised system then removes the perturbation's effect.
 pub fn cholesky_panel_in_place(a: &mut DMatrix<f64>, eps: f64, delta: f64) -> CholeskyReport {
@@ -125,10 +136,13 @@ pub fn cholesky_panel_in_place(a: &mut DMatrix<f64>, eps: f64, delta: f64) -> Ch
     let ld = a.nrows();
     debug_assert!(ld >= n);
     let mut report = CholeskyReport::default();
+    let beta2 = (0..n)
+        .map(|j| a[(j, j)].abs())
+        .fold(f64::MIN_POSITIVE, f64::max);
     let mut jb = 0;
     while jb < n {
         let je = (jb + CHOL_BLOCK).min(n);
-        let rep = factor_columns(a.as_mut_slice(), ld, jb, je, eps, delta);
+        let rep = factor_columns(a.as_mut_slice(), ld, n, jb, je, eps, delta, beta2);
         report.regularized_pivots += rep.regularized_pivots;
         if rep.non_finite {
             report.non_finite = true;
@@ -149,13 +163,16 @@ pub fn cholesky_panel_in_place(a: &mut DMatrix<f64>, eps: f64, delta: f64) -> Ch
 multiversion! {
 /// Unblocked Cholesky of the columns `jb..je` of a panel (column-major, leading dimension
 /// `ld`), whose earlier columns have already been applied to them.
+#[allow(clippy::too_many_arguments)]
 fn factor_columns(
     data: &mut [f64],
     ld: usize,
+    n: usize,
     jb: usize,
     je: usize,
     eps: f64,
     delta: f64,
+    beta2: f64,
 ) -> CholeskyReport {
     let mut report = CholeskyReport::default();
     for j in jb..je {
@@ -164,8 +181,23 @@ fn factor_columns(
             report.non_finite = true;
             return report;
         }
-        if pivot <= eps {
-            pivot = delta;
+        // The original diagonal entry: the pivot plus the squares of row j of L so far.
+        let mut diag = pivot;
+        for i in 0..j {
+            let l = data[j + i * ld];
+            diag += l * l;
+        }
+        let floor = RELATIVE_PIVOT * diag;
+        // Largest entry below the pivot in the factored block (rows j+1..n).
+        let theta = data[j * ld + j + 1..j * ld + n]
+            .iter()
+            .fold(0.0_f64, |a, v| a.max(v.abs()));
+        // Gill–Murray–Wright bound: |l_kj| ≤ β with β² the largest diagonal entry. For a
+        // positive semidefinite block this never binds (|a_kj|² ≤ a_jj·a_kk); for a block that
+        // rounding left indefinite it stops the growth of the column.
+        let gmw = theta * theta / beta2;
+        if pivot <= eps.max(floor) || pivot < gmw {
+            pivot = delta.max(floor).max(gmw).max(pivot);
             report.regularized_pivots += 1;
         }
         let ljj = pivot.sqrt();
@@ -328,5 +360,47 @@ mod tests {
         let rep = cholesky_panel_in_place(&mut a, 1e-13, 2e-7);
         assert_eq!(rep.regularized_pivots, 1);
         assert!(a.iter().all(|v| v.is_finite()));
+    }
+    #[test]
+    fn cholesky_of_a_badly_scaled_indefinite_block_stays_bounded() {
+        // Eigenvalues from 3e7 down to −5e-5 (an OCP stage block that rounding left slightly
+        // indefinite), in a rotated basis so that no pivot is small by itself.
+        let n = 24;
+        let q = {
+            let m = DMatrix::from_fn(n, n, |i, j| {
+                ((i * 7 + j * 13) % 11) as f64 - 5.0 + (i == j) as u8 as f64 * 3.0
+            });
+            m.qr().q()
+        };
+        let lambda = DVector::from_fn(n, |i, _| {
+            if i == 0 {
+                -5e-5
+            } else if i < 4 {
+                1e-9 * i as f64
+            } else {
+                3e7 * 10f64.powf(-(i as f64) / 4.0)
+            }
+        });
+        let a = &q * DMatrix::from_diagonal(&lambda) * q.transpose();
+        let beta2 = (0..n).map(|j| a[(j, j)]).fold(0.0_f64, f64::max);
+        let mut l = a.clone();
+        let rep = cholesky_panel_in_place(&mut l, 1e-13, 2e-7);
+        assert!(!rep.non_finite && rep.regularized_pivots > 0, "{rep:?}");
+        let lower = l.lower_triangle();
+        for j in 0..n {
+            for k in j + 1..n {
+                assert!(
+                    lower[(k, j)].abs() <= beta2.sqrt() * (1.0 + 1e-9),
+                    "L[{k},{j}] = {}",
+                    lower[(k, j)]
+                );
+            }
+        }
+        // The factor is of a nearby matrix: the perturbation is small against the block.
+        let err = (&lower * lower.transpose() - &a).amax();
+        assert!(
+            err <= 1e-4 * beta2,
+            "perturbation {err} of a block of size {beta2}"
+        );
     }
 }

@@ -37,6 +37,12 @@ use super::problem::{OcpQp, StageDims};
 use super::riccati::{Regularization, Riccati, StageHessian};
 use super::{IpmSettings, QpError, QpSolution, QpStatus};
 
+/// Factorisations retried with a larger static regularisation after a breakdown.
+const FACTOR_RETRIES: usize = 3;
+
+/// Growth of the static regularisation per retry (1e-8 → 1e-5 → 1e-2 → 10 by default).
+const FACTOR_REG_GROWTH: f64 = 1e3;
+
 /// Per-stage data and iterate of the IPM.
 struct Ws {
     nx: usize,
@@ -1086,8 +1092,7 @@ impl IpmSolver {
             w.lc.neg_mut();
         }
         self.residuals(qp);
-        self.assemble(true);
-        if !self.factor() {
+        if !self.assemble_and_factor(true) {
             return false;
         }
         // b1 = −r_d exactly (no ψ terms): build it directly.
@@ -1149,9 +1154,28 @@ impl IpmSolver {
         true
     }
 
-    fn factor(&mut self) -> bool {
+    /// Assemble the stage matrices and factor them. When rounding makes a factorisation break
+    /// down (stage matrices mixing barrier and penalty weights near 1e10 with input curvatures
+    /// near 1e-5 lose every digit of a small pivot; a negative pivot regularised to `δ` then
+    /// amplifies the rest of its column until it overflows), the matrices are assembled again
+    /// with a static regularisation [`FACTOR_REG_GROWTH`] times larger, up to
+    /// [`FACTOR_RETRIES`] times. Iterative refinement works against the unregularised system,
+    /// so the larger shift costs refinement steps, not accuracy.
+    fn assemble_and_factor(&mut self, identity: bool) -> bool {
+        let mut boost = 1.0;
+        for _ in 0..=FACTOR_RETRIES {
+            self.assemble(identity);
+            if self.factor(boost) {
+                return true;
+            }
+            boost *= FACTOR_REG_GROWTH;
+        }
+        false
+    }
+
+    fn factor(&mut self, boost: f64) -> bool {
         let reg = Regularization {
-            static_reg: self.settings.static_reg,
+            static_reg: self.settings.static_reg * boost,
             dyn_eps: self.settings.dyn_reg_eps,
             dyn_delta: self.settings.dyn_reg_delta,
         };
@@ -1277,8 +1301,7 @@ impl IpmSolver {
                 status = QpStatus::NumericalError;
                 break;
             }
-            self.assemble(false);
-            if !self.factor() {
+            if !self.assemble_and_factor(false) {
                 status = QpStatus::NumericalError;
                 break;
             }

@@ -1,25 +1,11 @@
 //! [`OcpModeSolver`]: the search's inner level over the contact-driven segment OCP.
 //!
-//! For a mode (s, a) and reference r̃ it builds the [`OcpStructure`], solves it with a fresh
+//! For a mode (s, a) and reference r̃ it builds the [`OcpStructure`] from the compiler's
+//! OCP data ([`OcpProblem`]: per end effector the contact phases of the mode — gait, stance,
+//! free, closed contacts, establishing and breaking at the switch time — with the weights,
+//! references and grid; see `locoman_compiler::ocp::mode`), solves it with a fresh
 //! [`SegmentSolver`] (one per call, so parallel successors share nothing mutable) and accepts
-//! only a converged solve. Per end effector e with slots `s[e]` before and after the action:
-//! - open on both sides: a foot follows the task's gait ([`GridGait`]) from the segment's
-//!   global grid step, an arm is [`PhaseKind::Free`];
-//! - the same object contact c on both sides (kept): the contact phase of c over the whole
-//!   segment — [`PhaseKind::Prehensile`] for a prehensile end effector on a prehensile
-//!   affordance, [`PhaseKind::Nonprehensile`] otherwise (a gripper on a point or surface
-//!   pushes); a point end effector on a grasp point cannot hold it (a failure);
-//! - establishing c: `Free` until the switch time, then the contact phase with
-//!   `establish = true`;
-//! - breaking c: the contact phase until the switch time, then [`PhaseKind::Release`] with
-//!   [`RELEASE_CLEARANCE`].
-//!
-//! The switch time is [`SWITCH_FRACTION`] of the horizon, on the grid (at least one interval
-//! on each side): early enough that the contact carries the object for most of the segment,
-//! late enough for the limb to travel to the affordance.
-//!
-//! Feet in an object contact leave the gait; a periodic gait needs all its feet, so the
-//! remaining feet then stand for the segment.
+//! only a converged solve.
 //!
 //! Objects: the OCP carries one object's state `(q_o, v_o)`: the object of the first contact
 //! the mode touches (before or after the action), else the first object still moving (after a
@@ -33,15 +19,8 @@
 //! converged segment whose nodes still penetrate an obstacle or object ([`SceneCheck`]) fails;
 //! that check skips the object a mode touches.
 //!
-//! Choices:
-//! - stance feet stand on the ground plane: the OCP's ground height is the height of the foot
-//!   *frame* in stance, `ground + radius`, and the nominal base height is the posture's base
-//!   height above the ground minus that radius;
-//! - the nominal joint posture and friction are the task's start posture and ground friction;
-//!   joint limits are the task's (scaled) limits, imposed when the task enables them;
-//! - grasp wrench limits: the OCP bounds each component by the end effector's force
-//!   (torque) norm bound — a box around the IR's ball, so looser by up to √3; an unbounded
-//!   torque gets [`UNBOUNDED_TORQUE`];
+//! Choices (the mode's phases, nominal posture, friction, joint limits and grasp wrench
+//! limits are the compiler's, `locoman_compiler::ocp::problem`):
 //! - warm start: the parent's segment, moved rigidly in SE(2) so it starts at the new initial
 //!   base pose, when its contact phases and object are those of the new segment (same gait
 //!   phase and modes), falling back to the solver's default guess when that solve does not
@@ -49,7 +28,8 @@
 //! - the reference yaw is unwrapped next to the initial yaw, so the base turns the short way.
 
 use locoman_compiler::ContactType;
-use locoman_compiler::ir::{AffordanceKindIr, ProblemIr};
+use locoman_compiler::ir::ProblemIr;
+use locoman_compiler::ocp::OcpProblem;
 use locoman_compiler::{ContactState, GatePositions, LimbCategory};
 use locoman_model::nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
 use locoman_model::object::ObjectModel;
@@ -58,11 +38,10 @@ use locoman_model::{KinematicsData, RobotModel};
 use super::TaskError;
 use super::avoidance::Avoidance;
 use super::collision::SceneCheck;
-use super::gait::GridGait;
 use super::settings::grid_intervals;
 use crate::ocp::{
-    CentroidalModel, ContactKind, Layout, OcpStructure, Phase, PhaseKind, Se2, SegmentResult,
-    SegmentSolver, SqpSettings, SqpStatus, Trajectory, euler,
+    CentroidalModel, ContactKind, Layout, OcpStructure, Se2, SegmentResult, SegmentSolver,
+    SqpSettings, SqpStatus, Trajectory, euler,
 };
 use crate::search::space::wrap_angle;
 use crate::search::{
@@ -72,18 +51,11 @@ use crate::search::{
 /// Largest distance (m) of a stance foot from the ground at the start state.
 pub const START_GROUND_TOLERANCE: f64 = 0.01;
 
-/// Switch time of an establishing or breaking action, as a fraction of the horizon.
-pub const SWITCH_FRACTION: f64 = 0.4;
+pub use locoman_compiler::ocp::{RELEASE_CLEARANCE, SWITCH_FRACTION, UNBOUNDED_TORQUE};
 
 /// Object coordinate speed (rad/s or m/s) below which an untouched object is at rest and not
 /// carried by the OCP.
 pub const OBJECT_AT_REST: f64 = 1e-6;
-
-/// Distance (m) off the affordance plane at the end of a release.
-pub const RELEASE_CLEARANCE: f64 = 0.03;
-
-/// Per-component torque bound (N·m) of a grasp whose end effector has no torque bound.
-pub const UNBOUNDED_TORQUE: f64 = 1e3;
 
 /// The continuous state at a tree node.
 #[derive(Clone, Debug, PartialEq)]
@@ -120,20 +92,14 @@ pub struct TaskSegment {
 struct Limb {
     name: String,
     category: LimbCategory,
-    contact: ContactType,
     radius: f64,
     limb_root_frame: usize,
-    max_force: f64,
-    max_torque: Option<f64>,
 }
 
-/// Per catalog affordance: its object, index in the object and kind.
+/// Per catalog affordance: its object.
 #[derive(Clone, Debug)]
 struct CatalogAffordance {
     object: usize,
-    local: usize,
-    prehensile: bool,
-    mu: f64,
 }
 
 /// The segment OCP as a [`ModeSolver`].
@@ -146,14 +112,11 @@ pub struct OcpModeSolver {
     affordances: Vec<CatalogAffordance>,
     objects: Vec<ObjectModel>,
     limbs: Vec<Limb>,
-    gait: GridGait,
+    /// The compiler's OCP data: mode → structure.
+    ocp: OcpProblem,
     dt: f64,
     intervals: usize,
     ground: f64,
-    mu: f64,
-    nominal_joints: Vec<f64>,
-    nominal_height: f64,
-    joint_limits: bool,
     sqp: SqpSettings,
     start: TaskState,
     scene: SceneCheck,
@@ -202,25 +165,11 @@ impl OcpModeSolver {
             .map(|e| Limb {
                 name: e.name.clone(),
                 category: e.category,
-                contact: e.contact,
                 radius: e.radius,
                 limb_root_frame: e.limb_root_frame,
-                max_force: e.max_force,
-                max_torque: e.max_torque,
             })
             .collect();
-        let gait = GridGait::new(&data.robot.gaits[data.gait].kind, dt, limbs.len());
-        let posture = &data.robot.postures[data.start.posture];
-        let foot_radius = limbs
-            .iter()
-            .filter(|l| l.category == LimbCategory::Foot)
-            .map(|l| l.radius)
-            .fold(f64::INFINITY, f64::min);
-        let foot_radius = if foot_radius.is_finite() {
-            foot_radius
-        } else {
-            0.0
-        };
+        let ocp = OcpProblem::new(ir).map_err(|e| TaskError::Robot(e.to_string()))?;
         let ground = data.environment.ground_height;
         let x = start_state(&model, &data.start.q)?;
         let scene = SceneCheck::new(ir, model.robot()).map_err(TaskError::Robot)?;
@@ -243,13 +192,7 @@ impl OcpModeSolver {
             .flat_map(|(i, o)| {
                 o.affordances
                     .iter()
-                    .enumerate()
-                    .map(move |(k, a)| CatalogAffordance {
-                        object: i,
-                        local: k,
-                        prehensile: matches!(a.kind, AffordanceKindIr::PrehensilePoint { .. }),
-                        mu: a.friction,
-                    })
+                    .map(move |_| CatalogAffordance { object: i })
             })
             .collect();
         let solver = OcpModeSolver {
@@ -261,14 +204,10 @@ impl OcpModeSolver {
             collision_rows: true,
             warm_start: true,
             objects: ir.object_models().to_vec(),
-            gait,
+            ocp,
             dt,
             intervals,
             ground,
-            mu: data.environment.ground_friction,
-            nominal_joints: posture.joints.clone(),
-            nominal_height: posture.base_height - foot_radius,
-            joint_limits: data.robot.joint_limits.enabled,
             sqp,
             start: TaskState {
                 x,
@@ -405,125 +344,12 @@ impl OcpModeSolver {
 
     /// The switch time of an establishing or breaking action (on the grid).
     pub fn switch_time(&self) -> f64 {
-        let n = self.intervals;
-        let k =
-            ((SWITCH_FRACTION * n as f64).round() as usize).clamp(1, n.saturating_sub(1).max(1));
-        k as f64 * self.dt
+        self.ocp.grid().switch_time()
     }
 
-    /// The closed-contact phase kind of end effector `e` on catalog contact `c` (1-based).
-    fn contact_kind(
-        &self,
-        e: usize,
-        c: u8,
-        object: Option<usize>,
-        establish: bool,
-    ) -> Result<PhaseKind, String> {
-        let l = &self.limbs[e];
-        let a = usize::from(c)
-            .checked_sub(1)
-            .and_then(|i| self.affordances.get(i))
-            .ok_or_else(|| format!("contact {c} of `{}` is not in the catalog", l.name))?;
-        if Some(a.object) != object {
-            return Err(format!(
-                "mode touches two objects (the segment OCP carries one object): `{}` on object {}",
-                l.name, a.object
-            ));
-        }
-        match (l.contact, a.prehensile) {
-            (ContactType::Prehensile, true) => Ok(PhaseKind::Prehensile {
-                affordance: a.local,
-                max_force: l.max_force,
-                max_torque: l.max_torque.unwrap_or(UNBOUNDED_TORQUE),
-                establish,
-            }),
-            (ContactType::Nonprehensile, true) => Err(format!(
-                "`{}` is a point contact and cannot grasp a prehensile affordance",
-                l.name
-            )),
-            (_, false) => Ok(PhaseKind::Nonprehensile {
-                affordance: a.local,
-                mu: a.mu,
-                establish,
-            }),
-        }
-    }
-
-    /// The contact phases of mode `from → to` from global step `start`, the OCP carrying
-    /// `object`.
-    fn phases(
-        &self,
-        start: usize,
-        from: &ContactState,
-        to: &ContactState,
-        object: Option<usize>,
-    ) -> Result<Vec<Vec<Phase>>, String> {
-        let horizon = self.intervals as f64 * self.dt;
-        let ts = self.switch_time();
-        let whole = |kind| {
-            vec![Phase {
-                t0: 0.0,
-                t1: horizon,
-                kind,
-            }]
-        };
-        let split = |a, b| {
-            vec![
-                Phase {
-                    t0: 0.0,
-                    t1: ts,
-                    kind: a,
-                },
-                Phase {
-                    t0: ts,
-                    t1: horizon,
-                    kind: b,
-                },
-            ]
-        };
-        // A foot in an object contact leaves the gait; the gait needs all its feet.
-        let gait_kept = self.limbs.iter().enumerate().all(|(e, l)| {
-            l.category != LimbCategory::Foot
-                || !self.gait.walks(e)
-                || (from.slots()[e] == 0 && to.slots()[e] == 0)
-        });
-        (0..self.limbs.len())
-            .map(|e| {
-                let l = &self.limbs[e];
-                let (a, b) = (from.slots()[e], to.slots()[e]);
-                Ok(match (a, b) {
-                    (0, 0) => match l.category {
-                        LimbCategory::Foot if gait_kept && self.gait.walks(e) => self
-                            .gait
-                            .foot_phases(e, start, self.intervals, self.stance_height(e), self.mu),
-                        LimbCategory::Foot => whole(PhaseKind::Stance {
-                            ground_height: self.stance_height(e),
-                            mu: self.mu,
-                        }),
-                        LimbCategory::Arm => whole(PhaseKind::Free),
-                    },
-                    (0, c) => split(PhaseKind::Free, self.contact_kind(e, c, object, true)?),
-                    (c, 0) => {
-                        let kind = self.contact_kind(e, c, object, false)?;
-                        let affordance = kind.object_contact().expect("a contact phase");
-                        split(
-                            kind,
-                            PhaseKind::Release {
-                                affordance,
-                                clearance: RELEASE_CLEARANCE,
-                            },
-                        )
-                    }
-                    (c, d) if c == d => whole(self.contact_kind(e, c, object, false)?),
-                    (c, d) => {
-                        return Err(format!(
-                            "`{}` switches from contact {c} to {d} in one action",
-                            l.name
-                        ));
-                    }
-                })
-            })
-            .collect()
+    /// The compiler's OCP data of the problem.
+    pub fn ocp(&self) -> &OcpProblem {
+        &self.ocp
     }
 
     /// The OCP model carrying `object` (the robot alone for `None`).
@@ -556,23 +382,18 @@ impl OcpModeSolver {
         to: &ContactState,
         reference: &RefPoint,
     ) -> Result<(OcpStructure, Option<usize>), String> {
+        let mode = self
+            .ocp
+            .mode(state.step, from, to)
+            .map_err(|e| e.to_string())?;
         let object = self.segment_object(state, from, to);
-        let phases = self.phases(state.step, from, to, object)?;
         let yaw0 = state.x[Layout::BASE_EULER];
         let target = Se2 {
             x: reference.base[0],
             y: reference.base[1],
             yaw: yaw0 + wrap_angle(reference.base[2] - yaw0),
         };
-        let mut s = OcpStructure::new(
-            self.intervals as f64 * self.dt,
-            self.dt,
-            phases,
-            self.nominal_joints.clone(),
-            self.nominal_height,
-            target,
-        );
-        s.joint_limits = self.joint_limits;
+        let mut s = self.ocp.structure(&mode, target, Vec::new());
         if let Some(i) = object {
             let (o, nq) = (self.object_offsets[i], self.objects[i].nq());
             s.object_target = reference

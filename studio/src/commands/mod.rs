@@ -9,6 +9,8 @@ pub mod model;
 pub mod pack;
 pub mod plan;
 pub mod solve;
+pub mod track;
+pub mod watch;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -31,7 +33,8 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Format task files in the canonical style (`--check`: exit 1 if any would change).
     Fmt(fmt::FmtArgs),
-    /// Compile a task file into a self-contained task pack (`-o NAME.lpk`).
+    /// Compile a task file into a self-contained task pack (`-o NAME.lpk`), or print its OCP
+    /// problem structures (`--dump-ocp`).
     Compile(compile::CompileArgs),
     /// Say which rule admits or prunes a contact switch, or list a state's admitted actions.
     Explain(explain::ExplainArgs),
@@ -42,6 +45,10 @@ pub enum Command {
     Plan(plan::PlanArgs),
     /// Solve one segment OCP for a mode and reference from the task's start (plan format).
     Solve(solve::SolveArgs),
+    /// Execute a plan in the physics plant with the whole-body controller; write a tracking log.
+    Track(track::TrackArgs),
+    /// Watch a task file: re-check, recompile and replan on every edit, optionally shown in Rerun.
+    Watch(watch::WatchArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
@@ -54,5 +61,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Pack(cmd) => pack::run(cmd),
         Command::Plan(args) => plan::run(args),
         Command::Solve(args) => solve::run(args),
+        Command::Track(args) => track::run(args),
+        Command::Watch(args) => watch::run_command(args),
     }
 }

@@ -49,6 +49,9 @@ pub struct PlanArgs {
     /// Replace the output file if it exists.
     #[arg(long)]
     pub force: bool,
+    /// Also record the plan, the scene and the planner's progress for Rerun (`.rrd`).
+    #[arg(long, value_name = "FILE")]
+    pub rrd: Option<PathBuf>,
 }
 
 pub(crate) fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
@@ -120,7 +123,11 @@ fn bar_message(p: &Progress) -> String {
 }
 
 /// Runs the planner on another thread while this one draws its progress.
-fn plan_with_progress(ir: &ProblemIr, options: &PlanOptions) -> Result<TaskOutcome, String> {
+fn plan_with_progress(
+    ir: &ProblemIr,
+    options: &PlanOptions,
+    history: &mut Vec<Progress>,
+) -> Result<TaskOutcome, String> {
     let bar = ProgressBar::new_spinner();
     bar.set_style(
         ProgressStyle::with_template("{spinner} [{elapsed_precise}] {msg}")
@@ -135,6 +142,7 @@ fn plan_with_progress(ir: &ProblemIr, options: &PlanOptions) -> Result<TaskOutco
         // The sender drops when the planner returns, which ends this loop.
         for p in rx {
             bar.set_message(bar_message(&p));
+            history.push(p.clone());
             if p.event == ProgressEvent::Finished {
                 break;
             }
@@ -182,7 +190,17 @@ pub fn run(args: PlanArgs) -> ExitCode {
         threads: args.threads,
         ..PlanOptions::default()
     };
-    let outcome = match plan_with_progress(&ir, &options) {
+    if let Some(rrd) = &args.rrd
+        && rrd.exists()
+        && !args.force
+    {
+        return fail(
+            2,
+            format!("`{}` exists (use --force to replace it)", rrd.display()),
+        );
+    }
+    let mut history = Vec::new();
+    let outcome = match plan_with_progress(&ir, &options, &mut history) {
         Ok(o) => o,
         Err(e) => return fail(1, format!("cannot plan: {e}")),
     };
@@ -212,6 +230,13 @@ pub fn run(args: PlanArgs) -> ExitCode {
     };
     if let Err(e) = write_atomic(&output, &bytes, args.force) {
         return fail(2, format!("cannot write `{}`: {e}", output.display()));
+    }
+    if let Some(rrd) = &args.rrd {
+        match crate::viz::record::save_plan(&ir, &plan, &history, rrd, args.force) {
+            Ok(warnings) => warnings.iter().for_each(|w| eprintln!("warning: {w}")),
+            Err(e) => return fail(2, e),
+        }
+        eprintln!("wrote {}", rrd.display());
     }
     let modes: Vec<String> = outcome
         .actions

@@ -1,0 +1,219 @@
+//! `locoman track PLAN_OR_PACK [--task FILE] [--variant V] [--push T:FX,FY,FZ:DUR]... [--mpc]
+//! [--until S] [--torque-scale S] [-o tracking.json] [--force]`: executes a plan in the rapier plant with
+//! the whole-body controller at 400 Hz and writes the tracking log (references and actuals,
+//! RMS errors, task success; `locoman_tracker::log`).
+//!
+//! The plan (JSON, or MessagePack when it does not start with `{`) names its robot but does not
+//! carry the model: the model comes from `--task` (a task file or a task pack), by default the
+//! plan's `task` file next to the plan. Task packs hold no plans in their current format
+//! (docs/packs.md), so a pack as the first argument is refused with what to do instead.
+//!
+//! Exit codes: 0 tracked with task success; 1 the run failed (fall, controller failure, final
+//! pose off; the log is still written) or the plan cannot drive the robot; 2 usage or I/O
+//! errors. The log is written atomically and never replaces a file without `--force`.
+
+use clap::Args;
+use locoman_compiler::pack::MAGIC;
+use locoman_model::nalgebra::Vector3;
+use locoman_planner::plan::Plan;
+use locoman_tracker::mpc::MpcConfig;
+use locoman_tracker::plant::Push;
+use locoman_tracker::playback::{TrackOptions, track};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use super::compile::write_atomic;
+use super::plan::{fail, problem};
+
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  locoman track walk.plan.json -o walk.tracking.json\n  locoman track walk.plan.json --task walk.lpk --push 2.0:0,50,0:0.2"
+)]
+pub struct TrackArgs {
+    /// A plan (`*.plan.json` or `*.plan.msgpack`); task packs hold no plans yet.
+    pub file: PathBuf,
+    /// The task file or pack that defines the plan's robot (default: the plan's `task` file
+    /// in the plan's directory).
+    #[arg(long, value_name = "FILE")]
+    pub task: Option<PathBuf>,
+    /// The variant of `--task` to take the robot from (default: the plan's variant).
+    #[arg(long)]
+    pub variant: Option<String>,
+    /// A push on the base: start time s, world force N, duration s (repeatable).
+    #[arg(long, value_name = "T:FX,FY,FZ:DUR")]
+    pub push: Vec<String>,
+    /// Run the centroidal MPC layer (1 s horizon, 100 Hz) above the whole-body controller.
+    #[arg(long)]
+    pub mpc: bool,
+    /// Stop after this much simulated time, s (default: the plan's end plus 0.5 s).
+    #[arg(long, value_name = "S")]
+    pub until: Option<f64>,
+    /// Fraction of the URDF effort limits the controller may use (actuator limits; default 1).
+    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    pub torque_scale: f64,
+    /// The tracking log to write (default: `STEM.tracking.json` in the current directory).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Replace the output file if it exists.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Parses `T:FX,FY,FZ:DUR`.
+pub fn parse_push(text: &str) -> Result<Push, String> {
+    let bad = || format!("--push `{text}`: expected T:FX,FY,FZ:DUR (s, N, s), e.g. 2.0:0,50,0:0.2");
+    let parts: Vec<&str> = text.split(':').collect();
+    let [t, f, d] = parts.as_slice() else {
+        return Err(bad());
+    };
+    let num = |s: &str| s.trim().parse::<f64>().ok().filter(|x| x.is_finite());
+    let force: Vec<f64> = f.split(',').filter_map(num).collect();
+    let (Some(start), Some(duration), [fx, fy, fz]) = (num(t), num(d), force.as_slice()) else {
+        return Err(bad());
+    };
+    if start < 0.0 || duration <= 0.0 || f.split(',').count() != 3 {
+        return Err(bad());
+    }
+    Ok(Push {
+        force: Vector3::new(*fx, *fy, *fz),
+        start,
+        duration,
+    })
+}
+
+fn read_plan(file: &Path) -> Result<Plan, ExitCode> {
+    let bytes = std::fs::read(file)
+        .map_err(|e| fail(2, format!("cannot read `{}`: {e}", file.display())))?;
+    if bytes.starts_with(&MAGIC) {
+        return Err(fail(
+            1,
+            format!(
+                "`{}` is a task pack; packs hold no plans in their current format. Plan it \
+                 first (`locoman plan {0} -o plan.json`), then `locoman track plan.json --task {0}`",
+                file.display()
+            ),
+        ));
+    }
+    let trimmed = bytes.iter().find(|b| !b.is_ascii_whitespace());
+    let parsed = if trimmed == Some(&b'{') {
+        std::str::from_utf8(&bytes)
+            .map_err(|e| e.to_string())
+            .and_then(|t| Plan::from_json(t).map_err(|e| e.to_string()))
+    } else {
+        Plan::from_binary(&bytes).map_err(|e| e.to_string())
+    };
+    parsed.map_err(|e| fail(1, format!("`{}`: {e}", file.display())))
+}
+
+fn default_output(file: &Path) -> PathBuf {
+    let name = file
+        .file_name()
+        .map_or("plan".into(), |s| s.to_string_lossy().into_owned());
+    let stem = name
+        .strip_suffix(".plan.json")
+        .or_else(|| name.strip_suffix(".plan.msgpack"))
+        .or_else(|| name.strip_suffix(".json"))
+        .or_else(|| name.strip_suffix(".msgpack"))
+        .unwrap_or(&name);
+    PathBuf::from(format!("{stem}.tracking.json"))
+}
+
+pub fn run(args: TrackArgs) -> ExitCode {
+    let mut pushes = Vec::new();
+    for p in &args.push {
+        match parse_push(p) {
+            Ok(p) => pushes.push(p),
+            Err(e) => return fail(2, e),
+        }
+    }
+    if !(args.torque_scale.is_finite() && args.torque_scale > 0.0) {
+        return fail(
+            2,
+            format!(
+                "--torque-scale must be a positive number, got {}",
+                args.torque_scale
+            ),
+        );
+    }
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| default_output(&args.file));
+    if output.exists() && !args.force {
+        return fail(
+            2,
+            format!("`{}` exists (use --force to replace it)", output.display()),
+        );
+    }
+    let plan = match read_plan(&args.file) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let task = match &args.task {
+        Some(t) => t.clone(),
+        None => {
+            let dir = args.file.parent().unwrap_or(Path::new(""));
+            let guess = dir.join(&plan.task);
+            if plan.task.is_empty() || !guess.exists() {
+                return fail(
+                    2,
+                    format!(
+                        "the plan's task `{}` is not next to the plan; give the robot's task file \
+                         or pack with --task",
+                        plan.task
+                    ),
+                );
+            }
+            guess
+        }
+    };
+    let variant = args
+        .variant
+        .clone()
+        .or_else(|| (!plan.variant.is_empty()).then(|| plan.variant.clone()));
+    let ir = match problem(&task, variant.as_deref()) {
+        Ok(ir) => ir,
+        Err(code) => return code,
+    };
+    if let Some(u) = args.until
+        && !(u.is_finite() && u > 0.0)
+    {
+        return fail(
+            2,
+            format!("--until must be a positive number of seconds, got {u}"),
+        );
+    }
+    let mut options = TrackOptions {
+        pushes,
+        until: args.until,
+        mpc: args.mpc.then(MpcConfig::default),
+        ..TrackOptions::default()
+    };
+    options.wbc.torque_scale = args.torque_scale;
+    let started = std::time::Instant::now();
+    let log = match track(&plan, ir.robot_model(), &options) {
+        Ok(l) => l,
+        Err(e) => return fail(1, format!("cannot track `{}`: {e}", args.file.display())),
+    };
+    let wall = started.elapsed().as_secs_f64();
+    if let Err(e) = write_atomic(&output, log.to_json().as_bytes(), args.force) {
+        return fail(2, format!("cannot write `{}`: {e}", output.display()));
+    }
+    let e = &log.errors;
+    eprintln!(
+        "tracked {:.2} s in {wall:.2} s ({:.1}× real time): base RMS {:.1} mm (max {:.1}), \
+         end-effector RMS {:.1} mm (max {:.1}), final base error {:.1} mm",
+        log.duration,
+        log.duration / wall.max(1e-9),
+        e.base_position_rms * 1e3,
+        e.base_position_max * 1e3,
+        e.ee_position_rms_all * 1e3,
+        e.ee_position_max * 1e3,
+        e.final_base_error * 1e3
+    );
+    eprintln!("wrote {}", output.display());
+    match &log.failure {
+        None => ExitCode::SUCCESS,
+        Some(why) => fail(1, format!("task not achieved: {why}")),
+    }
+}

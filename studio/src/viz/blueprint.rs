@@ -1,0 +1,40 @@
+//! The default layout the viewer opens with: the 3D scene on the left; the contact-mode
+//! timeline, the force plots, the planner's progress and the diagnostics stacked on the right.
+//! An explicit layout (not the viewer's heuristics) also makes screenshots reproducible. The time
+//! panel follows the plan's timeline; the planner plot fills when `planner_time` is picked there
+//! (a view cannot follow its own timeline in Rerun 0.36).
+
+use rerun::blueprint::components::PanelState;
+use rerun::blueprint::{
+    Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial3DView,
+    StateTimelineView, TextLogView, TimePanel, TimeSeriesView, Vertical,
+};
+
+/// The blueprint sent with every recording.
+pub fn default_blueprint() -> Blueprint {
+    let right: Vec<ContainerLike> = vec![
+        StateTimelineView::new("contact modes")
+            .with_origin("/modes")
+            .into(),
+        TimeSeriesView::new("contact forces (N)")
+            .with_origin("/forces")
+            .into(),
+        TimeSeriesView::new("planner")
+            .with_origin("/planner")
+            .into(),
+        TextLogView::new("diagnostics")
+            .with_origin("/diagnostics")
+            .into(),
+    ];
+    let root = Horizontal::new([
+        Spatial3DView::new("scene").with_origin("/world").into(),
+        Vertical::new(right).into(),
+    ])
+    .with_column_shares([0.6, 0.4]);
+    Blueprint::new(root)
+        .with_auto_layout(false)
+        .with_auto_views(false)
+        .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
+        .with_time_panel(TimePanel::new().with_timeline(super::PLAN_TIME))
+}

@@ -1,0 +1,20 @@
+//! `locoman watch`: the edit → replan loop (issue 7).
+//!
+//! - [`session`]: the state machine (debounce, errors keep the last plan, cancel and replan),
+//!   no IO;
+//! - [`loader`]: one check-and-compile, recording every file it read or looked for;
+//! - [`fswatch`]: `notify` on the dependencies' directories (atomic saves, delete/recreate);
+//! - [`run`]: the event loop wiring them to the planner thread and the Rerun viewer, reporting
+//!   to an [`run::Observer`] (the terminal in the binary, a probe in the benchmark).
+//!
+//! Invariants: the session never writes the files it watches, and never stops on bad input —
+//! an unreadable, missing or broken task is a report, and the loop goes on.
+
+pub mod fswatch;
+pub mod loader;
+pub mod run;
+pub mod session;
+
+pub use loader::{Compilation, compile};
+pub use run::{Observer, Report, WatchOptions, run};
+pub use session::{Action, Session};

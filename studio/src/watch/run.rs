@@ -1,0 +1,416 @@
+//! The watch event loop: file events, planner progress and planner results arrive on one
+//! channel; the [`Session`] decides; this module does the IO (compiling, starting and
+//! cancelling the planner thread, logging to the viewer) and tells an [`Observer`].
+
+use locoman_compiler::ir::ProblemIr;
+use locoman_model::RobotModel;
+use locoman_planner::search::{CancelToken, Progress, SearchControl};
+use locoman_planner::task::{PlanOptions, TaskOutcome, plan_task};
+use rerun::RecordingStream;
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{self, RecvTimeoutError, Sender};
+use std::time::{Duration, Instant};
+
+use super::fswatch::{DirWatcher, relevant};
+use super::loader::{Compilation, compile};
+use super::session::{Action, Session};
+use crate::viz::progress::{Level, log_diagnostics, log_message, log_progress};
+use crate::viz::{Viewer, plan as vplan, scene};
+
+/// What to watch and how to plan.
+#[derive(Clone, Debug)]
+pub struct WatchOptions {
+    /// The task file (made absolute by [`run`]).
+    pub file: PathBuf,
+    pub variant: Option<String>,
+    /// Replaces the task's planner seed.
+    pub seed: Option<u64>,
+    /// Replaces the task's time budget, s.
+    pub time_budget: Option<f64>,
+    /// Planner threads (0: one per core).
+    pub threads: usize,
+    /// Quiet time after the last change of a burst before compiling.
+    pub debounce: Duration,
+    /// Plan after each successful compilation (the benchmark of compile latency turns it off).
+    pub plan: bool,
+}
+
+/// What happened, for the terminal or a probe.
+#[derive(Debug)]
+pub enum Report<'a> {
+    /// The directories watched changed.
+    Watching {
+        files: usize,
+        dirs: &'a BTreeSet<PathBuf>,
+    },
+    /// A check-and-compile finished (with or without errors); `keeping` is the plan shown.
+    Compiled {
+        compilation: &'a Compilation,
+        keeping: Option<u64>,
+    },
+    /// The compiled problem equals the one planned last.
+    Unchanged { planned: u64 },
+    /// Planning run `id` started.
+    Planning { id: u64 },
+    /// Run `id` was asked to stop (the task changed).
+    Cancelled { id: u64 },
+    /// Run `id` returned after being cancelled.
+    Dropped { id: u64 },
+    /// Run `id` finished.
+    Planned {
+        id: u64,
+        outcome: &'a Result<TaskOutcome, String>,
+    },
+    /// A problem of the session itself (watching, viewer); never fatal.
+    Problem(&'a str),
+}
+
+/// Receives every [`Report`].
+pub trait Observer {
+    fn report(&mut self, report: Report<'_>);
+}
+
+enum Event {
+    Fs(notify::Result<notify::Event>),
+    Progress(u64, Progress),
+    Planned(u64, Box<Result<TaskOutcome, String>>),
+}
+
+/// The recording of one planning run.
+struct RunLog {
+    id: u64,
+    rec: RecordingStream,
+    ir: ProblemIr,
+    model: RobotModel,
+}
+
+struct Loop<'a> {
+    options: PlanOptions,
+    tx: Sender<Event>,
+    viewer: Option<Viewer>,
+    observer: &'a mut dyn Observer,
+    cancel: Option<(u64, CancelToken)>,
+    log: Option<RunLog>,
+    /// A recording for diagnostics before any run started.
+    errors_rec: Option<RecordingStream>,
+    /// The diagnostics of the compilation that produced the problem being planned.
+    last: Option<Compilation>,
+}
+
+impl Loop<'_> {
+    fn problem(&mut self, text: &str) {
+        self.observer.report(Report::Problem(text));
+    }
+
+    fn viewer_result(&mut self, r: Result<(), rerun::RecordingStreamError>) {
+        if let Err(e) = r {
+            self.problem(&format!("viewer: {e}"));
+        }
+    }
+
+    fn flush(&mut self) {
+        if let Some(v) = self.viewer.as_mut()
+            && let Err(e) = v.flush()
+        {
+            self.problem(&format!("viewer: {e}"));
+        }
+    }
+
+    /// The recording diagnostics go to: the latest run's (so the last plan stays on screen).
+    fn diagnostics_recording(&mut self) -> Option<RecordingStream> {
+        if let Some(l) = &self.log {
+            return Some(l.rec.clone());
+        }
+        if self.errors_rec.is_none() {
+            let v = self.viewer.as_mut()?;
+            match v.recording(&format!("{} (no plan yet)", self.options.task)) {
+                Ok(r) => self.errors_rec = Some(r),
+                Err(e) => {
+                    self.problem(&e);
+                    return None;
+                }
+            }
+        }
+        self.errors_rec.clone()
+    }
+
+    fn log_compilation(&mut self, c: &Compilation) {
+        let Some(rec) = self.diagnostics_recording() else {
+            return;
+        };
+        let mut r = log_diagnostics(&rec, &c.sources, &c.diagnostics);
+        if r.is_ok()
+            && let Some(f) = &c.failure
+        {
+            r = log_message(&rec, Level::Error, f);
+        }
+        if r.is_ok() && c.ir.is_none() {
+            r = log_message(
+                &rec,
+                Level::Warn,
+                &format!(
+                    "{} error(s): the plan shown is the last good one",
+                    c.errors().max(1)
+                ),
+            );
+        }
+        self.viewer_result(r);
+        self.flush();
+    }
+
+    fn start(&mut self, id: u64, ir: ProblemIr) {
+        self.observer.report(Report::Planning { id });
+        if let Some(v) = self.viewer.as_mut() {
+            match v.recording(&format!("{} #{id}", self.options.task)) {
+                Ok(rec) => {
+                    let model = scene::robot_for_display(&ir);
+                    let log = RunLog {
+                        id,
+                        rec,
+                        ir: ir.clone(),
+                        model,
+                    };
+                    let r = log_start(&log, self.last.as_ref());
+                    self.log = Some(log);
+                    match r {
+                        Ok(warnings) => {
+                            for w in warnings {
+                                self.problem(&format!("viewer: {w}"));
+                            }
+                        }
+                        Err(e) => self.problem(&format!("viewer: {e}")),
+                    }
+                    self.flush();
+                }
+                Err(e) => self.problem(&e),
+            }
+        }
+        let token = CancelToken::new();
+        self.cancel = Some((id, token.clone()));
+        spawn_planner(id, ir, self.options.clone(), self.tx.clone(), token);
+    }
+
+    fn act(
+        &mut self,
+        actions: Vec<Action<ProblemIr>>,
+        outcome: Option<&Result<TaskOutcome, String>>,
+    ) {
+        for a in actions {
+            match a {
+                Action::Plan { id, problem } => self.start(id, problem),
+                Action::Cancel(id) => {
+                    if let Some((r, t)) = &self.cancel
+                        && *r == id
+                    {
+                        t.cancel();
+                    }
+                    self.observer.report(Report::Cancelled { id });
+                }
+                Action::Dropped { id } => {
+                    if let Some(l) = &self.log {
+                        let r = log_message(&l.rec, Level::Warn, "cancelled: the task changed");
+                        self.viewer_result(r);
+                    }
+                    self.observer.report(Report::Dropped { id });
+                }
+                Action::Finished { id } => {
+                    if let Some(outcome) = outcome {
+                        self.log_outcome(id, outcome);
+                        self.observer.report(Report::Planned { id, outcome });
+                    }
+                }
+                Action::Unchanged { planned } => {
+                    self.observer.report(Report::Unchanged { planned })
+                }
+                Action::Errors { .. } => {}
+            }
+        }
+    }
+
+    fn log_outcome(&mut self, id: u64, outcome: &Result<TaskOutcome, String>) {
+        let Some(l) = self.log.as_ref().filter(|l| l.id == id) else {
+            return;
+        };
+        let r = match outcome {
+            Ok(o) => match &o.plan {
+                Some(plan) => vplan::log_plan(&l.rec, &l.ir, &l.model, plan).and_then(|_| {
+                    log_message(
+                        &l.rec,
+                        if plan.solved {
+                            Level::Info
+                        } else {
+                            Level::Warn
+                        },
+                        &format!(
+                            "plan #{id}: {}, {} segments, cost {:.3}",
+                            if plan.solved { "solved" } else { "not solved" },
+                            plan.segments.len(),
+                            plan.stats.cost_before_polish
+                        ),
+                    )
+                }),
+                None => log_message(
+                    &l.rec,
+                    Level::Error,
+                    &format!(
+                        "no plan: {}",
+                        o.failure.as_deref().unwrap_or("the search found none")
+                    ),
+                ),
+            },
+            Err(e) => log_message(&l.rec, Level::Error, &format!("cannot plan: {e}")),
+        };
+        self.viewer_result(r);
+        self.flush();
+    }
+}
+
+/// Static scene, the robot and objects at the start, and the compilation's warnings.
+fn log_start(
+    l: &RunLog,
+    c: Option<&Compilation>,
+) -> Result<Vec<String>, rerun::RecordingStreamError> {
+    let mut warnings = scene::log_world(&l.rec, &l.ir)?;
+    warnings.extend(scene::log_robot(&l.rec, &l.model)?);
+    let d = l.ir.data();
+    let mut data = locoman_model::KinematicsData::new(&l.model);
+    l.rec.set_duration_secs(crate::viz::PLAN_TIME, 0.0);
+    if d.start.q.len() == l.model.nq() {
+        vplan::log_robot_pose(&l.rec, &l.model, &mut data, &d.start.q)?;
+    }
+    let coords: Vec<f64> = d.start.objects.iter().flatten().copied().collect();
+    vplan::log_objects_at(&l.rec, &l.ir, &coords)?;
+    l.rec.disable_timeline(crate::viz::PLAN_TIME);
+    if let Some(c) = c {
+        log_diagnostics(&l.rec, &c.sources, &c.diagnostics)?;
+    }
+    log_message(&l.rec, Level::Info, "planning…")?;
+    Ok(warnings)
+}
+
+fn spawn_planner(
+    id: u64,
+    ir: ProblemIr,
+    options: PlanOptions,
+    tx: Sender<Event>,
+    token: CancelToken,
+) {
+    std::thread::spawn(move || {
+        let ptx = tx.clone();
+        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let control = SearchControl::new()
+                .with_cancel(token)
+                .with_progress(move |p| {
+                    // A gone receiver means the session ended.
+                    let _ = ptx.send(Event::Progress(id, p.clone()));
+                });
+            plan_task(&ir, &options, control).map_err(|e| e.to_string())
+        }))
+        .unwrap_or_else(|_| Err("the planner panicked".into()));
+        let _ = tx.send(Event::Planned(id, Box::new(result)));
+    });
+}
+
+/// Runs the session until `stop` is set (polled at least every 100 ms). Never returns early on
+/// bad input; returns an error only when file watching cannot start at all.
+pub fn run(
+    opts: &WatchOptions,
+    viewer: Option<Viewer>,
+    observer: &mut dyn Observer,
+    stop: &AtomicBool,
+) -> Result<(), String> {
+    let file =
+        std::path::absolute(&opts.file).map_err(|e| format!("`{}`: {e}", opts.file.display()))?;
+    let (tx, rx) = mpsc::channel::<Event>();
+    let fs_tx = tx.clone();
+    let mut watcher = DirWatcher::new(move |e| {
+        let _ = fs_tx.send(Event::Fs(e));
+    })
+    .map_err(|e| format!("cannot start watching files: {e}"))?;
+    let task = file
+        .file_name()
+        .map_or(String::new(), |n| n.to_string_lossy().into_owned());
+    let mut lp = Loop {
+        options: PlanOptions {
+            task,
+            seed: opts.seed,
+            time_budget: opts.time_budget,
+            threads: opts.threads,
+            ..PlanOptions::default()
+        },
+        tx,
+        viewer,
+        observer,
+        cancel: None,
+        log: None,
+        errors_rec: None,
+        last: None,
+    };
+    let mut session: Session<ProblemIr> = Session::new(opts.debounce);
+    let mut dependencies: BTreeSet<PathBuf> = BTreeSet::new();
+    let mut compile_now = true;
+    while !stop.load(Ordering::Relaxed) {
+        if compile_now {
+            compile_now = false;
+            let c = compile(&file, opts.variant.as_deref());
+            if c.dependencies != dependencies || watcher.watched().is_empty() {
+                dependencies = c.dependencies.clone();
+                for p in watcher.update(&dependencies) {
+                    lp.problem(&p);
+                }
+                lp.observer.report(Report::Watching {
+                    files: dependencies.len(),
+                    dirs: watcher.watched(),
+                });
+            }
+            let ir = c.ir.clone();
+            let actions = if opts.plan {
+                session.compiled(ir)
+            } else {
+                vec![]
+            };
+            lp.observer.report(Report::Compiled {
+                compilation: &c,
+                keeping: session.shown(),
+            });
+            lp.log_compilation(&c);
+            if c.ir.is_some() {
+                lp.last = Some(c);
+            }
+            lp.act(actions, None);
+        }
+        let timeout = session.deadline().map_or(Duration::from_millis(100), |d| {
+            d.saturating_duration_since(Instant::now())
+                .min(Duration::from_millis(100))
+        });
+        match rx.recv_timeout(timeout) {
+            Ok(Event::Fs(Ok(e))) => {
+                if relevant(&e, &dependencies) {
+                    session.changed(Instant::now());
+                }
+            }
+            Ok(Event::Fs(Err(e))) => lp.problem(&format!("file watching: {e}")),
+            Ok(Event::Progress(id, p)) => {
+                if let Some(l) = lp.log.as_ref().filter(|l| l.id == id) {
+                    let r = log_progress(&l.rec, &p);
+                    lp.viewer_result(r);
+                }
+            }
+            Ok(Event::Planned(id, outcome)) => {
+                let actions = session.finished(id);
+                lp.act(actions, Some(&outcome));
+            }
+            Err(RecvTimeoutError::Timeout) => {}
+            Err(RecvTimeoutError::Disconnected) => return Ok(()),
+        }
+        if session.due(Instant::now()) {
+            compile_now = true;
+        }
+    }
+    if let Some((_, t)) = &lp.cancel {
+        t.cancel();
+    }
+    Ok(())
+}

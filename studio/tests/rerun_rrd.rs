@@ -1,0 +1,159 @@
+//! `locoman plan --rrd` read back with the official rerun-sdk (the pinned version, in its own
+//! virtual environment): the recording's entities, and its values against the plan written
+//! beside it — the contact-mode timeline of every end effector, the contact forces at every
+//! sample, and the base link's pose along the plan.
+
+#[path = "rerun_common/mod.rs"]
+mod common;
+
+use common::{python, run, temp_dir, tool, walk_task};
+use serde_json::Value;
+use std::process::Command;
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("a number: {v}"))
+}
+
+#[test]
+fn the_rrd_of_a_plan_holds_its_scene_modes_forces_and_poses() {
+    let dir = temp_dir("rerun-rrd");
+    let task = dir.join("walk.loco");
+    std::fs::write(&task, walk_task(1.0)).unwrap();
+    let plan_file = dir.join("walk.plan.json");
+    let rrd = dir.join("walk.rrd");
+    run(Command::new(env!("CARGO_BIN_EXE_locoman")).args([
+        "plan",
+        task.to_str().unwrap(),
+        "-o",
+        plan_file.to_str().unwrap(),
+        "--rrd",
+        rrd.to_str().unwrap(),
+    ]))
+    .expect("the walk plans");
+    let plan: Value = serde_json::from_str(&std::fs::read_to_string(&plan_file).unwrap()).unwrap();
+    let out = run(Command::new(python()).arg(tool("readback.py")).arg(&rrd)).expect("readback");
+    let rec: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let recs = rec["recordings"].as_array().unwrap();
+    assert_eq!(recs.len(), 1, "one recording");
+    let r = &recs[0];
+    assert_eq!(r["application_id"], "locoman");
+
+    let entities: Vec<&str> = r["entities"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e.as_str().unwrap())
+        .collect();
+    let ees: Vec<&str> = plan["robot"]["end_effectors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e.as_str().unwrap())
+        .collect();
+    let mut wanted = vec![
+        "/world/goal".to_string(),
+        "/world/environment/ground".into(),
+        "/world/robot/base".into(),
+        "/world/robot/base/shape_0".into(),
+        "/world/forces".into(),
+        "/world/trajectories/base".into(),
+        "/world/trajectories/com".into(),
+        "/planner/tree/nodes".into(),
+        "/diagnostics".into(),
+    ];
+    for e in &ees {
+        wanted.push(format!("/modes/{e}"));
+        wanted.push(format!("/forces/{e}"));
+    }
+    for w in &wanted {
+        assert!(entities.contains(&w.as_str()), "entity {w} in {entities:?}");
+    }
+
+    let samples = plan["samples"].as_array().unwrap();
+    let temporal = &r["temporal"];
+    let mut switching = 0;
+    for (k, e) in ees.iter().enumerate() {
+        // The mode timeline: one state change wherever the sample's contact changes.
+        let mut want = Vec::new();
+        let mut last = "";
+        for s in samples {
+            let c = s["end_effectors"][k]["contact"].as_str().unwrap();
+            if c != last {
+                want.push((f(&s["t"]), c.to_string()));
+                last = c;
+            }
+        }
+        let got: Vec<(f64, String)> = temporal[format!("/modes/{e}")]["StateChange:state"]
+            .as_array()
+            .unwrap_or_else(|| panic!("modes of {e}: {}", temporal[format!("/modes/{e}")]))
+            .iter()
+            .map(|row| (f(&row[0]), row[1][0].as_str().unwrap().to_string()))
+            .collect();
+        assert_eq!(got.len(), want.len(), "{e}: {got:?} vs {want:?}");
+        for (g, w) in got.iter().zip(&want) {
+            assert!(
+                (g.0 - w.0).abs() < 1e-6 && g.1 == w.1,
+                "{e}: {g:?} vs {w:?}"
+            );
+        }
+        switching += usize::from(want.len() >= 2);
+
+        // Forces: every sample, every component.
+        let rows = temporal[format!("/forces/{e}")]["Scalars:scalars"]
+            .as_array()
+            .unwrap();
+        assert_eq!(rows.len(), samples.len(), "{e}: one force row per sample");
+        for (row, s) in rows.iter().zip(samples) {
+            assert!((f(&row[0]) - f(&s["t"])).abs() < 1e-6);
+            let want = s["end_effectors"][k]["force"].as_array().unwrap();
+            for i in 0..3 {
+                assert!(
+                    (f(&row[1][i]) - f(&want[i])).abs() <= 1e-9 * f(&want[i]).abs().max(1.0),
+                    "{e} force at t = {}: {} vs {}",
+                    s["t"],
+                    row[1][i],
+                    want[i]
+                );
+            }
+        }
+    }
+
+    assert!(switching >= 4, "the four feet lift and land in a trot");
+
+    // The base link's pose: the plan's base position and quaternion (f32 in the viewer).
+    let base = &temporal["/world/robot/base"];
+    let translations = base["Transform3D:translation"].as_array().unwrap();
+    let quaternions = base["Transform3D:quaternion"].as_array().unwrap();
+    let at = |rows: &[Value], t: f64| -> Option<Value> {
+        rows.iter()
+            .find(|r| (f(&r[0]) - t).abs() < 1e-6)
+            .map(|r| r[1].clone())
+    };
+    for s in samples {
+        let t = f(&s["t"]);
+        let p = at(translations, t).unwrap_or_else(|| panic!("base pose at t = {t}"));
+        for i in 0..3 {
+            assert!(
+                (f(&p[0][i]) - f(&s["base_position"][i])).abs() < 1e-5,
+                "t = {t}"
+            );
+        }
+        let q = at(quaternions, t).unwrap();
+        let dot: f64 = (0..4)
+            .map(|i| f(&q[0][i]) * f(&s["base_quaternion"][i]))
+            .sum();
+        assert!(
+            dot.abs() > 1.0 - 1e-5,
+            "base orientation at t = {t}: {q} vs {}",
+            s["base_quaternion"]
+        );
+    }
+    // The static goal region spans the task's goal interval in x: around(1 m, 0.1 m).
+    let goal = &r["static"]["/world/goal"];
+    let half = f(&goal["Boxes3D:half_sizes"][0][0]);
+    let centre = f(&goal["Boxes3D:centers"][0][0]);
+    assert!(
+        (centre - 1.0).abs() < 1e-6 && (half - 0.1).abs() < 1e-6,
+        "goal {goal}"
+    );
+}

@@ -1,0 +1,77 @@
+//! One MPC solve (real-time iteration: one Riccati-IPM QP, horizon 1 s at 0.015 s = 67 stages)
+//! on the walk plan of `tests/fixtures/walk.loco`, planned first through the real dsl,
+//! compiler and planner. Measured mid-trot (t = 1.0 s), from the plan's state, warm (the
+//! previous solution at the same time is the linearisation point, the solver cached).
+//! Run: `cargo bench -p locoman-tracker --bench mpc`.
+
+use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use locoman_compiler::ir::compile_document;
+use locoman_dsl::{Document, SourceLoader};
+use locoman_planner::search::SearchControl;
+use locoman_planner::task::{PlanOptions, plan_task};
+use locoman_tracker::mpc::{CentroidalMpc, MpcConfig};
+use locoman_tracker::reference::PlanReference;
+use std::path::PathBuf;
+use std::time::Duration;
+
+struct Fs;
+
+impl SourceLoader for Fs {
+    fn load(&self, path: &str) -> Result<Vec<u8>, String> {
+        std::fs::read(path).map_err(|e| e.to_string())
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/walk.loco");
+    let path = path.to_string_lossy().into_owned();
+    let doc = Document::load(&path, &Fs).expect("the fixture loads");
+    let compiled = compile_document(&doc, &Fs);
+    let ir = compiled
+        .variant(None)
+        .and_then(|v| v.ir.clone())
+        .expect("an IR");
+    let out = plan_task(&ir, &PlanOptions::default(), SearchControl::new()).expect("sets up");
+    let plan = out.plan.expect("a plan");
+    let model = ir.robot_model();
+    let reference = PlanReference::new(&plan, model).expect("the plan fits the robot");
+    let mut mpc = CentroidalMpc::new(
+        &reference,
+        model.mass(),
+        locoman_model::nalgebra::Vector3::new(0.0, 0.0, -9.81),
+        MpcConfig::default(),
+    )
+    .unwrap();
+    let t = 1.0;
+    let r = reference.at(t);
+    let x0 = [
+        r.com.x,
+        r.com.y,
+        r.com.z,
+        r.linear_momentum.x,
+        r.linear_momentum.y,
+        r.linear_momentum.z,
+        r.angular_momentum.x,
+        r.angular_momentum.y,
+        r.angular_momentum.z,
+    ];
+    let first = mpc.solve(t, &x0, &reference).expect("solves").iterations;
+    let warm = mpc.solve(t, &x0, &reference).expect("solves").iterations;
+    eprintln!(
+        "MPC: {} stages, {first} IPM iterations cold, {warm} warm",
+        mpc.stages()
+    );
+    let mut g = c.benchmark_group("mpc");
+    g.sample_size(20)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3));
+    g.bench_function("centroidal MPC solve, walk at t = 1 s", |b| {
+        b.iter(|| {
+            mpc.solve(black_box(t), &x0, &reference).expect("solves");
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,551 @@
+//! Plan playback: a plan executed in the rapier plant by the whole-body controller at the
+//! controller rate, logged against its references.
+//!
+//! Each controller period: the plant's state is read (state estimation = simulator state), the
+//! plan reference at that time becomes a [`WbcReference`] (base pose, free end effectors'
+//! positions, joint posture, the schedule's stance set and force references), the WBC command
+//! plus the joint-drive PD actuates the plant, and the plant steps. The plant's contact frames
+//! are the end effectors the plan ever puts on the ground.
+//!
+//! Scope: robot-only plans. A plan with object coordinates is refused
+//! ([`TrackError::Objects`]) until object plants are built from the task's object models.
+//! With [`TrackOptions::mpc`] set, the centroidal MPC ([`crate::mpc`]) runs every
+//! `rate / mpc_rate` controller steps (synchronously in simulated time, so runs are
+//! reproducible) and its forces replace the plan's as the WBC's force references; without it
+//! the WBC tracks the plan directly.
+//!
+//! Contacts: a foot is in stance for the controller when the schedule says so. With
+//! [`TrackOptions::adapt_contacts`] it is in stance only once the plant also reports it on the
+//! ground; a stance that begins before touchdown then keeps the foot reaching down at its
+//! planned spot, and swings are shifted to start and end at the measured ground height.
+//!
+//! End-effector error: 3-D distance to the plan's position, except for a foot in stance, whose
+//! height is set by the ground, not by the plan (the planner's stance feet can sit a few cm
+//! above or below it): its error is horizontal. The plain 3-D figure is logged as well.
+//!
+//! Success: no controller failure, the base never more than `fall_distance` from its
+//! reference, and the final base position within `final_tolerance` of the plan's.
+
+use crate::log::{
+    PushRecord, Rms, TRACKING_LOG_VERSION, TrackingErrors, TrackingLog, TrackingSample,
+};
+use crate::mpc::{CentroidalMpc, MpcConfig};
+use crate::plant::{PlantConfig, PlantError, Push, RobotPlant};
+use crate::reference::{
+    ContactKind, PlanReference, ReferenceError, ReferencePoint, rotation_matrix,
+};
+use crate::standing::{ClosedLoop, DriveGains};
+use crate::wbc::{Contact, FrameReference, WbcConfig, WbcReference, WholeBodyController};
+use locoman_model::nalgebra::{DVector, Matrix3, Quaternion, UnitQuaternion, Vector3};
+use locoman_model::{KinematicsData, RobotModel};
+use locoman_planner::plan::Plan;
+
+/// How to run a plan.
+#[derive(Debug, Clone)]
+pub struct TrackOptions {
+    /// Controller rate, Hz (default 400).
+    pub rate: f64,
+    /// Rate of the logged samples, Hz (default 100; errors use every controller step).
+    pub log_rate: f64,
+    /// Time the final reference is held after the plan ends, s (default 0.5).
+    pub hold: f64,
+    pub pushes: Vec<Push>,
+    /// Plant settings; `dt` and `contact_frames` are set from the rate and the plan.
+    pub plant: PlantConfig,
+    /// Controller settings; `dt` is set from the rate.
+    pub wbc: WbcConfig,
+    pub drive: DriveGains,
+    /// A base farther than this from its reference counts as a fall and stops the run (m).
+    pub fall_distance: f64,
+    /// Final base position error allowed for success (m, default 0.05).
+    pub final_tolerance: f64,
+    /// The MPC layer: when set, a centroidal MPC solved at `mpc_rate` supplies the WBC's
+    /// contact-force references instead of the plan's forces.
+    pub mpc: Option<MpcConfig>,
+    /// MPC rate, Hz (default 100; a divisor of `rate`).
+    pub mpc_rate: f64,
+    /// Whether the MPC's forces also correct the base's acceleration feed-forward (by the
+    /// difference of the CoM accelerations they and the plan's forces give; default true).
+    pub mpc_base_feedforward: bool,
+    /// Contact adaptation: stance only once the plant reports contact (late feet reach down),
+    /// swing heights shifted to the measured ground. Default false: measured on the walk plan
+    /// it falls earlier than plain schedule following (docs/tracker.md).
+    pub adapt_contacts: bool,
+    /// Stop after this much simulated time, s (default: the plan's end plus `hold`).
+    pub until: Option<f64>,
+}
+
+impl Default for TrackOptions {
+    fn default() -> Self {
+        TrackOptions {
+            rate: 400.0,
+            log_rate: 100.0,
+            hold: 0.5,
+            pushes: Vec::new(),
+            plant: PlantConfig::default(),
+            wbc: WbcConfig::default(),
+            drive: DriveGains::default(),
+            fall_distance: 0.3,
+            final_tolerance: 0.05,
+            mpc: None,
+            mpc_rate: 100.0,
+            mpc_base_feedforward: true,
+            adapt_contacts: false,
+            until: None,
+        }
+    }
+}
+
+/// Why a plan could not be run at all (a run that fails midway is a log with `success` false).
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum TrackError {
+    #[error(transparent)]
+    Reference(#[from] ReferenceError),
+    #[error(transparent)]
+    Plant(#[from] PlantError),
+    #[error(
+        "the plan moves an object ({0}); tracking simulates robot-only plans so far (docs/tracker.md)"
+    )]
+    Objects(String),
+    #[error("invalid tracking option: {0}")]
+    Option(String),
+}
+
+fn arr3(v: &Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+fn quat_xyzw(q: &UnitQuaternion<f64>) -> [f64; 4] {
+    let c = q.coords;
+    [c[0], c[1], c[2], c[3]]
+}
+
+/// Orientation references of the end effectors that never touch the ground (a gripper): the
+/// plan gives their positions only, but its configuration fixes their orientation too, so it
+/// is read from the forward kinematics of the reference configuration (angular velocity by a
+/// 1 ms finite difference). Without it the arm's redundant wrist is held by posture alone.
+struct Orientations {
+    kin: KinematicsData,
+    q: Vec<f64>,
+}
+
+impl Orientations {
+    fn configuration(&mut self, plan_ref: &PlanReference, t: f64) {
+        let r = plan_ref.at(t);
+        self.q.clear();
+        self.q.extend_from_slice(r.base_position.as_slice());
+        let c = r.base_rotation.coords;
+        self.q.extend_from_slice(&[c[0], c[1], c[2], c[3]]);
+        self.q.extend_from_slice(&r.joints);
+    }
+
+    /// Rotation and angular velocity of `frame` in the reference at `t`.
+    fn of(
+        &mut self,
+        model: &RobotModel,
+        plan_ref: &PlanReference,
+        frame: usize,
+        t: f64,
+    ) -> (Matrix3<f64>, Vector3<f64>) {
+        const H: f64 = 1e-3;
+        self.configuration(plan_ref, t + H);
+        model.forward_kinematics(&mut self.kin, &self.q);
+        let ahead = *self.kin.frame_rotation(frame);
+        self.configuration(plan_ref, t);
+        model.forward_kinematics(&mut self.kin, &self.q);
+        let now = *self.kin.frame_rotation(frame);
+        let omega = UnitQuaternion::from_matrix(&(ahead * now.transpose())).scaled_axis() / H;
+        (now, omega)
+    }
+}
+
+/// How far below its planned position a foot whose stance has begun without contact reaches.
+const LATE_CONTACT_REACH: f64 = 0.03;
+/// Normal force above which a contact frame counts as on the ground, N.
+const CONTACT_FORCE: f64 = 1.0;
+
+/// The controller's reference at one instant of the plan.
+#[allow(clippy::too_many_arguments)]
+fn wbc_reference(
+    r: &ReferencePoint,
+    plan_ref: &PlanReference,
+    base_frame: usize,
+    stance_of: &[Option<usize>],
+    n_contacts: usize,
+    model: &RobotModel,
+    orientations: &mut Orientations,
+    touching: &[bool],
+    ground: &[f64],
+    adapt: bool,
+) -> WbcReference {
+    let base = FrameReference {
+        frame: base_frame,
+        position: r.base_position,
+        rotation: Some(rotation_matrix(&r.base_rotation)),
+        linear_velocity: r.base_velocity,
+        angular_velocity: r.base_angular_velocity,
+        linear_acceleration: r.base_acceleration,
+        angular_acceleration: r.base_angular_acceleration,
+    };
+    let mut frames = Vec::new();
+    let mut stance = vec![false; n_contacts];
+    let mut forces = vec![Vector3::zeros(); n_contacts];
+    for (e, &contact) in stance_of.iter().enumerate() {
+        let planned = r.contacts[e] == ContactKind::Ground;
+        let in_stance = planned && contact.is_some_and(|c| touching[c] || !adapt);
+        match contact {
+            Some(c) if in_stance => {
+                stance[c] = true;
+                forces[c] = r.ee_forces[e];
+            }
+            _ => {
+                let frame = plan_ref.ee_frames[e];
+                let (rotation, angular_velocity) = if contact.is_none() {
+                    let (rot, w) = orientations.of(model, plan_ref, frame, r.t);
+                    (Some(rot), w)
+                } else {
+                    (None, Vector3::zeros())
+                };
+                // Planned stance but not yet on the ground: keep reaching down at the planned
+                // spot until the contact is made. In swing: the plan's foot heights at lift-off
+                // and touchdown need not be the ground's (a few cm off), so the swing is
+                // shifted to start and end at the ground height measured at lift-off.
+                let mut late = Vector3::zeros();
+                let mut late_v = Vector3::zeros();
+                if !adapt {
+                } else if planned {
+                    late.z = -LATE_CONTACT_REACH;
+                } else if let (Some(c), Some(sw)) = (contact, plan_ref.swing_phase(e, r.t)) {
+                    let span = (sw.touchdown - sw.lift_off).max(1e-9);
+                    let phi = ((r.t - sw.lift_off) / span).clamp(0.0, 1.0);
+                    let (at_lo, at_td) = (
+                        ground[c] - sw.lift_off_height,
+                        ground[c] - sw.touchdown_height,
+                    );
+                    late.z = at_lo * (1.0 - phi) + at_td * phi;
+                    late_v.z = (at_td - at_lo) / span;
+                }
+                frames.push(FrameReference {
+                    frame,
+                    position: r.ee_positions[e] + late,
+                    rotation,
+                    linear_velocity: r.ee_velocities[e] + late_v,
+                    angular_velocity,
+                    linear_acceleration: r.ee_accelerations[e],
+                    angular_acceleration: Vector3::zeros(),
+                });
+            }
+        }
+    }
+    WbcReference {
+        base,
+        frames,
+        joints: r.joints.clone(),
+        joint_velocities: r.joint_velocities.clone(),
+        stance,
+        forces,
+    }
+}
+
+fn contact_label(plan: &Plan, c: ContactKind) -> String {
+    match c {
+        ContactKind::Free => "none".into(),
+        ContactKind::Ground => "ground".into(),
+        ContactKind::Object(i) => plan.object_contacts[i].clone(),
+    }
+}
+
+/// Runs `plan` on `model` in the plant and returns the tracking log.
+pub fn track(
+    plan: &Plan,
+    model: &RobotModel,
+    options: &TrackOptions,
+) -> Result<TrackingLog, TrackError> {
+    if !plan.object_coordinates.is_empty() {
+        return Err(TrackError::Objects(plan.object_coordinates.join(", ")));
+    }
+    if !(options.rate > 0.0 && options.log_rate > 0.0 && options.log_rate <= options.rate) {
+        return Err(TrackError::Option(format!(
+            "rates must satisfy 0 < log rate ({}) ≤ control rate ({})",
+            options.log_rate, options.rate
+        )));
+    }
+    let plan_ref = PlanReference::new(plan, model)?;
+    let ne = plan_ref.end_effectors();
+    let dt = 1.0 / options.rate;
+    // Plant contact frames: the end effectors the plan ever puts on the ground.
+    let mut stance_of = vec![None; ne];
+    let mut contact_frames = Vec::new();
+    let mut contacts = Vec::new();
+    for (e, slot) in stance_of.iter_mut().enumerate() {
+        if plan_ref.touches_ground(e) {
+            *slot = Some(contact_frames.len());
+            contact_frames.push(plan_ref.ee_names[e].clone());
+            contacts.push(Contact {
+                frame: plan_ref.ee_frames[e],
+                normal: Vector3::z(),
+            });
+        }
+    }
+    let q0 = plan_ref.initial_configuration();
+    let plant = RobotPlant::new(
+        model,
+        &q0,
+        PlantConfig {
+            dt,
+            contact_frames,
+            ..options.plant.clone()
+        },
+    )?;
+    let controller = WholeBodyController::new(
+        model,
+        contacts.clone(),
+        WbcConfig {
+            dt,
+            ..options.wbc.clone()
+        },
+    );
+    let base_frame = controller.base_frame();
+    let mut sim = ClosedLoop::new(plant, controller, model.nq(), model.nv());
+    sim.drive = options.drive;
+    for p in &options.pushes {
+        sim.plant.add_push(*p);
+    }
+
+    let mut mpc = match &options.mpc {
+        Some(cfg) => Some(
+            CentroidalMpc::new(&plan_ref, model.mass(), options.plant.gravity, cfg.clone())
+                .map_err(|e| TrackError::Option(e.to_string()))?,
+        ),
+        None => None,
+    };
+    let mpc_every = (options.rate / options.mpc_rate).round().max(1.0) as usize;
+    let mut mpc_solves = 0usize;
+    let mut kin = KinematicsData::new(model);
+    let mut orientations = Orientations {
+        kin: KinematicsData::new(model),
+        q: Vec::with_capacity(model.nq()),
+    };
+    let end = options
+        .until
+        .unwrap_or(f64::INFINITY)
+        .min(plan_ref.duration() + options.hold);
+    let steps = (end * options.rate).round() as usize;
+    let log_every = (options.rate / options.log_rate).round().max(1.0) as usize;
+    let (mut base_rms, mut rot_rms, mut joint_rms, mut all_ee) = (
+        Rms::default(),
+        Rms::default(),
+        Rms::default(),
+        Rms::default(),
+    );
+    let mut ee_rms = vec![Rms::default(); ne];
+    let mut raw_ee = Rms::default();
+    let mut samples = Vec::new();
+    let mut failure = None;
+    let mut qp_solves = 0;
+    let mut qp_fallbacks = 0;
+    let mut final_base_error = 0.0;
+    let mut last_cmd_forces = vec![Vector3::zeros(); contacts.len()];
+    let mut t_end = 0.0;
+    // Feet on the ground at the start: those the first sample puts there.
+    let first = plan_ref.at(0.0);
+    let mut touching: Vec<bool> = (0..contacts.len()).map(|_| false).collect();
+    // Height of each contact frame when last on the ground (start: where the plan puts it).
+    let mut ground = vec![0.0; contacts.len()];
+    for (e, c) in stance_of.iter().enumerate() {
+        if let Some(c) = *c {
+            touching[c] = first.contacts[e] == ContactKind::Ground;
+            ground[c] = first.ee_positions[e].z;
+        }
+    }
+    for k in 0..=steps {
+        let t = k as f64 * dt;
+        t_end = t;
+        // Read the state the controller will act on (the loop reads it again, identically).
+        sim.plant.state(&mut sim.q, &mut sim.v);
+        let q = &sim.q;
+        model.forward_kinematics(&mut kin, q);
+        let r = plan_ref.at(t);
+        let base = Vector3::new(q[0], q[1], q[2]);
+        let rot = UnitQuaternion::from_quaternion(Quaternion::new(q[6], q[3], q[4], q[5]));
+        let base_err = (base - r.base_position).norm();
+        base_rms.add(base_err);
+        rot_rms.add(rot.angle_to(&r.base_rotation));
+        final_base_error = base_err;
+        let nj = model.joints.len();
+        let jsq: f64 = (0..nj).map(|j| (q[7 + j] - r.joints[j]).powi(2)).sum();
+        joint_rms.add((jsq / nj.max(1) as f64).sqrt());
+        let ee_actual: Vec<Vector3<f64>> = plan_ref
+            .ee_frames
+            .iter()
+            .map(|&f| *kin.frame_position(f))
+            .collect();
+        for e in 0..ne {
+            let d = ee_actual[e] - r.ee_positions[e];
+            // A foot in stance sits on the ground whatever height the plan gives it, so its
+            // error is horizontal; the full 3-D error is kept as the raw figure.
+            let err = if r.contacts[e] == ContactKind::Ground {
+                d.xy().norm()
+            } else {
+                d.norm()
+            };
+            ee_rms[e].add(err);
+            all_ee.add(err);
+            raw_ee.add(d.norm());
+        }
+        if k % log_every == 0 {
+            let per_ee = |f: &dyn Fn(usize) -> Vector3<f64>| -> Vec<[f64; 3]> {
+                (0..ne)
+                    .map(|e| match stance_of[e] {
+                        Some(c) => arr3(&f(c)),
+                        None => [0.0; 3],
+                    })
+                    .collect()
+            };
+            let measured = sim.plant.contact_forces().to_vec();
+            let friction = sim.plant.friction_forces().to_vec();
+            samples.push(TrackingSample {
+                t,
+                base_position_ref: arr3(&r.base_position),
+                base_position: arr3(&base),
+                base_quaternion_ref: quat_xyzw(&r.base_rotation),
+                base_quaternion: quat_xyzw(&rot),
+                joints_ref: r.joints.clone(),
+                joints: q[7..].to_vec(),
+                ee_positions_ref: r.ee_positions.iter().map(arr3).collect(),
+                ee_positions: ee_actual.iter().map(arr3).collect(),
+                contacts_ref: r.contacts.iter().map(|&c| contact_label(plan, c)).collect(),
+                forces_ref: r.ee_forces.iter().map(arr3).collect(),
+                forces_cmd: per_ee(&|c| last_cmd_forces[c]),
+                forces: per_ee(&|c| measured[c]),
+                friction_forces: per_ee(&|c| friction[c]),
+                object_positions_ref: r.object_positions.clone(),
+                object_positions: Vec::new(),
+            });
+        }
+        if base_err > options.fall_distance || !base_err.is_finite() {
+            failure = Some(format!(
+                "fell at t = {t:.3} s: base {base_err:.3} m from its reference"
+            ));
+            break;
+        }
+        if k == steps {
+            break;
+        }
+        let mut wref = wbc_reference(
+            &r,
+            &plan_ref,
+            base_frame,
+            &stance_of,
+            contacts.len(),
+            model,
+            &mut orientations,
+            &touching,
+            &ground,
+            options.adapt_contacts,
+        );
+        if let Some(mpc) = mpc.as_mut() {
+            if k % mpc_every == 0 {
+                model.centroidal_momentum_matrix(&mut kin);
+                let h = kin.centroidal_momentum_matrix() * DVector::from_column_slice(&sim.v);
+                let c = kin.com();
+                let x0 = [c.x, c.y, c.z, h[0], h[1], h[2], h[3], h[4], h[5]];
+                if let Err(e) = mpc.solve(t, &x0, &plan_ref) {
+                    failure = Some(format!("MPC failed at t = {t:.3} s: {e}"));
+                    break;
+                }
+                mpc_solves += 1;
+            }
+            if let Some(f) = mpc.forces_at(t) {
+                // The MPC's centroidal plan as a base acceleration correction: the CoM
+                // acceleration its forces give minus the one the plan's forces give.
+                let mut delta = Vector3::zeros();
+                for (j, &e) in mpc.end_effectors().iter().enumerate() {
+                    if let Some(c) = stance_of[e] {
+                        wref.forces[c] = f[j];
+                    }
+                    let planned = if r.contacts[e] == ContactKind::Ground {
+                        r.ee_forces[e]
+                    } else {
+                        Vector3::zeros()
+                    };
+                    delta += f[j] - planned;
+                }
+                if options.mpc_base_feedforward {
+                    wref.base.linear_acceleration += delta / model.mass();
+                }
+            }
+        }
+        if let Err(e) = sim.step(&wref) {
+            failure = Some(format!("controller failed at t = {t:.3} s: {e}"));
+            break;
+        }
+        // The command just applied (forces of the step); kept for the next log sample.
+        // Contact detection from the plant's normal forces (the state estimate); a stance
+        // stays established until the schedule lifts the foot.
+        for (e, c) in stance_of.iter().enumerate() {
+            if let Some(c) = *c {
+                let planned = r.contacts[e] == ContactKind::Ground;
+                let now = sim.plant.contact_forces()[c].z > CONTACT_FORCE;
+                touching[c] = planned && (touching[c] || now);
+                if touching[c] {
+                    ground[c] = ee_actual[e].z;
+                }
+            }
+        }
+        let (solves, fallbacks) = last_command_solves(&sim, &mut last_cmd_forces);
+        qp_solves += solves;
+        qp_fallbacks += fallbacks;
+    }
+    if failure.is_none() && final_base_error > options.final_tolerance {
+        failure = Some(format!(
+            "ended {final_base_error:.3} m from the plan's final base position (tolerance {} m)",
+            options.final_tolerance
+        ));
+    }
+    Ok(TrackingLog {
+        format_version: TRACKING_LOG_VERSION,
+        task: plan.task.clone(),
+        variant: plan.variant.clone(),
+        robot: model.name.clone(),
+        joints: model.joints.iter().map(|j| j.name.clone()).collect(),
+        end_effectors: plan_ref.ee_names.clone(),
+        object_coordinates: plan.object_coordinates.clone(),
+        object_simulated: false,
+        control_rate: options.rate,
+        log_rate: options.rate / log_every as f64,
+        duration: t_end,
+        pushes: options
+            .pushes
+            .iter()
+            .map(|p| PushRecord {
+                start: p.start,
+                duration: p.duration,
+                force: arr3(&p.force),
+            })
+            .collect(),
+        samples,
+        errors: TrackingErrors {
+            base_position_rms: base_rms.value(),
+            base_position_max: base_rms.max,
+            base_orientation_rms: rot_rms.value(),
+            ee_position_rms: ee_rms.iter().map(Rms::value).collect(),
+            ee_position_rms_all: all_ee.value(),
+            ee_position_max: all_ee.max,
+            ee_position_rms_raw: raw_ee.value(),
+            joint_rms: joint_rms.value(),
+            final_base_error,
+        },
+        success: failure.is_none(),
+        failure,
+        qp_solves,
+        qp_fallbacks,
+        mpc_solves,
+    })
+}
+
+fn last_command_solves(sim: &ClosedLoop, forces: &mut [Vector3<f64>]) -> (usize, usize) {
+    let cmd = sim.controller.last_command();
+    forces.copy_from_slice(&cmd.forces);
+    (cmd.qp_solves, cmd.qp_fallbacks)
+}
