@@ -1244,6 +1244,7 @@ impl IpmSolver {
     fn iterate(&mut self, qp: &OcpQp) -> QpStatus {
         let set = self.settings.clone();
         if !self.initialize(qp) || !self.finite() {
+            if std::env::var_os("LOCO_DBG").is_some() { eprintln!("IPMDBG site 1"); }
             return QpStatus::NumericalError;
         }
         let degree = self.degree() as f64;
@@ -1268,6 +1269,7 @@ impl IpmSolver {
                 );
             }
             if !(r.primal.is_finite() && r.dual.is_finite() && r.gap.is_finite()) {
+                if std::env::var_os("LOCO_DBG").is_some() { eprintln!("IPMDBG site 2"); }
                 status = QpStatus::NumericalError;
                 break;
             }
@@ -1298,10 +1300,12 @@ impl IpmSolver {
                 if set.verbose {
                     eprintln!("ipm: iterate left the cone interior");
                 }
+                if std::env::var_os("LOCO_DBG").is_some() { eprintln!("IPMDBG site 3"); }
                 status = QpStatus::NumericalError;
                 break;
             }
             if !self.assemble_and_factor(false) {
+                if std::env::var_os("LOCO_DBG").is_some() { eprintln!("IPMDBG site 4"); }
                 status = QpStatus::NumericalError;
                 break;
             }
@@ -1378,6 +1382,7 @@ impl IpmSolver {
                 w.lc.axpy(alpha, &w.dlc, 1.0);
             }
             if !self.finite() {
+                if std::env::var_os("LOCO_DBG").is_some() { eprintln!("IPMDBG site 5"); }
                 status = QpStatus::NumericalError;
                 break;
             }
