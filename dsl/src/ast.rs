@@ -388,6 +388,18 @@ pub struct Task {
     /// Gait name from the robot (default: `stand` if defined, else the first gait).
     pub gait: Option<Spanned<String>>,
     pub planner: PlannerSettings,
+    /// Where the robot's base may go (`None`: anywhere).
+    pub workspace: Option<Workspace>,
+    pub span: Span,
+}
+
+/// The planar box the base position (the base frame's origin, world x and y) must stay in,
+/// in every state of the plan. An axis not mentioned is unbounded; a written range has
+/// positive width.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Workspace {
+    pub x: Option<Interval>,
+    pub y: Option<Interval>,
     pub span: Span,
 }
 

@@ -21,6 +21,8 @@ pub struct IrData {
     pub environment: EnvironmentIr,
     pub start: StartIr,
     pub goal: GoalIr,
+    /// Where the base may go.
+    pub workspace: WorkspaceIr,
     /// Index into [`RobotIr::gaits`] of the gait the task walks with.
     pub gait: usize,
     pub rules: RulesIr,
@@ -327,6 +329,36 @@ pub struct GoalIr {
     pub base_y: Option<[f64; 2]>,
     pub base_yaw: Option<[f64; 2]>,
     pub objects: Vec<ObjectGoalIr>,
+}
+
+/// The box the base position (base frame origin, world x and y, m) stays in; `None`: that
+/// axis is unbounded. Invariant (checked on loading): every given interval is finite with
+/// `lo < hi`, and the start base lies inside.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct WorkspaceIr {
+    pub x: Option<[f64; 2]>,
+    pub y: Option<[f64; 2]>,
+}
+
+impl WorkspaceIr {
+    /// Whether the workspace bounds anything.
+    pub fn is_bounded(&self) -> bool {
+        self.x.is_some() || self.y.is_some()
+    }
+
+    /// Whether the base position `(x, y)` lies inside (bounds inclusive).
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        let inside = |b: Option<[f64; 2]>, v: f64| b.is_none_or(|[lo, hi]| lo <= v && v <= hi);
+        inside(self.x, x) && inside(self.y, y)
+    }
+
+    /// `[lo, hi]` of `range` intersected with axis `axis` (0: x, 1: y); `None` when they do
+    /// not meet.
+    pub fn clip(&self, axis: usize, range: [f64; 2]) -> Option<[f64; 2]> {
+        let b = if axis == 0 { self.x } else { self.y };
+        let [lo, hi] = b.map_or(range, |[lo, hi]| [range[0].max(lo), range[1].min(hi)]);
+        (lo <= hi).then_some([lo, hi])
+    }
 }
 
 /// One object coordinate's goal interval.

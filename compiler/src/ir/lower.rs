@@ -8,7 +8,8 @@
 //! joint-limit and collision-pair names exist; affordances lie on their object's shapes within
 //! [`ON_SURFACE_TOLERANCE`] (prehensile points within [`HANDLE_STANDOFF`], since handles are
 //! often not modelled as shapes); goal intervals have positive width and meet their
-//! coordinate's range; the start posture is within the joint limits, object coordinates within
+//! coordinate's range; the start base lies inside the task's workspace and base goal intervals
+//! meet it; the start posture is within the joint limits, object coordinates within
 //! their ranges, the start contact state is allowed by the rules, and robot, objects and
 //! obstacles do not overlap at the start.
 
@@ -152,6 +153,7 @@ fn build(
             .collect(),
     };
     let goal = lower_goal(&task.goal, problem, &objects, diags);
+    let workspace = lower_workspace(task, diags);
     let gait = gait_index(robot, task, diags)?;
     let posture = robot
         .postures
@@ -207,6 +209,7 @@ fn build(
             state,
         },
         goal,
+        workspace,
         gait,
         rules,
         planner: PlannerIr {
@@ -635,6 +638,69 @@ fn lower_goal(
         base_yaw,
         objects: out,
     }
+}
+
+/// The workspace limits, checked against the start base (error when outside) and each base
+/// goal interval (error when disjoint: no state reaches the goal; warning when it sticks out:
+/// only the part inside is reachable).
+fn lower_workspace(task: &ast::Task, diags: &mut Vec<Diagnostic>) -> WorkspaceIr {
+    let Some(w) = &task.workspace else {
+        return WorkspaceIr::default();
+    };
+    let pair = |i: &Option<ast::Interval>| i.as_ref().map(|i| [i.lo, i.hi]);
+    let ir = WorkspaceIr {
+        x: pair(&w.x),
+        y: pair(&w.y),
+    };
+    let start = [&task.start.base.x, &task.start.base.y];
+    let goal = [&task.goal.base_x, &task.goal.base_y];
+    for (axis, (name, bound)) in [("x", &w.x), ("y", &w.y)].into_iter().enumerate() {
+        let Some(b) = bound else { continue };
+        let s = start[axis];
+        if !b.contains(s.value) {
+            diags.push(
+                Diagnostic::error(
+                    Code::OutOfRange,
+                    s.span,
+                    format!(
+                        "the start base {name} = {:.3} m lies outside the workspace [{:.3}, {:.3}] m",
+                        s.value, b.lo, b.hi
+                    ),
+                )
+                .with_span_label("start outside the workspace")
+                .with_label(b.span, "the workspace range"),
+            );
+        }
+        let Some(g) = goal[axis] else { continue };
+        if g.hi < b.lo || g.lo > b.hi {
+            diags.push(
+                Diagnostic::error(
+                    Code::OutOfRange,
+                    g.span,
+                    format!(
+                        "the goal for base {name} lies outside the workspace [{:.3}, {:.3}] m: no state reaches it",
+                        b.lo, b.hi
+                    ),
+                )
+                .with_span_label("unreachable goal interval")
+                .with_label(b.span, "the workspace range"),
+            );
+        } else if g.lo < b.lo || g.hi > b.hi {
+            diags.push(
+                Diagnostic::warning(
+                    Code::OutOfRange,
+                    g.span,
+                    format!(
+                        "the goal for base {name} extends beyond the workspace [{:.3}, {:.3}] m: only the part inside is reachable",
+                        b.lo, b.hi
+                    ),
+                )
+                .with_span_label("partly outside the workspace")
+                .with_label(b.span, "the workspace range"),
+            );
+        }
+    }
+    ir
 }
 
 fn lower_rules(

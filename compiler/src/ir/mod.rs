@@ -49,6 +49,9 @@ pub enum IrError {
     /// The contact catalog or rule configuration is invalid.
     #[error("invalid rules: {0}")]
     Rules(String),
+    /// The workspace limits are not finite ranges of positive width holding the start base.
+    #[error("invalid workspace: {0}")]
+    Workspace(String),
 }
 
 /// A validated planning problem: [`IrData`] plus the models built from it.
@@ -80,6 +83,7 @@ impl ProblemIr {
             .map_err(|e| IrError::Object(e.to_string()))?;
         let rules = RuleSet::new(data.rules.catalog.clone(), data.rules.config.clone())
             .map_err(|e| IrError::Rules(e.to_string()))?;
+        check_workspace(&data).map_err(IrError::Workspace)?;
         let n = rules.space().n_states();
         if data.start.state >= n {
             return Err(IrError::Rules(format!(
@@ -125,6 +129,25 @@ impl ProblemIr {
     pub fn start_gate(&self) -> GatePositions {
         start::gate_at_start(self)
     }
+}
+
+/// The [`WorkspaceIr`] invariant (lowering reports these as diagnostics; a pack is re-checked).
+fn check_workspace(data: &IrData) -> Result<(), String> {
+    let w = &data.workspace;
+    for (name, b) in [("x", w.x), ("y", w.y)] {
+        if let Some([lo, hi]) = b
+            && !(lo.is_finite() && hi.is_finite() && lo < hi)
+        {
+            return Err(format!(
+                "the {name} range [{lo}, {hi}] is not a finite interval"
+            ));
+        }
+    }
+    let [x, y, _] = data.start.base;
+    if !w.contains(x, y) {
+        return Err(format!("the start base ({x}, {y}) lies outside"));
+    }
+    Ok(())
 }
 
 impl PartialEq for ProblemIr {

@@ -1,5 +1,6 @@
 //! The terms active in every segment OCP of a task, whatever the mode: joint position and
-//! velocity limits, object coordinate range limits and collision avoidance pairs with margins.
+//! velocity limits, workspace limits on the base position, object coordinate range limits and
+//! collision avoidance pairs with margins.
 //!
 //! Collision (what the planner's collision rows impose): every robot link with a collision
 //! shape (mesh shapes are not read) against every obstacle at
@@ -11,15 +12,16 @@
 //! is not imposed in the OCP (the nominal posture keeps the legs apart; the compiler checks
 //! the task's postures and start), nor object–environment contact.
 //!
-//! Workspace limits: the task language has no construct for them beyond the object ranges, so
-//! none are lowered.
+//! Workspace limits: the task's `workspace` block ([`WorkspaceIr`]), box bounds on the base
+//! position (base frame origin, world x and y) at every node; an axis the task does not bound
+//! is free. Each segment structure carries them ([`OcpStructure::workspace`](super::OcpStructure)).
 
 use locoman_model::RobotModel;
 use locoman_model::collision::{Margins, robot_collision};
 use serde::{Deserialize, Serialize};
 
 use super::OcpBuildError;
-use crate::ir::{GeometryIr, IrData};
+use crate::ir::{GeometryIr, IrData, WorkspaceIr};
 
 /// Only pairs closer than this (m) are evaluated in detail.
 pub const ACTIVATION_DISTANCE: f64 = 0.3;
@@ -108,6 +110,8 @@ impl CollisionSpec {
 pub struct AlwaysOn {
     /// `None` when the task turns joint limits off.
     pub joint_limits: Option<JointLimits>,
+    /// Box bounds on the base position (unbounded axes `None`).
+    pub workspace: WorkspaceIr,
     /// Per object coordinate, task order.
     pub object_ranges: Vec<ObjectRange>,
     /// Collision avoidance.
@@ -194,6 +198,7 @@ impl AlwaysOn {
             .collect();
         Ok(AlwaysOn {
             joint_limits,
+            workspace: data.workspace.clone(),
             object_ranges,
             collision: CollisionSpec {
                 robot_links,

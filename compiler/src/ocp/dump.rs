@@ -246,6 +246,16 @@ impl fmt::Display for OcpDump {
             }
             None => writeln!(f, "  joint limits: off (the task disables them)")?,
         }
+        let w = &p.always_on.workspace;
+        let axis = |b: Option<[f64; 2]>| match b {
+            Some([a, b]) => format!("in [{a:.3}, {b:.3}] m"),
+            None => "free".to_string(),
+        };
+        if w.is_bounded() {
+            writeln!(f, "  workspace: base x {}, base y {}", axis(w.x), axis(w.y))?;
+        } else {
+            writeln!(f, "  workspace: unbounded (the task gives none)")?;
+        }
         for r in &p.always_on.object_ranges {
             let o = self.objects.get(r.object).map_or("?", String::as_str);
             match r.range {

@@ -181,6 +181,7 @@ impl OcpProblem {
         s.swing_gain = self.swing_gain;
         s.joint_limits = self.always_on.joint_limits.is_some();
         s.object_target = object_target;
+        s.workspace = self.always_on.workspace.clone();
         s
     }
 }

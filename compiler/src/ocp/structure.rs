@@ -12,7 +12,7 @@
 //! with every event on the grid; stance and swing only on point contacts; object-contact phases
 //! only with an object in the layout, grasps only on wrench end effectors, an establishing phase
 //! right after a free one and a release right after an object contact; an object target per
-//! object coordinate; finite, non-negative weights; friction coefficients `> 0`. That each
+//! object coordinate; finite, non-negative weights; workspace bounds finite with lo < hi; friction coefficients `> 0`. That each
 //! affordance exists and has the phase's kind is checked against the object model when the
 //! solver is built.
 
@@ -20,6 +20,7 @@ use super::layout::LayoutShape;
 use super::phase::{ObjectLoad, Phase, PhaseKind};
 use super::swing::SwingProfile;
 use super::weights::Weights;
+use crate::ir::WorkspaceIr;
 
 /// The integration scheme of each shooting interval.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -77,6 +78,10 @@ pub struct OcpStructure {
     /// without an object). The stage reference interpolates from the initial coordinates.
     #[serde(default)]
     pub object_target: Vec<f64>,
+    /// Workspace limits: box bounds on the base position (world x, y) at every node; an axis
+    /// given as `None` is free.
+    #[serde(default)]
+    pub workspace: WorkspaceIr,
 }
 
 impl OcpStructure {
@@ -102,6 +107,7 @@ impl OcpStructure {
             swing_gain: 10.0,
             joint_limits: true,
             object_target: Vec::new(),
+            workspace: WorkspaceIr::default(),
         }
     }
 
@@ -158,6 +164,15 @@ impl OcpStructure {
                 "horizon {} is not a whole number of steps dt = {}",
                 self.horizon, self.dt
             ));
+        }
+        for (name, b) in [("x", self.workspace.x), ("y", self.workspace.y)] {
+            if let Some([lo, hi]) = b
+                && !(lo.is_finite() && hi.is_finite() && lo < hi)
+            {
+                return bad(format!(
+                    "workspace {name} bounds [{lo}, {hi}] are not a finite interval"
+                ));
+            }
         }
         if self.contacts.len() != layout.n_end_effectors() {
             return bad(format!(

@@ -1,5 +1,5 @@
-//! The `task` block: start state, goal region over the reference space, manipulators, gait and
-//! planner settings.
+//! The `task` block: start state, goal region over the reference space, workspace limits,
+//! manipulators, gait and planner settings.
 
 use super::{ANGLE, LENGTH, param, refs};
 use crate::ast::*;
@@ -48,6 +48,7 @@ pub fn lower(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: 
             }
         }
     };
+    let workspace = r.block(cx, "workspace").map(|wb| workspace(cx, &wb));
     let manipulators = match r.names(cx, "manipulators") {
         Some(list) => {
             let mut out: Vec<Spanned<String>> = Vec::new();
@@ -98,8 +99,53 @@ pub fn lower(cx: &mut Cx<'_>, b: &BlockRef<'_>, robot: Option<&Robot>, objects: 
         manipulators,
         gait,
         planner,
+        workspace,
         span: b.span(),
     }
+}
+
+/// `workspace { x = lo..hi  y = lo..hi }`: each range (a length) must have positive width, and
+/// the block must bound at least one axis. Whether start and goal lie inside is checked by the
+/// compiler (it knows the base pose in SI after lowering every variant).
+fn workspace(cx: &mut Cx<'_>, b: &BlockRef<'_>) -> Workspace {
+    let mut r = b.reader(cx, "`workspace`");
+    let x = workspace_axis(cx, &mut r, "x");
+    let y = workspace_axis(cx, &mut r, "y");
+    let written = r.has("x") || r.has("y");
+    r.finish(cx);
+    if !written {
+        cx.error(
+            Diagnostic::error(
+                Code::Missing,
+                b.block.kind.span,
+                "the workspace bounds nothing",
+            )
+            .with_help("give `x = lo..hi` and/or `y = lo..hi` (world frame, lengths)"),
+        );
+    }
+    Workspace {
+        x,
+        y,
+        span: b.span(),
+    }
+}
+
+/// One axis of the workspace: a length range of positive width.
+fn workspace_axis(cx: &mut Cx<'_>, r: &mut Reader<'_>, key: &'static str) -> Option<Interval> {
+    let i = r.interval(cx, key, LENGTH)?;
+    if i.hi <= i.lo {
+        cx.error(
+            Diagnostic::error(
+                Code::OutOfRange,
+                i.span,
+                format!("the workspace range for `{key}` has zero width"),
+            )
+            .with_span_label("zero width")
+            .with_help("give the range the base may move in, `lo..hi` with lo < hi"),
+        );
+        return None;
+    }
+    Some(i)
 }
 
 fn base_pose(cx: &mut Cx<'_>, b: &BlockRef<'_>) -> BasePose {

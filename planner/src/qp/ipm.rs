@@ -136,6 +136,13 @@ impl Sys {
             y: mk(y),
         }
     }
+    fn is_finite(&self) -> bool {
+        self.z
+            .iter()
+            .chain(&self.p)
+            .chain(&self.y)
+            .all(|v| v.iter().all(|x| x.is_finite()))
+    }
     fn amax(&self) -> f64 {
         self.z
             .iter()
@@ -699,6 +706,10 @@ impl IpmSolver {
             std::mem::swap(&mut self.rhs, &mut self.err);
             self.solve_reg(true);
             std::mem::swap(&mut self.rhs, &mut self.err);
+            if !self.cor.is_finite() {
+                // An overflowing correction cannot be undone once added (∞ − ∞).
+                break;
+            }
             // Tentatively apply the correction; keep it only if it reduces the residual.
             self.dir.add(&self.cor);
             let new = self.kkt_residual(qp);
@@ -1162,15 +1173,30 @@ impl IpmSolver {
     /// [`FACTOR_RETRIES`] times. Iterative refinement works against the unregularised system,
     /// so the larger shift costs refinement steps, not accuracy.
     fn assemble_and_factor(&mut self, identity: bool) -> bool {
-        let mut boost = 1.0;
-        for _ in 0..=FACTOR_RETRIES {
+        self.factor_from(identity, 1.0).is_some()
+    }
+
+    /// [`Self::assemble_and_factor`] starting from regularisation `boost` (× the static
+    /// regularisation); the boost that worked.
+    fn factor_from(&mut self, identity: bool, mut boost: f64) -> Option<f64> {
+        while boost <= FACTOR_REG_GROWTH.powi(FACTOR_RETRIES as i32) {
             self.assemble(identity);
             if self.factor(boost) {
-                return true;
+                return Some(boost);
             }
             boost *= FACTOR_REG_GROWTH;
         }
-        false
+        None
+    }
+
+    /// Whether the search direction (and its slack and multiplier parts) is finite.
+    fn direction_finite(&self) -> bool {
+        self.dir.is_finite()
+            && self.ws.iter().all(|w| {
+                [&w.dso, &w.dlo, &w.dsc, &w.dlc]
+                    .iter()
+                    .all(|v| v.iter().all(|x| x.is_finite()))
+            })
     }
 
     fn factor(&mut self, boost: f64) -> bool {
@@ -1244,7 +1270,6 @@ impl IpmSolver {
     fn iterate(&mut self, qp: &OcpQp) -> QpStatus {
         let set = self.settings.clone();
         if !self.initialize(qp) || !self.finite() {
-            if std::env::var_os("LOCO_DBG").is_some() { eprintln!("IPMDBG site 1"); }
             return QpStatus::NumericalError;
         }
         let degree = self.degree() as f64;
@@ -1269,7 +1294,6 @@ impl IpmSolver {
                 );
             }
             if !(r.primal.is_finite() && r.dual.is_finite() && r.gap.is_finite()) {
-                if std::env::var_os("LOCO_DBG").is_some() { eprintln!("IPMDBG site 2"); }
                 status = QpStatus::NumericalError;
                 break;
             }
@@ -1300,73 +1324,83 @@ impl IpmSolver {
                 if set.verbose {
                     eprintln!("ipm: iterate left the cone interior");
                 }
-                if std::env::var_os("LOCO_DBG").is_some() { eprintln!("IPMDBG site 3"); }
                 status = QpStatus::NumericalError;
                 break;
             }
-            if !self.assemble_and_factor(false) {
-                if std::env::var_os("LOCO_DBG").is_some() { eprintln!("IPMDBG site 4"); }
-                status = QpStatus::NumericalError;
-                break;
-            }
-            // Predictor.
-            for w in self.ws.iter_mut() {
-                for i in 0..w.so.len() {
-                    w.rco[i] = -w.so[i] * w.lo[i];
-                }
-                w.dc.copy_from(&w.nuc);
-                w.dc.neg_mut();
-            }
-            // Newton-system accuracy needed: well below the current residuals.
-            let inexact = 1e-3 * r.primal.min(r.dual).min(r.gap);
-            // The predictor only sets the centring and the second-order term: no refinement.
-            self.solve_newton(qp, f64::INFINITY);
-            let alpha_aff = self.max_step(1.0);
-            let mu = if degree > 0.0 { r.gap / degree } else { 0.0 };
-            let sigma = (1.0 - alpha_aff).clamp(0.0, 1.0).powi(3);
-            // Corrector: r_c = −ν∘ν + σμe − (W⁻¹Δs_a)∘(WΔλ_a).
-            for (k, w) in self.ws.iter_mut().enumerate() {
-                let lay = &self.layout.stages[k];
-                for i in 0..w.so.len() {
-                    w.rco[i] = -w.so[i] * w.lo[i] + sigma * mu - w.dso[i] * w.dlo[i];
-                }
-                for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
-                    let m = lay.cone_offsets[j + 1] - o;
-                    let rg = o..o + m;
-                    let vj = &w.v.as_slice()[rg.clone()];
-                    cones::apply_winv(
-                        w.beta[j],
-                        vj,
-                        &w.dsc.as_slice()[rg.clone()],
-                        &mut w.tmp1.as_mut_slice()[rg.clone()],
-                    );
-                    cones::apply_w(
-                        w.beta[j],
-                        vj,
-                        &w.dlc.as_slice()[rg.clone()],
-                        &mut w.tmp2.as_mut_slice()[rg.clone()],
-                    );
-                    let nuj = &w.nuc.as_slice()[rg.clone()];
-                    let corr = &mut w.corr_c.as_mut_slice()[rg.clone()];
-                    cones::jordan_prod(
-                        &w.tmp1.as_slice()[rg.clone()],
-                        &w.tmp2.as_slice()[rg.clone()],
-                        corr,
-                    );
-                    let nn = &mut w.tmp1.as_mut_slice()[rg.clone()];
-                    cones::jordan_prod(nuj, nuj, nn);
-                    for (a, c) in nn.iter_mut().zip(corr.iter()) {
-                        *a = -*a - c;
+            // A direction that overflows (a factor that is finite but amplifies through the
+            // recursion or refinement) is recomputed with a larger regularisation, as a
+            // factorisation breakdown is (see `assemble_and_factor`).
+            let mut boost = 1.0;
+            let mut ok = false;
+            while let Some(used) = self.factor_from(false, boost) {
+                // Predictor.
+                for w in self.ws.iter_mut() {
+                    for i in 0..w.so.len() {
+                        w.rco[i] = -w.so[i] * w.lo[i];
                     }
-                    nn[0] += sigma * mu;
-                    cones::jordan_div(
-                        nuj,
-                        &w.tmp1.as_slice()[rg.clone()],
-                        &mut w.dc.as_mut_slice()[rg],
-                    );
+                    w.dc.copy_from(&w.nuc);
+                    w.dc.neg_mut();
                 }
+                // Newton-system accuracy needed: well below the current residuals.
+                let inexact = 1e-3 * r.primal.min(r.dual).min(r.gap);
+                // The predictor only sets the centring and the second-order term: no refinement.
+                self.solve_newton(qp, f64::INFINITY);
+                let alpha_aff = self.max_step(1.0);
+                let mu = if degree > 0.0 { r.gap / degree } else { 0.0 };
+                let sigma = (1.0 - alpha_aff).clamp(0.0, 1.0).powi(3);
+                // Corrector: r_c = −ν∘ν + σμe − (W⁻¹Δs_a)∘(WΔλ_a).
+                for (k, w) in self.ws.iter_mut().enumerate() {
+                    let lay = &self.layout.stages[k];
+                    for i in 0..w.so.len() {
+                        w.rco[i] = -w.so[i] * w.lo[i] + sigma * mu - w.dso[i] * w.dlo[i];
+                    }
+                    for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
+                        let m = lay.cone_offsets[j + 1] - o;
+                        let rg = o..o + m;
+                        let vj = &w.v.as_slice()[rg.clone()];
+                        cones::apply_winv(
+                            w.beta[j],
+                            vj,
+                            &w.dsc.as_slice()[rg.clone()],
+                            &mut w.tmp1.as_mut_slice()[rg.clone()],
+                        );
+                        cones::apply_w(
+                            w.beta[j],
+                            vj,
+                            &w.dlc.as_slice()[rg.clone()],
+                            &mut w.tmp2.as_mut_slice()[rg.clone()],
+                        );
+                        let nuj = &w.nuc.as_slice()[rg.clone()];
+                        let corr = &mut w.corr_c.as_mut_slice()[rg.clone()];
+                        cones::jordan_prod(
+                            &w.tmp1.as_slice()[rg.clone()],
+                            &w.tmp2.as_slice()[rg.clone()],
+                            corr,
+                        );
+                        let nn = &mut w.tmp1.as_mut_slice()[rg.clone()];
+                        cones::jordan_prod(nuj, nuj, nn);
+                        for (a, c) in nn.iter_mut().zip(corr.iter()) {
+                            *a = -*a - c;
+                        }
+                        nn[0] += sigma * mu;
+                        cones::jordan_div(
+                            nuj,
+                            &w.tmp1.as_slice()[rg.clone()],
+                            &mut w.dc.as_mut_slice()[rg],
+                        );
+                    }
+                }
+                self.solve_newton(qp, inexact);
+                if self.direction_finite() {
+                    ok = true;
+                    break;
+                }
+                boost = used * FACTOR_REG_GROWTH;
             }
-            self.solve_newton(qp, inexact);
+            if !ok {
+                status = QpStatus::NumericalError;
+                break;
+            }
             if self.unbounded_direction(qp, r.scale_d) {
                 status = QpStatus::DualInfeasible;
                 break;
@@ -1382,7 +1416,6 @@ impl IpmSolver {
                 w.lc.axpy(alpha, &w.dlc, 1.0);
             }
             if !self.finite() {
-                if std::env::var_os("LOCO_DBG").is_some() { eprintln!("IPMDBG site 5"); }
                 status = QpStatus::NumericalError;
                 break;
             }

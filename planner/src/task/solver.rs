@@ -577,9 +577,6 @@ impl ModeSolver for OcpModeSolver {
             // the solver's default guess decides then.
             result = solver.solve(&x0, None).map_err(failed)?;
         }
-        if std::env::var_os("LOCO_DBG").is_some() {
-            eprintln!("DBG {:?} {:?}", result.status, result.message);
-        }
         if result.status != SqpStatus::Converged {
             return Err(SegmentFailure::new(format!(
                 "segment OCP did not converge ({:?})",

@@ -12,7 +12,9 @@ use std::time::Duration;
 
 use super::check::render;
 use super::plan::fail;
+use crate::panel::{Panel, PanelHandle, Tee};
 use crate::viz::{Target, Viewer};
+use crate::watch::run::run_steered;
 use crate::watch::{Observer, Report, WatchOptions, run};
 
 #[derive(Debug, Args)]
@@ -49,6 +51,9 @@ pub struct WatchArgs {
     /// Quiet time after the last change before recompiling, ms.
     #[arg(long, default_value_t = 20)]
     pub debounce_ms: u64,
+    /// Serve the browser panel on ADDR, e.g. 127.0.0.1:8080 (docs/panel-protocol.md).
+    #[arg(long, value_name = "ADDR")]
+    pub panel: Option<std::net::SocketAddr>,
 }
 
 /// Prints reports on stderr: one `watch:` line per event, diagnostics rendered by miette.
@@ -122,6 +127,7 @@ impl Observer for Terminal {
                 eprintln!("watch: the problem is unchanged; plan #{planned} stays")
             }
             Report::Planning { id } => eprintln!("watch: planning #{id}"),
+            Report::Progress { .. } => {}
             Report::Cancelled { id } => eprintln!("watch: cancelling #{id} (the task changed)"),
             Report::Dropped { id } => eprintln!("watch: #{id} stopped"),
             Report::Planned { id, outcome } => match outcome {
@@ -170,7 +176,25 @@ pub fn run_command(args: WatchArgs) -> ExitCode {
         plan: true,
     };
     let stop = AtomicBool::new(false);
-    match run(&options, viewer, &mut Terminal, &stop) {
+    let result = match args.panel {
+        None => run(&options, viewer, &mut Terminal, &stop),
+        Some(addr) => {
+            let rerun_url = viewer
+                .as_ref()
+                .and_then(|v| v.web_url())
+                .map(|u| u.to_string());
+            let panel = match Panel::start(addr, &options.file, options.variant.clone(), rerun_url)
+            {
+                Ok(p) => PanelHandle::new(p),
+                Err(e) => return fail(2, e),
+            };
+            eprintln!("watch: panel at {}", panel.url());
+            let (mut observer, mut steering) = (panel.clone(), panel);
+            let mut both = Tee(&mut Terminal, &mut observer);
+            run_steered(&options, viewer, &mut both, &stop, Some(&mut steering))
+        }
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(2, e),
     }

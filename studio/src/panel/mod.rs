@@ -368,6 +368,7 @@ impl Observer for Panel {
                 self.last_progress = None;
                 self.status(State::Planning, Some(id), format!("planning #{id}"))
             }
+            Report::Progress { id, progress } => self.progress(id, progress),
             Report::Cancelled { id } => {
                 self.status(State::Cancelled, Some(id), format!("cancelling #{id}"))
             }
@@ -424,5 +425,15 @@ impl Steering for PanelHandle {
 
     fn overlay(&mut self, file: &Path) -> Option<String> {
         self.0.borrow_mut().overlay(file)
+    }
+}
+
+/// Reports to two observers (the terminal and the panel).
+pub struct Tee<'a>(pub &'a mut dyn Observer, pub &'a mut dyn Observer);
+
+impl Observer for Tee<'_> {
+    fn report(&mut self, report: Report<'_>) {
+        self.0.report(report);
+        self.1.report(report);
     }
 }

@@ -14,10 +14,12 @@ use std::sync::mpsc::{self, RecvTimeoutError, Sender};
 use std::time::{Duration, Instant};
 
 use super::fswatch::{DirWatcher, relevant};
-use super::loader::{Compilation, compile};
+use super::loader::Compilation;
 use super::session::{Action, Session};
 use crate::viz::progress::{Level, log_diagnostics, log_message, log_progress};
 use crate::viz::{Viewer, plan as vplan, scene};
+// The browser panel's hook (issue 8): commands polled each turn, overridden task text.
+use crate::panel::steer::{Steer, Steering, compile_overlaid};
 
 /// What to watch and how to plan.
 #[derive(Clone, Debug)]
@@ -38,7 +40,7 @@ pub struct WatchOptions {
 }
 
 /// What happened, for the terminal or a probe.
-#[derive(Debug)]
+#[derive(Clone, Copy, Debug)]
 pub enum Report<'a> {
     /// The directories watched changed.
     Watching {
@@ -54,6 +56,8 @@ pub enum Report<'a> {
     Unchanged { planned: u64 },
     /// Planning run `id` started.
     Planning { id: u64 },
+    /// Planner progress of run `id`.
+    Progress { id: u64, progress: &'a Progress },
     /// Run `id` was asked to stop (the task changed).
     Cancelled { id: u64 },
     /// Run `id` returned after being cancelled.
@@ -321,6 +325,18 @@ pub fn run(
     observer: &mut dyn Observer,
     stop: &AtomicBool,
 ) -> Result<(), String> {
+    run_steered(opts, viewer, observer, stop, None)
+}
+
+/// [`run`], steered by a controller (the browser panel, `crate::panel`): its commands are
+/// polled every turn, and it may stand in for the task file's text (its overrides).
+pub fn run_steered(
+    opts: &WatchOptions,
+    viewer: Option<Viewer>,
+    observer: &mut dyn Observer,
+    stop: &AtomicBool,
+    mut steering: Option<&mut dyn Steering>,
+) -> Result<(), String> {
     let file =
         std::path::absolute(&opts.file).map_err(|e| format!("`{}`: {e}", opts.file.display()))?;
     let (tx, rx) = mpsc::channel::<Event>();
@@ -351,10 +367,31 @@ pub fn run(
     let mut session: Session<ProblemIr> = Session::new(opts.debounce);
     let mut dependencies: BTreeSet<PathBuf> = BTreeSet::new();
     let mut compile_now = true;
+    let mut variant = opts.variant.clone();
     while !stop.load(Ordering::Relaxed) {
+        if let Some(s) = steering.as_deref_mut() {
+            for cmd in s.poll() {
+                match cmd {
+                    Steer::Recompile { variant: v } => {
+                        variant = v;
+                        compile_now = true;
+                    }
+                    Steer::Replan => {
+                        session.forget_latest();
+                        compile_now = true;
+                    }
+                    Steer::Cancel => {
+                        if let Some((_, t)) = &lp.cancel {
+                            t.cancel();
+                        }
+                    }
+                }
+            }
+        }
         if compile_now {
             compile_now = false;
-            let c = compile(&file, opts.variant.as_deref());
+            let overlay = steering.as_deref_mut().and_then(|s| s.overlay(&file));
+            let c = compile_overlaid(&file, variant.as_deref(), overlay.as_deref());
             if c.dependencies != dependencies || watcher.watched().is_empty() {
                 dependencies = c.dependencies.clone();
                 for p in watcher.update(&dependencies) {
@@ -393,6 +430,7 @@ pub fn run(
             }
             Ok(Event::Fs(Err(e))) => lp.problem(&format!("file watching: {e}")),
             Ok(Event::Progress(id, p)) => {
+                lp.observer.report(Report::Progress { id, progress: &p });
                 if let Some(l) = lp.log.as_ref().filter(|l| l.id == id) {
                     let r = log_progress(&l.rec, &p);
                     lp.viewer_result(r);

@@ -91,6 +91,12 @@ impl<P: Clone + PartialEq> Session<P> {
         self.shown
     }
 
+    /// Forgets the problem planned last, so the next compilation plans even when it is
+    /// unchanged (a replan on request).
+    pub fn forget_latest(&mut self) {
+        self.latest = None;
+    }
+
     /// A compilation finished: `Some(problem)` when the task compiled, `None` on errors.
     pub fn compiled(&mut self, problem: Option<P>) -> Vec<Action<P>> {
         let Some(problem) = problem else {
