@@ -45,6 +45,7 @@ fn standing_still_carries_the_weight() {
         );
     }
     assert_physical(&model, s.dt, &p);
+    assert_grounded(&p);
     // Standing still: the base does not drift.
     let xn = r.trajectory.x.last().unwrap();
     assert!(

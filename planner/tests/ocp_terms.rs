@@ -140,6 +140,59 @@ fn stance_displacement_matches_finite_differences() {
     }
 }
 
+/// The touchdown row `p_z(F(x, u)) − h` against finite differences through a fresh
+/// Runge–Kutta interval.
+#[test]
+fn touchdown_matches_finite_differences() {
+    let model = locobot();
+    let (x, u) = generic_point(&model);
+    let nx = x.len();
+    let dt = 0.05;
+    let n_ee = model.layout().n_ee();
+    let h_ground = 0.03;
+    let eval = |x: &DVector<f64>, u: &DVector<f64>, deriv: Derivatives| {
+        let mut ws = model.workspace();
+        let mut sh = Shooting::new(&model);
+        sh.step(&model, &mut ws, Scheme::Rk2, x, u, dt, deriv)
+            .unwrap();
+        let mut pn = vec![nalgebra::Vector3::zeros(); n_ee];
+        let mut jn = vec![DMatrix::zeros(3, nx); n_ee];
+        model.end_effector_positions(&mut ws, sh.x_next.as_slice(), &mut pn, Some(&mut jn));
+        let mut v = vec![0.0; 1];
+        let (mut jx, mut ju) = (DMatrix::zeros(1, nx), DMatrix::zeros(1, u.len()));
+        let jac = Some((jx.as_view_mut(), ju.as_view_mut()));
+        swing::touchdown(pn[2].z, h_ground, &jn[2], &sh.a, &sh.b, &mut v, jac);
+        assert_eq!(v[0], pn[2].z - h_ground);
+        (DVector::from_vec(v), jx, ju)
+    };
+    let (_, jx, ju) = eval(&x, &u, Derivatives::First);
+    assert!(
+        jx.amax() > 0.0 && ju.amax() > 0.0,
+        "the row depends on x and u"
+    );
+    let h = 1e-6;
+    for (z, j, is_x) in [(&x, &jx, true), (&u, &ju, false)] {
+        for c in 0..z.len() {
+            let (mut p, mut m) = (z.clone(), z.clone());
+            p[c] += h;
+            m[c] -= h;
+            let (vp, vm) = if is_x {
+                (
+                    eval(&p, &u, Derivatives::None).0,
+                    eval(&m, &u, Derivatives::None).0,
+                )
+            } else {
+                (
+                    eval(&x, &p, Derivatives::None).0,
+                    eval(&x, &m, Derivatives::None).0,
+                )
+            };
+            let err = ((vp - vm) / (2.0 * h) - j.column(c)).amax();
+            assert!(err <= 1e-5 * j.amax().max(1.0), "column {c}: error {err:e}");
+        }
+    }
+}
+
 #[test]
 fn swing_height_matches_finite_differences() {
     let model = locobot();

@@ -35,6 +35,7 @@ fn trot_one_metre_over_three_segments() {
         let p = check_physics(&model, &s, &r);
         eprintln!("segment {i}: {} iterations, {p:?}", r.iterations);
         assert_physical(&model, s.dt, &p);
+        assert_grounded(&p);
         assert!(p.max_swing_height >= 0.05, "the swing feet lift: {p:?}");
         x = r.trajectory.x.last().unwrap().clone();
     }

@@ -3,7 +3,7 @@
 //! bilevel search over the real segment OCP, assembled into a plan. Checks: the plan
 //! validates and survives a JSON round trip, it ends in the goal, it is the same for the same
 //! seed, and every segment passes the physical checks of the OCP issue (re-integrated
-//! defects, Newton–Euler, cones, still stance feet, zero swing force, joint limits) with the
+//! defects, Newton–Euler, cones, still stance feet on the ground, zero swing force, joint limits) with the
 //! feet carrying the robot's weight.
 
 #[path = "ocp_common/mod.rs"]
@@ -156,6 +156,22 @@ fn locobot_walks_one_metre_through_search_and_ocp() {
             .any(|s| s.end_effectors[0].contact == "none"),
         "the feet lift"
     );
+    // Feet carrying force are on the (flat) ground: every stance sample within 1 mm of the
+    // median stance height.
+    let mut heights: Vec<f64> = plan
+        .samples
+        .iter()
+        .flat_map(|s| s.end_effectors.iter())
+        .filter(|e| e.contact == "ground")
+        .map(|e| e.position[2])
+        .collect();
+    heights.sort_by(f64::total_cmp);
+    let ground = heights[heights.len() / 2];
+    let (lo, hi) = (heights[0], heights[heights.len() - 1]);
+    assert!(
+        ground - lo <= 1e-3 && hi - ground <= 1e-3,
+        "stance feet on the ground at {ground} m: {lo}..{hi} m"
+    );
 
     // Same seed, same plan, also on one thread instead of the global pool.
     let options = PlanOptions {
@@ -211,6 +227,7 @@ fn every_segment_of_the_walk_is_physically_consistent() {
             x0[6], x1[6], edge.reference.base[0], x0[7], x1[7], seg.result.iterations
         );
         ocp_common::assert_physical(model, seg.structure.dt, &p);
+        ocp_common::assert_grounded(&p);
         assert!(p.max_swing_height >= 0.05, "swing feet lift off: {p:?}");
         // The feet carry the weight: over the segment the mean vertical stance force is the
         // weight (to the momentum change), and only stance feet push.

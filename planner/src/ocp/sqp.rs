@@ -34,7 +34,7 @@ use super::structure::{OcpStructure, PhaseKind, Se2};
 use super::terms::collision::CollisionTerms;
 use super::terms::object_contact::{self, AffordanceFrame};
 use super::terms::swing::Swing;
-use super::terms::{TermKind, friction_cone, grasp, joint_limits, stance, swing};
+use super::terms::{TermKind, friction_cone, grasp, joint_limits, stance, swing, workspace};
 use super::{OcpError, euler};
 use crate::qp::{IpmSolver, OcpQp, QpStatus, StageDims};
 use locoman_model::object::{AffordanceKind, ObjectKind};
@@ -117,6 +117,9 @@ pub struct SegmentSolver<'m> {
     vel_limits: Vec<(f64, f64)>,
     x_bounded: Vec<usize>,
     u_bounded: Vec<usize>,
+    /// Workspace limits on the base x, y and the axes that have them (bound rows first).
+    base_limits: [(f64, f64); 2],
+    base_bounded: Vec<usize>,
     qp: OcpQp,
     ipm: IpmSolver,
     ws: ModelWorkspace,
@@ -219,7 +222,17 @@ impl<'m> SegmentSolver<'m> {
                             liftoff_height,
                             touchdown_height,
                         };
-                        push_aff(TermKind::SwingHeight, 0, 1, Some(sw));
+                        // The node before the touchdown lands the foot exactly
+                        // (`swing::touchdown`) instead of tracking the profile's velocity. The
+                        // phase is clipped to the horizon, so the touchdown is the swing's
+                        // `end`: a swing running past the horizon keeps tracking its profile.
+                        let lands = (end - structure.time(k + 1)).abs() < 0.5 * structure.dt;
+                        let kind = if lands {
+                            TermKind::Touchdown
+                        } else {
+                            TermKind::SwingHeight
+                        };
+                        push_aff(kind, 0, 1, Some(sw));
                         ground = ground.min(liftoff_height.min(touchdown_height));
                     }
                     PhaseKind::Free => zero.push((lay.wrench(e), lay.contacts[e].dim())),
@@ -315,6 +328,14 @@ impl<'m> SegmentSolver<'m> {
         let u_bounded: Vec<usize> = (0..lay.nj)
             .filter(|&j| vel_limits[j].0.is_finite() || vel_limits[j].1.is_finite())
             .collect();
+        let base_limits = workspace::base_limits(&structure.workspace);
+        let base_bounded = workspace::bounded_axes(&base_limits);
+        // State indices with box bounds: the base position axes, then joints and objects.
+        let x_rows: Vec<usize> = base_bounded
+            .iter()
+            .map(|a| Layout::BASE_POS + a)
+            .chain(x_bounded.iter().map(|j| Layout::JOINTS + j))
+            .collect();
         let mut dims = Vec::with_capacity(n + 1);
         for (k, p) in plans.iter().enumerate() {
             let pos = |i: usize| {
@@ -328,11 +349,7 @@ impl<'m> SegmentSolver<'m> {
                 nu: p.active.len(),
                 n_eq: p.n_eq,
                 n_ineq: p.n_ineq + if k > 0 { n_col } else { 0 },
-                x_bounded: if k == 0 {
-                    Vec::new()
-                } else {
-                    x_bounded.iter().map(|j| Layout::JOINTS + j).collect()
-                },
+                x_bounded: if k == 0 { Vec::new() } else { x_rows.clone() },
                 u_bounded: u_bounded
                     .iter()
                     .map(|j| pos(lay.joint_velocities() + j))
@@ -346,7 +363,7 @@ impl<'m> SegmentSolver<'m> {
             nu: 0,
             n_eq: 0,
             n_ineq: n_col,
-            x_bounded: x_bounded.iter().map(|j| Layout::JOINTS + j).collect(),
+            x_bounded: x_rows,
             u_bounded: Vec::new(),
             cones: Vec::new(),
         });
@@ -366,6 +383,8 @@ impl<'m> SegmentSolver<'m> {
             vel_limits,
             x_bounded,
             u_bounded,
+            base_limits,
+            base_bounded,
             qp,
             ipm,
             ws: model.workspace(),
@@ -862,6 +881,21 @@ impl<'m> SegmentSolver<'m> {
                             Some((jx, ju)),
                         );
                     }
+                    TermKind::Touchdown => {
+                        let sw = item
+                            .swing
+                            .as_ref()
+                            .expect("touchdown rows carry their swing");
+                        swing::touchdown(
+                            self.next_pos[item.ee][2],
+                            sw.touchdown_height,
+                            &self.next_jac[item.ee],
+                            &self.shoot.a,
+                            &self.shoot.b,
+                            value,
+                            Some((jx, ju)),
+                        );
+                    }
                     TermKind::ContactSticking => {
                         let e = item.ee;
                         let (r0, j0) =
@@ -1025,11 +1059,18 @@ impl<'m> SegmentSolver<'m> {
         let lay = self.model.layout();
         let st = &mut self.qp.stages[k];
         if k > 0 {
+            let nb = self.base_bounded.len();
+            for (i, &a) in self.base_bounded.iter().enumerate() {
+                let (lo, hi) = self.base_limits[a];
+                let v = x[Layout::BASE_POS + a];
+                st.x_bounds.lb[i] = lo - v;
+                st.x_bounds.ub[i] = hi - v;
+            }
             for (i, &j) in self.x_bounded.iter().enumerate() {
                 let (lo, hi) = self.pos_limits[j];
                 let v = x[Layout::JOINTS + j];
-                st.x_bounds.lb[i] = lo - v;
-                st.x_bounds.ub[i] = hi - v;
+                st.x_bounds.lb[nb + i] = lo - v;
+                st.x_bounds.ub[nb + i] = hi - v;
             }
         }
         if let Some(u) = u {
@@ -1099,6 +1140,13 @@ impl<'m> SegmentSolver<'m> {
                         let sw = item.swing.as_ref().expect("swing rows carry their swing");
                         let (prof, gain) = (&self.structure.swing, self.structure.swing_gain);
                         swing::swing_height(ev, item.ee, plan.t, sw, prof, gain, value, None);
+                    }
+                    TermKind::Touchdown => {
+                        let sw = item
+                            .swing
+                            .as_ref()
+                            .expect("touchdown rows carry their swing");
+                        value[0] = self.next_pos[item.ee][2] - sw.touchdown_height;
                     }
                     TermKind::ContactSticking => {
                         let e = item.ee;
@@ -1268,7 +1316,7 @@ impl SegmentSolver<'_> {
         Ok(())
     }
 
-    /// Joint position and object range violations of a node state.
+    /// Joint position, object range and workspace violations of a node state.
     fn note_position_limits(
         &self,
         x: &DVector<f64>,
@@ -1280,7 +1328,13 @@ impl SegmentSolver<'_> {
         let q = &x.as_slice()[Layout::JOINTS..];
         let vj = joint_limits::violation(&q[..nj], &self.pos_limits[..nj]);
         let vo = joint_limits::violation(&q[nj..], &self.pos_limits[nj..]);
-        for (kind, v) in [(TermKind::JointPosition, vj), (TermKind::ObjectRange, vo)] {
+        let base = &x.as_slice()[Layout::BASE_POS..Layout::BASE_POS + 2];
+        let vw = joint_limits::violation(base, &self.base_limits);
+        for (kind, v) in [
+            (TermKind::JointPosition, vj),
+            (TermKind::ObjectRange, vo),
+            (TermKind::Workspace, vw),
+        ] {
             *g2 += dt * v * v;
             let i = kind_index(kind);
             max[i] = max[i].max(v);

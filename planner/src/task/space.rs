@@ -3,7 +3,8 @@
 //! Choices (the paper gives no numbers for them), each a named constant below:
 //! - base bounds: the box around every place the task mentions — the start base, the goal
 //!   intervals, obstacles, objects and their affordances — grown by [`BASE_MARGIN`] on each
-//!   side; yaw spans [−π, π];
+//!   side, then intersected with the task's workspace where it gives one (the start lies in
+//!   both, so the intersection is never empty); yaw spans [−π, π];
 //! - the largest base speed comes from the gait: a stride of [`STRIDE_PER_LEG_LENGTH`] leg
 //!   lengths per gait cycle (leg length = limb root to foot at the start posture, plus the foot
 //!   radius), capped at [`MAX_BASE_SPEED`]; the yaw rate is that speed over the largest planar
@@ -11,7 +12,8 @@
 //!   its support (as does a gait whose swing rounds to no grid step): [`STANDING_SPEED`] and
 //!   [`STANDING_YAW_RATE`];
 //! - object coordinates: an articulated joint's range; a planar body's x and y range over the
-//!   base bounds and its yaw over [−π, π]. Rates: [`REVOLUTE_RATE`], [`PRISMATIC_RATE`],
+//!   task's box (before the workspace: the body may be pushed beyond where the base may go)
+//!   and its yaw over [−π, π]. Rates: [`REVOLUTE_RATE`], [`PRISMATIC_RATE`],
 //!   [`PLANAR_RATE`], [`PLANAR_YAW_RATE`]. Every contact on an object drives each of its
 //!   coordinates.
 
@@ -137,7 +139,13 @@ pub fn reference_space(ir: &ProblemIr) -> ReferenceSpace {
         let hi = pts.iter().map(|p| p[i]).fold(f64::NEG_INFINITY, f64::max);
         [lo - BASE_MARGIN, hi + BASE_MARGIN]
     };
-    let base_bounds = [bound(0), bound(1), [-PI, PI]];
+    let task_box = [bound(0), bound(1)];
+    let ws = &data.workspace;
+    let base_bounds = [
+        ws.clip(0, task_box[0]).unwrap_or(task_box[0]),
+        ws.clip(1, task_box[1]).unwrap_or(task_box[1]),
+        [-PI, PI],
+    ];
     let (max_base_speed, max_yaw_rate) = base_speed_limits(ir);
     let mut object_bounds = Vec::new();
     let mut max_object_rates = Vec::new();
@@ -155,8 +163,8 @@ pub fn reference_space(ir: &ProblemIr) -> ReferenceSpace {
             .enumerate()
         {
             let b = range.unwrap_or(match j {
-                0 => base_bounds[0],
-                1 => base_bounds[1],
+                0 => task_box[0],
+                1 => task_box[1],
                 _ => [-PI, PI],
             });
             object_bounds.push(b);
@@ -183,7 +191,8 @@ pub fn object_coordinate_index(data: &IrData, object: usize, coordinate: usize) 
         + coordinate
 }
 
-/// The goal region of a problem: the IR's intervals, free where the task says nothing.
+/// The goal region of a problem: the IR's intervals (base ones clipped to the workspace),
+/// free where the task says nothing.
 pub fn goal_region(ir: &ProblemIr) -> GoalRegion {
     let data = ir.data();
     let n: usize = data.objects.iter().map(|o| o.coordinates().len()).sum();
@@ -191,8 +200,16 @@ pub fn goal_region(ir: &ProblemIr) -> GoalRegion {
     for g in &data.goal.objects {
         objects[object_coordinate_index(data, g.object, g.coordinate)] = Some(g.range);
     }
+    // Only the part of a base goal inside the workspace is reachable (the compiler refuses a
+    // goal wholly outside it).
+    let ws = &data.workspace;
+    let clip = |axis: usize, g: Option<[f64; 2]>| g.map(|g| ws.clip(axis, g).unwrap_or(g));
     GoalRegion {
-        base: [data.goal.base_x, data.goal.base_y, data.goal.base_yaw],
+        base: [
+            clip(0, data.goal.base_x),
+            clip(1, data.goal.base_y),
+            data.goal.base_yaw,
+        ],
         objects,
     }
 }

@@ -311,6 +311,9 @@ pub struct Physics {
     pub min_normal_force: f64,
     pub max_swing_force: f64,
     pub max_stance_speed: f64,
+    /// `|p_z − ground height|` of stance feet at the nodes of their stance phases, m
+    /// (see [`assert_grounded`]).
+    pub max_stance_height_error: f64,
     pub max_joint_limit_violation: f64,
     pub max_swing_height: f64,
     /// `|M_o Δv_o/dt − mean(τ_passive + Σ J_pᵀ w)|` with the independent rate (Heun).
@@ -330,7 +333,7 @@ pub struct Physics {
 ///   [`independent_rate`]; `m Δh̄ / dt` against the mean contact wrench plus gravity, and the
 ///   base/joint steps against the independently recovered base twist;
 /// - cones and unilaterality on the stance forces; zero wrench in swing and free phases;
-/// - stance-foot speed from locoman-model foot positions at consecutive nodes;
+/// - stance-foot speed and height from locoman-model foot positions at consecutive nodes;
 /// - joint limits at every node.
 pub fn check_physics(model: &CentroidalModel, s: &OcpStructure, r: &SegmentResult) -> Physics {
     let tr = &r.trajectory;
@@ -399,7 +402,11 @@ pub fn check_physics(model: &CentroidalModel, s: &OcpStructure, r: &SegmentResul
             let o = lay.wrench(e);
             let f = Vector3::new(u[o], u[o + 1], u[o + 2]);
             match s.phase(e, k).kind {
-                PhaseKind::Stance { mu, .. } => {
+                PhaseKind::Stance { mu, ground_height } => {
+                    for kn in [k, k + 1] {
+                        let dz = (kin[kn].1[e].z - ground_height).abs();
+                        p.max_stance_height_error = p.max_stance_height_error.max(dz);
+                    }
                     p.max_cone_violation = p.max_cone_violation.max(f.x.hypot(f.y) - mu * f.z);
                     p.min_normal_force = p.min_normal_force.min(f.z);
                     let v = (kin[k + 1].1[e] - kin[k].1[e]).norm() / s.dt;
@@ -484,6 +491,15 @@ pub fn assert_physical(model: &CentroidalModel, dt: f64, p: &Physics) {
     assert!(p.max_swing_force <= 1e-9, "zero wrench off contact: {p:?}");
     assert!(p.max_stance_speed <= 1e-3, "stance feet still: {p:?}");
     assert!(p.max_joint_limit_violation <= 1e-9, "joint limits: {p:?}");
+}
+
+/// Feet carrying force are on the ground: every stance foot within 1 mm of its ground
+/// height (the touchdown row lands swings exactly; a segment's start state must be grounded).
+pub fn assert_grounded(p: &Physics) {
+    assert!(
+        p.max_stance_height_error <= 1e-3,
+        "stance feet on the ground: {p:?}"
+    );
 }
 
 /// The object-contact bounds of issue 5 on a converged pushing segment: the object's

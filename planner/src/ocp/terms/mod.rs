@@ -12,6 +12,7 @@ pub mod joint_limits;
 pub mod object_contact;
 pub mod stance;
 pub mod swing;
+pub mod workspace;
 
 use nalgebra::DMatrixViewMut;
 
@@ -31,6 +32,8 @@ pub enum TermKind {
     ZeroWrench,
     /// Swing-height velocity tracking.
     SwingHeight,
+    /// Touchdown: a swing foot lands exactly at the ground height.
+    Touchdown,
     /// Joint position limits.
     JointPosition,
     /// Joint velocity limits.
@@ -47,6 +50,8 @@ pub enum TermKind {
     ReleaseClearance,
     /// Object coordinate range limits.
     ObjectRange,
+    /// Workspace limits on the base position.
+    Workspace,
     /// Relative rotation of a grasp over each interval.
     GraspRotation,
     /// Gripper–grasp-frame alignment when a grasp is established.
@@ -59,12 +64,13 @@ pub enum TermKind {
 
 impl TermKind {
     /// Every kind, in reporting order.
-    pub const ALL: [TermKind; 17] = [
+    pub const ALL: [TermKind; 19] = [
         TermKind::Dynamics,
         TermKind::StanceVelocity,
         TermKind::FrictionCone,
         TermKind::ZeroWrench,
         TermKind::SwingHeight,
+        TermKind::Touchdown,
         TermKind::JointPosition,
         TermKind::JointVelocity,
         TermKind::ContactSticking,
@@ -73,6 +79,7 @@ impl TermKind {
         TermKind::SurfaceBounds,
         TermKind::ReleaseClearance,
         TermKind::ObjectRange,
+        TermKind::Workspace,
         TermKind::GraspRotation,
         TermKind::GraspOrientation,
         TermKind::WrenchLimits,
@@ -87,6 +94,7 @@ impl TermKind {
             TermKind::FrictionCone => "friction_cone",
             TermKind::ZeroWrench => "zero_wrench",
             TermKind::SwingHeight => "swing_height",
+            TermKind::Touchdown => "touchdown",
             TermKind::JointPosition => "joint_position",
             TermKind::JointVelocity => "joint_velocity",
             TermKind::ContactSticking => "contact_sticking",
@@ -95,6 +103,7 @@ impl TermKind {
             TermKind::SurfaceBounds => "surface_bounds",
             TermKind::ReleaseClearance => "release_clearance",
             TermKind::ObjectRange => "object_range",
+            TermKind::Workspace => "workspace",
             TermKind::GraspRotation => "grasp_rotation",
             TermKind::GraspOrientation => "grasp_orientation",
             TermKind::WrenchLimits => "wrench_limits",

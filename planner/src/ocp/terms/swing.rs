@@ -3,6 +3,13 @@
 //! - Zero wrench: `w_e = 0` (3 rows for a foot, 6 for a wrench contact), linear in `u`.
 //! - Swing height: `g = v_z − ż_ref(t) − k (z_ref(t) − p_z) = 0` (1 row), the normal velocity
 //!   tracking of formulation.md §2 with the profile of [`SwingProfile`]; `x`, `y` stay free.
+//! - Touchdown: `g = p_z(F(x_k, u_k)) − h_touchdown = 0` (1 row) at the last node of a swing,
+//!   in place of its swing-height row. Velocity-level tracking only drifts towards the profile
+//!   (and its node velocity is not the interval's motion), so without this row a foot could
+//!   start carrying force centimetres above or below the ground; the stance rows then hold it
+//!   there. On the successor state, the row stays a function of `(x_k, u_k)` (stage-wise, like
+//!   the stance rows), lands feet also at the horizon's end, and is not dependent on the
+//!   following stance rows (which constrain the displacement after touchdown).
 
 use super::JacobianRows;
 use crate::ocp::centroidal::NodeEval;
@@ -64,5 +71,25 @@ pub fn swing_height(
         let row = ev.ee_vel_x[e].row(2) + ev.ee_pos_x[e].row(2) * gain;
         jx.row_mut(0).copy_from(&row);
         ju.row_mut(0).copy_from(&ev.ee_vel_u[e].row(2));
+    }
+}
+
+/// Value (and Jacobians through the interval sensitivities `A = ∂F/∂x`, `B = ∂F/∂u`) of the
+/// touchdown row: the height of the foot at the successor state `F(x_k, u_k)` above
+/// `touchdown_height`. `jac_next` is `∂p/∂x` at the successor (3 × nx).
+pub fn touchdown(
+    p_next_z: f64,
+    touchdown_height: f64,
+    jac_next: &nalgebra::DMatrix<f64>,
+    a: &nalgebra::DMatrix<f64>,
+    b: &nalgebra::DMatrix<f64>,
+    value: &mut [f64],
+    jac: Option<JacobianRows<'_>>,
+) {
+    value[0] = p_next_z - touchdown_height;
+    if let Some((mut jx, mut ju)) = jac {
+        let row = jac_next.row(2);
+        jx.row_mut(0).copy_from(&(row * a));
+        ju.row_mut(0).copy_from(&(row * b));
     }
 }
