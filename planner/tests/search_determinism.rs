@@ -112,3 +112,66 @@ fn different_seeds_grow_different_trees() {
         fingerprint(&run(&world, 2, 1))
     );
 }
+
+/// The tree as the progress reports carry it: every node's id, parent, contacts, g and
+/// reference point (floats as bits), in report order, with the report it came in.
+fn reported_tree(world: &PlanarTestModel, seed: u64, threads: usize) -> (Vec<String>, usize) {
+    let settings = SearchSettings {
+        seed,
+        threads,
+        stop: StopRule::Budget,
+        max_extensions: 120,
+        ..SearchSettings::default()
+    };
+    let mut out = Vec::new();
+    let mut report = 0usize;
+    let result = Planner::new(world.problem(), world, settings)
+        .unwrap()
+        .run(SearchControl::new().with_progress(|p| {
+            report += 1;
+            for n in &p.new_nodes {
+                let bits: Vec<u64> = n
+                    .point
+                    .base
+                    .iter()
+                    .chain(&n.point.objects)
+                    .map(|v| v.to_bits())
+                    .collect();
+                out.push(format!(
+                    "{report} {} {:?} {:?} {} {} {bits:?}",
+                    n.id,
+                    n.parent,
+                    n.contacts,
+                    n.g.to_bits(),
+                    n.in_goal
+                ));
+            }
+        }))
+        .unwrap();
+    // The reports rebuild the tree: every node once, in id order, after its parent, with
+    // the tree's values.
+    let nodes = result.tree.nodes();
+    assert_eq!(out.len(), nodes.len(), "every node reported once");
+    for (k, (line, n)) in out.iter().zip(nodes).enumerate() {
+        let fields: Vec<&str> = line.split(' ').collect();
+        assert_eq!(fields[1], k.to_string(), "node {k} in id order");
+        let parent = n.parent.map(|e| result.tree.edge(e).from.index());
+        assert_eq!(fields[2], format!("{parent:?}"), "node {k}'s parent");
+        assert!(parent.is_none_or(|p| p < k), "node {k} after its parent");
+        assert_eq!(fields[4], n.g.to_bits().to_string(), "node {k}'s g");
+    }
+    (out, result.tree.nodes().len())
+}
+
+#[test]
+fn progress_reports_carry_the_same_tree_on_any_thread_count() {
+    let world = door_world(true);
+    let (one, n) = reported_tree(&world, 3, 1);
+    assert!(n > 30, "a tree worth comparing: {n} nodes");
+    assert_eq!(one, reported_tree(&world, 3, 2).0, "1 vs 2 threads");
+    assert_eq!(
+        one,
+        reported_tree(&world, 3, 0).0,
+        "1 thread vs the global pool"
+    );
+}

@@ -59,6 +59,8 @@ fn the_rrd_of_a_plan_holds_its_scene_modes_forces_and_poses() {
         "/world/trajectories/base".into(),
         "/world/trajectories/com".into(),
         "/planner/tree/nodes".into(),
+        "/planner/search_tree/nodes".into(),
+        "/planner/search_tree/edges".into(),
         "/diagnostics".into(),
     ];
     for e in &ees {
@@ -148,6 +150,48 @@ fn the_rrd_of_a_plan_holds_its_scene_modes_forces_and_poses() {
             s["base_quaternion"]
         );
     }
+    // The search tree: its last snapshot holds every node the planner's final report counted
+    // (one edge fewer), and goal nodes (drawn larger) only if the plan reached the goal.
+    let last = |entity: &str, column: &str| -> Value {
+        let rows = temporal[entity][column]
+            .as_array()
+            .unwrap_or_else(|| panic!("{entity} {column}: {}", temporal[entity]));
+        rows.last().unwrap()[1].clone()
+    };
+    let reported = f(&last("/planner/tree/nodes", "Scalars:scalars")[0]) as usize;
+    let nodes = last("/planner/search_tree/nodes", "Points3D:positions");
+    let nodes = nodes.as_array().unwrap();
+    assert!(reported >= 2, "the search grew a tree: {reported} nodes");
+    assert_eq!(nodes.len(), reported, "one point per reported node");
+    let colors = last("/planner/search_tree/nodes", "Points3D:colors");
+    assert_eq!(
+        colors.as_array().unwrap().len(),
+        reported,
+        "a colour per node"
+    );
+    let edges = last("/planner/search_tree/edges", "LineStrips3D:strips");
+    let edges = edges.as_array().unwrap();
+    assert_eq!(edges.len(), reported - 1, "one edge per non-root node");
+    // Every edge joins two of the nodes; the root sits at the start's base (x, y).
+    let is_node = |p: &Value| {
+        nodes
+            .iter()
+            .any(|n| (0..3).all(|i| (f(&n[i]) - f(&p[i])).abs() < 1e-6))
+    };
+    for e in edges {
+        let e = e.as_array().unwrap();
+        assert_eq!(e.len(), 2, "parent → child: {e:?}");
+        assert!(is_node(&e[0]) && is_node(&e[1]), "edge {e:?} joins nodes");
+    }
+    let root = &nodes[0];
+    let start = &samples[0]["base_position"];
+    for i in 0..2 {
+        assert!(
+            (f(&root[i]) - f(&start[i])).abs() < 0.05,
+            "root {root} vs start {start}"
+        );
+    }
+
     // The static goal region spans the task's goal interval in x: around(1 m, 0.1 m).
     let goal = &r["static"]["/world/goal"];
     let half = f(&goal["Boxes3D:half_sizes"][0][0]);

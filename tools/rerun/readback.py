@@ -5,7 +5,8 @@ Usage: python readback.py FILE.rrd [--summary]
 
 Output: {"recordings": [{"id", "application_id", "name", "entities": [...],
 "static": {entity: {column: value}}, "temporal": {entity: {column: [[t, value], ...]}}}]}
-with `t` in seconds on the `plan_time` timeline (or `planner_time` for the planner's progress).
+with `t` in seconds on the `plan_time` timeline (`planner_time` for the planner's entities,
+`/planner/...`, which the search tree also logs at plan time 0).
 `--summary` leaves out the values. Uses `rerun.experimental.RrdReader` of rerun-sdk 0.36.3.
 """
 
@@ -82,7 +83,9 @@ def read(path, summary):
                     if vals:
                         slot[name] = plain(vals[-1])
                 continue
-            timeline = next((t for t in TIMELINES if t in batch.schema.names), None)
+            # The planner's entities by planner time (the search tree also sits at plan time 0).
+            order = TIMELINES[::-1] if entity.startswith("/planner") else TIMELINES
+            timeline = next((t for t in order if t in batch.schema.names), None)
             if timeline is None:
                 continue
             times = seconds(batch.column(batch.schema.get_field_index(timeline)))

@@ -135,7 +135,7 @@ fn phase_text(p: &Phase) -> String {
             start,
             end,
         } => format!(
-            "swing: zero force, height profile of the swing [{start:.2}, {end:.2}] s ({liftoff_height:.3} → {touchdown_height:.3} m)"
+            "swing: zero force, height profile of the swing [{start:.2}, {end:.2}] s ({liftoff_height:.3} → {touchdown_height:.3} m), landing exactly at the touchdown height"
         ),
         PhaseKind::Free => "free: zero wrench".to_owned(),
         PhaseKind::Nonprehensile {

@@ -1,5 +1,11 @@
 //! Control of a running search from outside: a cancellation token the search checks between
-//! extensions, and progress reports (tree size, best cost, timings) for the studio.
+//! extensions, and progress reports (tree size, best cost, timings, and the tree nodes added
+//! since the previous report) for the studio.
+//!
+//! Invariant: concatenating [`Progress::new_nodes`] over a run's reports, in order, gives every
+//! tree node exactly once, in id order, each after its parent — so a consumer rebuilds the
+//! tree incrementally. The nodes are copied from the tree after it changed, on the searching
+//! thread, so they are as deterministic as the tree itself.
 //!
 //! Progress goes to a callback; [`SearchControl::with_channel`] wraps a `std::sync::mpsc`
 //! sender for a consumer on another thread (a dropped receiver is ignored, not an error).
@@ -8,6 +14,10 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Sender;
 use std::time::Duration;
+
+use locoman_compiler::StateIndex;
+
+use super::space::RefPoint;
 
 /// A shared flag that asks a search to stop. Clones share the flag.
 #[derive(Clone, Debug, Default)]
@@ -41,6 +51,23 @@ pub enum ProgressEvent {
     Finished,
 }
 
+/// A tree node as a viewer needs it (see [`Progress::new_nodes`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProgressNode {
+    /// Node id ([`NodeId`](super::NodeId)'s index; the root is 0).
+    pub id: usize,
+    /// The parent's id (`None` at the root).
+    pub parent: Option<usize>,
+    /// The node's position in the reference space (base x, y, yaw and object coordinates).
+    pub point: RefPoint,
+    /// Contact state s.
+    pub contacts: StateIndex,
+    /// Cost-to-come g.
+    pub g: f64,
+    /// Whether the node lies in the goal region (a solution ends at such a node).
+    pub in_goal: bool,
+}
+
 /// A snapshot of the search.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Progress {
@@ -68,6 +95,8 @@ pub struct Progress {
     pub last_extension: Duration,
     /// Mean wall time per extension.
     pub mean_extension: Duration,
+    /// The nodes added since the previous report (the root comes with the first), in id order.
+    pub new_nodes: Vec<ProgressNode>,
 }
 
 /// A progress consumer.

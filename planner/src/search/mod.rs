@@ -28,7 +28,7 @@ pub mod solver;
 pub mod space;
 pub mod tree;
 
-pub use control::{CancelToken, Progress, ProgressEvent, SearchControl};
+pub use control::{CancelToken, Progress, ProgressEvent, ProgressNode, SearchControl};
 pub use planner::{Planner, SearchProblem};
 pub use result::{SearchFailure, SearchResult, SearchStats, Solution, StopReason};
 pub use sampling::{SampleKind, Sampler, Target};

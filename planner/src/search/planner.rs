@@ -36,7 +36,7 @@ use rayon::prelude::*;
 
 use super::SearchError;
 use super::anastar::{AnaOpen, OpenEntry};
-use super::control::{Progress, ProgressEvent, SearchControl};
+use super::control::{Progress, ProgressEvent, ProgressNode, SearchControl};
 use super::reference::reference;
 use super::result::{SearchResult, SearchStats, Solution, StopReason};
 use super::sampling::{Sampler, Target};
@@ -168,6 +168,8 @@ struct Run<'p, 'a, M: ModeSolver> {
     solutions: Vec<Solution>,
     stats: SearchStats,
     started: Instant,
+    /// Nodes already sent in a progress report (ids below this).
+    reported: usize,
 }
 
 /// One successor to solve.
@@ -216,6 +218,7 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
             solutions: Vec::new(),
             stats: SearchStats::default(),
             started: Instant::now(),
+            reported: 0,
         };
         let root = run.tree.root();
         run.by_contacts
@@ -632,7 +635,9 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
         }
     }
 
-    fn progress(&self, event: ProgressEvent, last: Duration) -> Progress {
+    /// A report; takes the nodes not yet reported.
+    fn progress(&mut self, event: ProgressEvent, last: Duration) -> Progress {
+        let new_nodes = self.unreported_nodes();
         Progress {
             event,
             extensions: self.stats.extensions,
@@ -646,7 +651,27 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
             elapsed: self.started.elapsed(),
             last_extension: last,
             mean_extension: self.stats.mean_extension_time(),
+            new_nodes,
         }
+    }
+
+    /// The nodes added since the last call, as the viewer sees them; marks them reported.
+    fn unreported_nodes(&mut self) -> Vec<ProgressNode> {
+        let nodes = &self.tree.nodes()[self.reported..];
+        let out = nodes
+            .iter()
+            .enumerate()
+            .map(|(k, n)| ProgressNode {
+                id: self.reported + k,
+                parent: n.parent.map(|e| self.tree.edge(e).from.index()),
+                point: n.point.clone(),
+                contacts: n.contacts,
+                g: n.g,
+                in_goal: n.in_goal,
+            })
+            .collect();
+        self.reported = self.tree.nodes().len();
+        out
     }
 }
 

@@ -1,5 +1,7 @@
 //! The default layout the viewer opens with: the 3D scene on the left; the contact-mode
-//! timeline, the force plots, the planner's progress and the diagnostics stacked on the right.
+//! timeline, the force plots, the planner's progress (search tree and counts) and the
+//! diagnostics stacked on the right. The search tree view draws nodes at (base x, base y,
+//! first object coordinate or base yaw); see [`super::progress`].
 //! An explicit layout (not the viewer's heuristics) also makes screenshots reproducible. The time
 //! panel follows the plan's timeline; the planner plot fills when `planner_time` is picked there
 //! (a view cannot follow its own timeline in Rerun 0.36).
@@ -19,9 +21,16 @@ pub fn default_blueprint() -> Blueprint {
         TimeSeriesView::new("contact forces (N)")
             .with_origin("/forces")
             .into(),
-        TimeSeriesView::new("planner")
-            .with_origin("/planner")
-            .into(),
+        Horizontal::new([
+            Spatial3DView::new("search tree")
+                .with_origin("/planner/search_tree")
+                .into(),
+            TimeSeriesView::new("planner")
+                .with_origin("/planner")
+                .with_contents(["+ /planner/**", "- /planner/search_tree/**"])
+                .into(),
+        ])
+        .into(),
         TextLogView::new("diagnostics")
             .with_origin("/diagnostics")
             .into(),

@@ -11,6 +11,8 @@
 //! - `modes/<end effector>`: the contact-mode timeline (state changes);
 //! - `forces/<end effector>`: force components as time series;
 //! - `planner/…`: tree size and best cost while the search runs (timeline `planner_time`);
+//!   `planner/search_tree/{nodes,edges}`: the search tree in the reference space (see
+//!   [`progress`]);
 //! - `diagnostics`: the task file's diagnostics as text logs.
 //!
 //! Invariants: everything is in world axes and SI units, as in the plan format; logging

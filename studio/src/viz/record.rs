@@ -6,7 +6,7 @@ use locoman_planner::plan::Plan;
 use locoman_planner::search::Progress;
 use std::path::Path;
 
-use super::progress::{Level, log_message, log_progress};
+use super::progress::{Level, TreeLog, log_message, log_progress};
 use super::sink::{Target, Viewer};
 use super::{plan, scene};
 
@@ -25,8 +25,9 @@ pub fn save_plan(
     let e = |e: rerun::RecordingStreamError| e.to_string();
     let mut warnings = scene::log_world(&rec, ir).map_err(e)?;
     warnings.extend(scene::log_robot(&rec, &model).map_err(e)?);
+    let mut tree = TreeLog::new();
     for p in progress {
-        log_progress(&rec, p).map_err(e)?;
+        log_progress(&rec, p, &mut tree).map_err(e)?;
     }
     plan::log_plan(&rec, ir, &model, plan_).map_err(e)?;
     log_message(

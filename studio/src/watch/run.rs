@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 use super::fswatch::{DirWatcher, relevant};
 use super::loader::Compilation;
 use super::session::{Action, Session};
-use crate::viz::progress::{Level, log_diagnostics, log_message, log_progress};
+use crate::viz::progress::{Level, TreeLog, log_diagnostics, log_message, log_progress};
 use crate::viz::{Viewer, plan as vplan, scene};
 // The browser panel's hook (issue 8): commands polled each turn, overridden task text.
 use crate::panel::steer::{Steer, Steering, compile_overlaid};
@@ -88,6 +88,8 @@ struct RunLog {
     rec: RecordingStream,
     ir: ProblemIr,
     model: RobotModel,
+    /// The search tree as the progress reports rebuilt it so far.
+    tree: TreeLog,
 }
 
 struct Loop<'a> {
@@ -175,6 +177,7 @@ impl Loop<'_> {
                         rec,
                         ir: ir.clone(),
                         model,
+                        tree: TreeLog::new(),
                     };
                     let r = log_start(&log, self.last.as_ref());
                     self.log = Some(log);
@@ -431,8 +434,8 @@ pub fn run_steered(
             Ok(Event::Fs(Err(e))) => lp.problem(&format!("file watching: {e}")),
             Ok(Event::Progress(id, p)) => {
                 lp.observer.report(Report::Progress { id, progress: &p });
-                if let Some(l) = lp.log.as_ref().filter(|l| l.id == id) {
-                    let r = log_progress(&l.rec, &p);
+                if let Some(l) = lp.log.as_mut().filter(|l| l.id == id) {
+                    let r = log_progress(&l.rec, &p, &mut l.tree);
                     lp.viewer_result(r);
                 }
             }
