@@ -624,6 +624,13 @@ impl<'m> SegmentSolver<'m> {
         // smallest step in the Hessian's metric onto the linearised constraints) restores
         // feasibility at Newton's rate instead.
         let mut project = false;
+        // The filter's memory: `(cost, violation)` pairs of earlier iterates that a trial point
+        // must improve on. Testing against the current point alone lets the iterates cycle
+        // (lower cost, then lower violation, then back to the first point, seen on the door's
+        // establish-contact modes); every iterate left by a filter-accepted step (not an
+        // Armijo step of the nearly feasible case) is remembered, so no later iterate may
+        // return to it (Fletcher and Leyffer 2002).
+        let mut filter: Vec<(f64, f64)> = Vec::new();
         while iterations < self.settings.max_iter {
             iterations += 1;
             let tm = Instant::now();
@@ -699,6 +706,7 @@ impl<'m> SegmentSolver<'m> {
             let tl = Instant::now();
             let mut alpha = 1.0;
             let mut accepted = None;
+            let mut f_type = false;
             while alpha >= self.settings.alpha_min {
                 for k in 0..=n {
                     trial.x[k].copy_from(&traj.x[k]);
@@ -710,9 +718,10 @@ impl<'m> SegmentSolver<'m> {
                 }
                 trial.x[0].copy_from(x_init);
                 if let Ok(p) = self.evaluate_point(&start, &trial)
-                    && self.filter_accepts(&current, &p, alpha, dcost)
+                    && let Some(f) = self.filter_accepts(&current, &p, alpha, dcost, &filter)
                 {
                     accepted = Some(p);
+                    f_type = f;
                     break;
                 }
                 alpha *= 0.5;
@@ -738,6 +747,9 @@ impl<'m> SegmentSolver<'m> {
                 }
                 break;
             };
+            if !f_type {
+                filter.push((current.cost, current.g));
+            }
             std::mem::swap(&mut traj, &mut trial);
             let dj = (next.cost - current.cost).abs();
             let prev_cost = current.cost;
@@ -777,19 +789,36 @@ impl<'m> SegmentSolver<'m> {
         })
     }
 
-    /// OCS2's filter acceptance test (formulation.md §4).
-    fn filter_accepts(&self, cur: &PointEval, new: &PointEval, alpha: f64, dcost: f64) -> bool {
+    /// OCS2's filter acceptance test (formulation.md §4) against the current point, and the
+    /// same sufficient-decrease test against every remembered pair of `filter`. `None`
+    /// rejects the trial point; `Some(true)` accepts it by the Armijo condition of the
+    /// nearly feasible case (an f-type step, which does not enter the filter), `Some(false)`
+    /// by the filter.
+    fn filter_accepts(
+        &self,
+        cur: &PointEval,
+        new: &PointEval,
+        alpha: f64,
+        dcost: f64,
+        filter: &[(f64, f64)],
+    ) -> Option<bool> {
         let s = &self.settings;
         if !(new.cost.is_finite() && new.g.is_finite()) {
-            return false;
+            return None;
         }
-        if new.g > s.g_max {
-            return new.g < (1.0 - s.gamma) * cur.g;
+        let dominated =
+            |c: f64, g: f64| !(new.cost < c - s.gamma * g || new.g < (1.0 - s.gamma) * g);
+        if filter.iter().any(|&(c, g)| dominated(c, g)) {
+            return None;
         }
-        if new.g < s.g_min && cur.g < s.g_min && dcost < 0.0 {
-            return new.cost < cur.cost + s.armijo * alpha * dcost;
-        }
-        new.cost < cur.cost - s.gamma * cur.g || new.g < (1.0 - s.gamma) * cur.g
+        let accepted = if new.g > s.g_max {
+            new.g < (1.0 - s.gamma) * cur.g
+        } else if new.g < s.g_min && cur.g < s.g_min && dcost < 0.0 {
+            return (new.cost < cur.cost + s.armijo * alpha * dcost).then_some(true);
+        } else {
+            !dominated(cur.cost, cur.g)
+        };
+        accepted.then_some(false)
     }
 
     /// Fill the QP with the linearisation at `traj`.
