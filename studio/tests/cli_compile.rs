@@ -2,33 +2,10 @@
 //! one mode's structure as text and JSON, a state's modes, bad selections (exit 1), `-o`
 //! required without `--dump-ocp` (exit 2), and the pack reporting its OCP structures.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn locoman(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_locoman"))
-        .args(args)
-        .current_dir(dir)
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("locoman runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("locoman-compile-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
-
-fn door() -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples/door.loco")
-        .canonicalize()
-        .expect("the examples' door")
-        .to_string_lossy()
-        .into_owned()
-}
+mod cli_common;
+use cli_common::{door, locoman, scratch};
 
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()

@@ -3,29 +3,11 @@
 //! (exit 1, nothing written), a missing file is an I/O error (exit 2).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+mod cli_common;
+use cli_common::{code, locoman, scratch};
 
 use locoman_planner::plan::Plan;
-
-fn locoman(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_locoman"))
-        .args(args)
-        .current_dir(dir)
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("locoman runs")
-}
-
-fn code(o: &Output) -> i32 {
-    o.status.code().expect("exit code")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("locoman-plan-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
 
 /// A walk of `x` m along x, using the examples' locobot.
 fn walk_task(dir: &Path, x: f64) -> PathBuf {

@@ -2,35 +2,10 @@
 //! solved one-segment plan (exit 0); an unknown contact in `--mode` is a task error (exit 1);
 //! a reference without yaw is a usage error (exit 2, nothing written).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod cli_common;
+use cli_common::{door, locoman, scratch};
 
 use locoman_planner::plan::Plan;
-
-fn locoman(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_locoman"))
-        .args(args)
-        .current_dir(dir)
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("locoman runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("locoman-solve-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
-
-fn door() -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples/door.loco")
-        .canonicalize()
-        .expect("the examples' door")
-        .to_string_lossy()
-        .into_owned()
-}
 
 #[test]
 fn one_segment_is_solved_and_written_in_the_plan_format() {

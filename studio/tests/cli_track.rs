@@ -5,27 +5,9 @@
 //! is refused with what to do instead (exit 1).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn locoman(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_locoman"))
-        .args(args)
-        .current_dir(dir)
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("locoman runs")
-}
-
-fn code(o: &Output) -> i32 {
-    o.status.code().expect("exit code")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("locoman-track-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
+mod cli_common;
+use cli_common::{code, locoman, scratch};
 
 /// The tracker's walk fixture, its `use` pointed at the examples' robot.
 fn walk_task(dir: &Path) -> PathBuf {
