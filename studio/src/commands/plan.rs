@@ -59,6 +59,29 @@ pub(crate) fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
     ExitCode::from(code)
 }
 
+/// A usage error (exit 2) when `path` exists and `--force` was not given: nothing of the
+/// user's is replaced without being asked.
+pub(crate) fn refuse_existing(path: &Path, force: bool) -> Result<(), ExitCode> {
+    if path.exists() && !force {
+        return Err(fail(
+            2,
+            format!("`{}` exists (use --force to replace it)", path.display()),
+        ));
+    }
+    Ok(())
+}
+
+/// `STEM[.VARIANT].KIND.json` in the current directory, for a task file's outputs.
+pub(crate) fn task_output(file: &Path, variant: Option<&str>, kind: &str) -> PathBuf {
+    let stem = file
+        .file_stem()
+        .map_or(kind.into(), |s| s.to_string_lossy().into_owned());
+    PathBuf::from(match variant {
+        Some(v) => format!("{stem}.{v}.{kind}.json"),
+        None => format!("{stem}.{kind}.json"),
+    })
+}
+
 /// The IR of one variant, from a pack or a task file.
 pub(crate) fn problem(file: &Path, variant: Option<&str>) -> Result<ProblemIr, ExitCode> {
     let bytes = std::fs::read(file)
@@ -94,18 +117,6 @@ pub(crate) fn problem(file: &Path, variant: Option<&str>) -> Result<ProblemIr, E
     }
     v.ir.clone()
         .ok_or_else(|| fail(1, format!("`{path}` has errors; nothing planned")))
-}
-
-/// `STEM[.VARIANT].plan.json`.
-fn default_output(file: &Path, variant: Option<&str>) -> PathBuf {
-    let stem = file
-        .file_stem()
-        .map_or("plan".into(), |s| s.to_string_lossy().into_owned());
-    let name = match variant {
-        Some(v) => format!("{stem}.{v}.plan.json"),
-        None => format!("{stem}.plan.json"),
-    };
-    PathBuf::from(name)
 }
 
 fn bar_message(p: &Progress) -> String {
@@ -169,12 +180,9 @@ pub fn run(args: PlanArgs) -> ExitCode {
     let output = args
         .output
         .clone()
-        .unwrap_or_else(|| default_output(&args.file, variant));
-    if output.exists() && !args.force {
-        return fail(
-            2,
-            format!("`{}` exists (use --force to replace it)", output.display()),
-        );
+        .unwrap_or_else(|| task_output(&args.file, variant, "plan"));
+    if let Err(code) = refuse_existing(&output, args.force) {
+        return code;
     }
     let ir = match problem(&args.file, variant) {
         Ok(ir) => ir,
@@ -191,13 +199,9 @@ pub fn run(args: PlanArgs) -> ExitCode {
         ..PlanOptions::default()
     };
     if let Some(rrd) = &args.rrd
-        && rrd.exists()
-        && !args.force
+        && let Err(code) = refuse_existing(rrd, args.force)
     {
-        return fail(
-            2,
-            format!("`{}` exists (use --force to replace it)", rrd.display()),
-        );
+        return code;
     }
     let mut history = Vec::new();
     let outcome = match plan_with_progress(&ir, &options, &mut history) {

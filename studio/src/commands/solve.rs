@@ -21,11 +21,11 @@ use locoman_compiler::contact::notation::{parse_action, parse_state};
 use locoman_planner::ocp::SqpSettings;
 use locoman_planner::search::RefPoint;
 use locoman_planner::task::solve_mode;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::compile::write_atomic;
-use super::plan::{fail, problem};
+use super::plan::{fail, problem, refuse_existing, task_output};
 
 #[derive(Debug, Args)]
 #[command(
@@ -80,16 +80,6 @@ fn parse_reference(text: &str) -> Result<RefPoint, String> {
     ))
 }
 
-fn default_output(file: &Path, variant: Option<&str>) -> PathBuf {
-    let stem = file
-        .file_stem()
-        .map_or("segment".into(), |s| s.to_string_lossy().into_owned());
-    PathBuf::from(match variant {
-        Some(v) => format!("{stem}.{v}.segment.json"),
-        None => format!("{stem}.segment.json"),
-    })
-}
-
 pub fn run(args: SolveArgs) -> ExitCode {
     let variant = args.variant.as_deref();
     let reference = match parse_reference(&args.reference) {
@@ -99,12 +89,9 @@ pub fn run(args: SolveArgs) -> ExitCode {
     let output = args
         .output
         .clone()
-        .unwrap_or_else(|| default_output(&args.file, variant));
-    if output.exists() && !args.force {
-        return fail(
-            2,
-            format!("`{}` exists (use --force to replace it)", output.display()),
-        );
+        .unwrap_or_else(|| task_output(&args.file, variant, "segment"));
+    if let Err(code) = refuse_existing(&output, args.force) {
+        return code;
     }
     let ir = match problem(&args.file, variant) {
         Ok(ir) => ir,

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use super::compile::write_atomic;
-use super::plan::{fail, problem};
+use super::plan::{fail, problem, refuse_existing};
 
 #[derive(Debug, Args)]
 #[command(
@@ -139,11 +139,8 @@ pub fn run(args: TrackArgs) -> ExitCode {
         .output
         .clone()
         .unwrap_or_else(|| default_output(&args.file));
-    if output.exists() && !args.force {
-        return fail(
-            2,
-            format!("`{}` exists (use --force to replace it)", output.display()),
-        );
+    if let Err(code) = refuse_existing(&output, args.force) {
+        return code;
     }
     let plan = match read_plan(&args.file) {
         Ok(p) => p,
