@@ -9,7 +9,7 @@ mod task_common;
 
 use locoman_compiler::{Action, AffordanceId, EndEffectorId, RuleTable};
 use locoman_planner::ocp::{SqpSettings, SqpStatus};
-use locoman_planner::search::{Mode, ModeSolver, RefPoint, SegmentRequest};
+use locoman_planner::search::{ModeSolver, RefPoint, SegmentRequest};
 use locoman_planner::task::OcpModeSolver;
 
 #[test]
@@ -22,29 +22,10 @@ fn establishing_the_door_contact_from_the_start_converges() {
     let solver = OcpModeSolver::new(&ir, settings).unwrap();
     let table = RuleTable::build(ir.rules().clone());
     let data = ir.data();
-    let gripper = data
-        .robot
-        .end_effectors
-        .iter()
-        .position(|e| e.name == "gripper")
-        .unwrap();
-    let front = data
-        .objects
-        .iter()
-        .flat_map(|o| &o.affordances)
-        .position(|a| a.name == "front")
-        .unwrap();
-    let space = table.space();
-    let state = ir.start_state();
+    let gripper = task_common::end_effector(&ir, "gripper");
+    let front = task_common::affordance(&ir, "front");
     let action = Action::Establish(EndEffectorId(gripper as u16), AffordanceId(front as u16));
-    let next = space.apply_index(state, action).unwrap();
-    let mode = Mode {
-        state,
-        action,
-        next,
-        from_contacts: space.state(state).unwrap(),
-        to_contacts: space.state(next).unwrap(),
-    };
+    let mode = task_common::mode(&table, ir.start_state(), action);
     let start = solver.start().clone();
     // (base x, door angle): references that cycled at the iteration limit before.
     for (x, door) in [(0.3, 0.0), (0.45, 0.1), (0.2, 0.05)] {

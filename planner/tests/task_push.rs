@@ -10,7 +10,7 @@ mod ocp_common;
 mod task_common;
 
 use locoman_compiler::ir::ProblemIr;
-use locoman_compiler::{Action, AffordanceId, EndEffectorId, RuleTable, StateIndex};
+use locoman_compiler::{Action, AffordanceId, EndEffectorId, RuleTable};
 use locoman_planner::ocp::{PhaseKind, SqpStatus};
 use locoman_planner::search::{Edge, Mode, ModeSolver, NodeId, RefPoint, SegmentRequest};
 use locoman_planner::task::assemble::{PlanMeta, assemble_plan};
@@ -20,40 +20,18 @@ fn door() -> ProblemIr {
     task_common::example("door.loco", Some("push_no_recoil"))
 }
 
-fn mode(table: &RuleTable, state: StateIndex, action: Action) -> Mode {
-    let space = table.space();
-    let next = space.apply_index(state, action).expect("a valid action");
-    Mode {
-        state,
-        action,
-        next,
-        from_contacts: space.state(state).unwrap(),
-        to_contacts: space.state(next).unwrap(),
-    }
-}
-
 #[test]
 fn gripper_establishes_the_door_surface_and_pushes_it_open() {
     let ir = door();
     let solver = OcpModeSolver::new(&ir, Default::default()).unwrap();
     let table = RuleTable::build(ir.rules().clone());
     let data = ir.data();
-    let gripper = data
-        .robot
-        .end_effectors
-        .iter()
-        .position(|e| e.name == "gripper")
-        .unwrap();
-    let front = data
-        .objects
-        .iter()
-        .flat_map(|o| &o.affordances)
-        .position(|a| a.name == "front")
-        .unwrap();
+    let gripper = task_common::end_effector(&ir, "gripper");
+    let front = task_common::affordance(&ir, "front");
     let horizon = data.planner.horizon;
     let start = solver.start().clone();
     // Walk up to the door (the gripper 0.74 m ahead of the base, the panel at 1.18 m).
-    let keep = mode(&table, ir.start_state(), Action::Keep);
+    let keep = task_common::mode(&table, ir.start_state(), Action::Keep);
     let near = RefPoint::new([0.35, 0.0, 0.0], vec![0.0]);
     let walk = solver
         .solve(SegmentRequest {
@@ -66,7 +44,7 @@ fn gripper_establishes_the_door_surface_and_pushes_it_open() {
         .expect("walking up to the door solves");
     let at_door = walk.terminal.clone();
 
-    let push = mode(
+    let push = task_common::mode(
         &table,
         ir.start_state(),
         Action::Establish(EndEffectorId(gripper as u16), AffordanceId(front as u16)),

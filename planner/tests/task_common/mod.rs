@@ -4,7 +4,9 @@
 #![allow(dead_code)]
 
 use locoman_compiler::ir::{ProblemIr, compile_document};
+use locoman_compiler::{Action, RuleTable, StateIndex};
 use locoman_dsl::{Document, MemoryLoader};
+use locoman_planner::search::Mode;
 use std::path::PathBuf;
 
 fn examples() -> PathBuf {
@@ -47,4 +49,37 @@ pub fn compile_text(name: &str, task: &[u8], variant: Option<&str>) -> ProblemIr
 /// The IR of one variant of an example task file (`examples/NAME`).
 pub fn example(name: &str, variant: Option<&str>) -> ProblemIr {
     compile_text(name, &read(name), variant)
+}
+
+/// The mode that `action` takes from `state` (panics on an action that does not apply).
+pub fn mode(table: &RuleTable, state: StateIndex, action: Action) -> Mode {
+    let space = table.space();
+    let next = space.apply_index(state, action).expect("a valid action");
+    Mode {
+        state,
+        action,
+        next,
+        from_contacts: space.state(state).unwrap(),
+        to_contacts: space.state(next).unwrap(),
+    }
+}
+
+/// The index of end effector `name` in the task.
+pub fn end_effector(ir: &ProblemIr, name: &str) -> usize {
+    ir.data()
+        .robot
+        .end_effectors
+        .iter()
+        .position(|e| e.name == name)
+        .unwrap_or_else(|| panic!("no end effector `{name}`"))
+}
+
+/// The index of affordance `name` among all the task's object affordances.
+pub fn affordance(ir: &ProblemIr, name: &str) -> usize {
+    ir.data()
+        .objects
+        .iter()
+        .flat_map(|o| &o.affordances)
+        .position(|a| a.name == name)
+        .unwrap_or_else(|| panic!("no affordance `{name}`"))
 }
