@@ -1,7 +1,9 @@
 //! One MPC solve (real-time iteration: one Riccati-IPM QP, horizon 1 s at 0.015 s = 67 stages)
 //! on the walk plan of `tests/fixtures/walk.loco`, planned first through the real dsl,
 //! compiler and planner. Measured mid-trot (t = 1.0 s), from the plan's state, warm (the
-//! previous solution at the same time is the linearisation point, the solver cached).
+//! previous solution at the same time is the linearisation point, the solver cached), at the
+//! earlier IPM tolerances (1e-6) and, side by side, at today's default 1e-4 (fewer
+//! interior-point iterations).
 //! Run: `cargo bench -p locoman-tracker --bench mpc`.
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
@@ -35,13 +37,6 @@ fn bench(c: &mut Criterion) {
     let plan = out.plan.expect("a plan");
     let model = ir.robot_model();
     let reference = PlanReference::new(&plan, model).expect("the plan fits the robot");
-    let mut mpc = CentroidalMpc::new(
-        &reference,
-        model.mass(),
-        locoman_model::nalgebra::Vector3::new(0.0, 0.0, -9.81),
-        MpcConfig::default(),
-    )
-    .unwrap();
     let t = 1.0;
     let r = reference.at(t);
     let x0 = [
@@ -55,21 +50,37 @@ fn bench(c: &mut Criterion) {
         r.angular_momentum.y,
         r.angular_momentum.z,
     ];
-    let first = mpc.solve(t, &x0, &reference).expect("solves").iterations;
-    let warm = mpc.solve(t, &x0, &reference).expect("solves").iterations;
-    eprintln!(
-        "MPC: {} stages, {first} IPM iterations cold, {warm} warm",
-        mpc.stages()
-    );
     let mut g = c.benchmark_group("mpc");
     g.sample_size(20)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
-    g.bench_function("centroidal MPC solve, walk at t = 1 s", |b| {
-        b.iter(|| {
-            mpc.solve(black_box(t), &x0, &reference).expect("solves");
-        })
-    });
+    for (name, tol) in [("tol 1e-6", 1e-6), ("tol 1e-4", 1e-4)] {
+        let mut config = MpcConfig::default();
+        config.ipm.tol_feas = tol;
+        config.ipm.tol_gap_abs = tol;
+        config.ipm.tol_gap_rel = tol;
+        let mut mpc = CentroidalMpc::new(
+            &reference,
+            model.mass(),
+            locoman_model::nalgebra::Vector3::new(0.0, 0.0, -9.81),
+            config,
+        )
+        .unwrap();
+        let first = mpc.solve(t, &x0, &reference).expect("solves").iterations;
+        let warm = mpc.solve(t, &x0, &reference).expect("solves").iterations;
+        eprintln!(
+            "MPC ({name}): {} stages, {first} IPM iterations cold, {warm} warm",
+            mpc.stages()
+        );
+        g.bench_function(
+            format!("centroidal MPC solve, walk at t = 1 s, {name}"),
+            |b| {
+                b.iter(|| {
+                    mpc.solve(black_box(t), &x0, &reference).expect("solves");
+                })
+            },
+        );
+    }
     g.finish();
 }
 

@@ -1,13 +1,15 @@
 //! One whole-body-controller step (dynamics, task assembly, cascaded QPs, inverse dynamics) for
 //! locobot on four feet holding its gripper, in three situations: quiet standing (every level
 //! takes the unconstrained fast path), tracking a 2 cm base / gripper offset (friction and
-//! force bounds bind, clarabel solves two levels), and the same with torque limits binding.
+//! force bounds bind, two levels need a QP), and the same with torque limits binding; the binding
+//! cases with the dense active-set level solver (default) and with Clarabel, side by side.
 //! Also CRBA + RNEA alone, for scale.
 //! Run: `cargo bench -p locoman-tracker --bench wbc`.
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use locoman_model::nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use locoman_model::{KinematicsData, LoadOptions, RobotModel, load_urdf};
+use locoman_tracker::hqp::QpSolver;
 use locoman_tracker::wbc::{Contact, FrameReference, WbcConfig, WbcReference, WholeBodyController};
 use std::path::PathBuf;
 use std::time::Duration;
@@ -123,11 +125,33 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
-    // Tight torque limits make level 2 bind, so clarabel runs.
+    // Tight torque limits make level 2 bind too.
     wbc.config.torque_scale = 0.12;
     let qp = wbc.step(&q, &v, &reference).unwrap().qp_solves;
     eprintln!("torque-limited: {qp} QP solves");
     group.bench_function("step_locobot_torque_limited", |b| {
+        b.iter(|| {
+            black_box(
+                wbc.step(black_box(&q), black_box(&v), &reference)
+                    .unwrap()
+                    .tau[0],
+            )
+        })
+    });
+    // The same two binding cases with Clarabel as the level solver (the reference), side by
+    // side with the dense active-set solver above.
+    wbc.hqp.solver = QpSolver::Clarabel;
+    group.bench_function("step_locobot_torque_limited_clarabel", |b| {
+        b.iter(|| {
+            black_box(
+                wbc.step(black_box(&q), black_box(&v), &reference)
+                    .unwrap()
+                    .tau[0],
+            )
+        })
+    });
+    wbc.config.torque_scale = 1.0;
+    group.bench_function("step_locobot_tracking_offset_clarabel", |b| {
         b.iter(|| {
             black_box(
                 wbc.step(black_box(&q), black_box(&v), &reference)

@@ -8,8 +8,9 @@
 //! (refs. 93, 94), in null-space form so each QP is only as large as the freedom that is left.
 //!
 //! Fast path: when a level's unconstrained minimiser satisfies every inequality in force it is the
-//! constrained optimum (the problem is convex), so no QP is solved; otherwise clarabel solves it.
-//! This module is the only one that imports clarabel.
+//! constrained optimum (the problem is convex), so no QP is solved; otherwise the level's QP goes
+//! to the dense dual active-set solver ([`crate::dense_qp`], the default) or to clarabel
+//! ([`QpSolver::Clarabel`], the reference). This module is the only one that imports clarabel.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -53,6 +54,19 @@ pub struct HqpSettings {
     pub feas_tol: f64,
     /// clarabel's gap and feasibility tolerances (default 1e-7).
     pub qp_tol: f64,
+    /// Which solver a level's QP goes to (default [`QpSolver::Dense`]).
+    pub solver: QpSolver,
+}
+
+/// The QP solver of the levels that bind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum QpSolver {
+    /// The dense dual active-set solver ([`crate::dense_qp`]): a few rank-one updates per
+    /// binding constraint, no fixed per-iteration cost.
+    Dense,
+    /// Clarabel's interior-point method, on the constraints near activity first (constraint
+    /// generation); the reference the dense solver is tested against.
+    Clarabel,
 }
 
 impl Default for HqpSettings {
@@ -62,6 +76,7 @@ impl Default for HqpSettings {
             rank_tol: 1e-9,
             feas_tol: 1e-9,
             qp_tol: 1e-7,
+            solver: QpSolver::Dense,
         }
     }
 }
@@ -127,9 +142,15 @@ pub fn solve(levels: &[Level], n: usize, settings: &HqpSettings) -> Result<HqpSo
                 for i in 0..r {
                     hess[(i, i)] += settings.damping * scale;
                 }
-                match solve_with_working_set(
-                    level, &hess, &grad, &x, &z_basis, &hard_c, &hard_d, &x0, settings,
-                ) {
+                let solved = match settings.solver {
+                    QpSolver::Dense => {
+                        solve_dense(level, &hess, &grad, &x, &z_basis, &hard_c, &hard_d)
+                    }
+                    QpSolver::Clarabel => solve_with_working_set(
+                        level, &hess, &grad, &x, &z_basis, &hard_c, &hard_d, &x0, settings,
+                    ),
+                };
+                match solved {
                     Ok(sol) => sol,
                     // The interior-point solver stalled (MaxIterations, InsufficientProgress on
                     // a nearly degenerate level): keep the levels above (z = 0 is feasible, see
@@ -314,6 +335,72 @@ fn pseudo_solve(
         null.set_column(j, &eig.eigenvectors.column(i));
     }
     (z, null)
+}
+
+/// The level's QP in (z, w) (see [`level_qp`]) by the dense dual active-set solver, over every
+/// hard inequality: the solver only ever touches the ones that bind.
+fn solve_dense(
+    level: &Level,
+    hess: &DMatrix<f64>,
+    grad: &DVector<f64>,
+    x: &DVector<f64>,
+    z_basis: &DMatrix<f64>,
+    hard_c: &DMatrix<f64>,
+    hard_d: &DVector<f64>,
+) -> Result<(DVector<f64>, DVector<f64>), HqpError> {
+    let (p, q, a, b) = level_qp(level, hess, grad, x, z_basis, hard_c, hard_d);
+    let r = z_basis.ncols();
+    let sol = crate::dense_qp::solve(&p, &q, &a, &b, &crate::dense_qp::DenseQpSettings::default())
+        .map_err(|e| HqpError::Solver {
+            level: level.name,
+            status: e.to_string(),
+        })?;
+    Ok((
+        sol.x.rows(0, r).into_owned(),
+        sol.x.rows(r, level.c.nrows()).into_owned(),
+    ))
+}
+
+/// The level's QP in (z, w) as dense data: min ½ vᵀ P v + qᵀ v s.t. A v ≤ b, with
+/// P = diag(2H, 2I), q = (−2g, 0), the hard inequalities over z and the level's own with
+/// slack w.
+fn level_qp(
+    level: &Level,
+    hess: &DMatrix<f64>,
+    grad: &DVector<f64>,
+    x: &DVector<f64>,
+    z_basis: &DMatrix<f64>,
+    hard_c: &DMatrix<f64>,
+    hard_d: &DVector<f64>,
+) -> (DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>) {
+    let r = z_basis.ncols();
+    let ns = level.c.nrows();
+    let nvar = r + ns;
+    let mut p = DMatrix::zeros(nvar, nvar);
+    p.view_mut((0, 0), (r, r)).copy_from(&(hess * 2.0));
+    for i in 0..ns {
+        p[(r + i, r + i)] = 2.0;
+    }
+    let mut q = DVector::zeros(nvar);
+    for i in 0..r {
+        q[i] = -2.0 * grad[i];
+    }
+    let nh = hard_c.nrows();
+    let mut a = DMatrix::zeros(nh + ns, nvar);
+    let mut b = DVector::zeros(nh + ns);
+    if nh > 0 {
+        a.view_mut((0, 0), (nh, r)).copy_from(&(hard_c * z_basis));
+        b.rows_mut(0, nh).copy_from(&(hard_d - hard_c * x));
+    }
+    if ns > 0 {
+        a.view_mut((nh, 0), (ns, r))
+            .copy_from(&(&level.c * z_basis));
+        for i in 0..ns {
+            a[(nh + i, r + i)] = -1.0;
+        }
+        b.rows_mut(nh, ns).copy_from(&(&level.d - &level.c * x));
+    }
+    (p, q, a, b)
 }
 
 /// Dense upper triangle (or whole matrix) to CSC.

@@ -79,6 +79,10 @@ pub struct TrackingSample {
     pub friction_forces: Vec<[f64; 3]>,
     pub object_positions_ref: Vec<f64>,
     pub object_positions: Vec<f64>,
+    /// Joint torques applied in the plant over the last controller period (feed-forward plus
+    /// drive PD, after the actuator limits), model joint order. Absent in older logs.
+    #[serde(default)]
+    pub torques: Vec<f64>,
 }
 
 /// Tracking errors over every controller step.

@@ -46,6 +46,10 @@ pub struct MpcConfig {
     pub w_force: f64,
     /// Terminal state weight multiplier.
     pub terminal_scale: f64,
+    /// The interior-point solver's settings. Default tolerances 1e-4: one real-time iteration
+    /// needs the QP only as accurately as the linearisation it solves; measured on the walk,
+    /// 1e-4 takes 6 IPM iterations instead of 8 at 1e-6 (8.2 → 6.7 ms) with the same tracking
+    /// to 0.1 mm (docs/tracker.md).
     pub ipm: IpmSettings,
 }
 
@@ -62,9 +66,9 @@ impl Default for MpcConfig {
             w_force: 1.0e-3,
             terminal_scale: 10.0,
             ipm: IpmSettings {
-                tol_feas: 1e-6,
-                tol_gap_abs: 1e-6,
-                tol_gap_rel: 1e-6,
+                tol_feas: 1e-4,
+                tol_gap_abs: 1e-4,
+                tol_gap_rel: 1e-4,
                 ..IpmSettings::default()
             },
         }

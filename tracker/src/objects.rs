@@ -1,6 +1,8 @@
-//! Objects in the plant's world: a hinged door (a panel on a revolute joint about a vertical
-//! axis, with a torsional spring, viscous damping and Coulomb friction) and a planar box (a
-//! cuboid sliding on the ground with Coulomb friction, rotating only about the vertical).
+//! Objects in the plant's world: a hinged door (a panel on a revolute joint about any axis —
+//! vertical for a door, horizontal for a dishwasher door — with a torsional spring, viscous
+//! damping and Coulomb friction), a valve (a wheel on the same kind of joint about its own
+//! centre) and a planar box (a cuboid sliding on the ground with Coulomb friction, rotating
+//! only about the vertical).
 //!
 //! The panel is a one-link rapier multibody with a fixed root (the door frame), so its angle is
 //! a joint coordinate like the robot's. Spring and damping are applied as a couple on panel and
@@ -65,6 +67,23 @@ impl HingedDoor {
     }
 }
 
+/// A valve: a wheel turning about its own axis (the z axis of `axis`, origin at its centre).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValveSpec {
+    /// World pose of the wheel's centre; its z axis is the turning axis.
+    pub axis: Isometry3<f64>,
+    pub radius: f64,
+    pub thickness: f64,
+    pub mass: f64,
+    /// Viscous damping (N·m·s/rad).
+    pub damping: f64,
+    /// Coulomb friction torque (N·m).
+    pub friction: f64,
+    pub initial_angle: f64,
+    /// Initial turning rate, rad/s.
+    pub initial_rate: f64,
+}
+
 /// A box resting on the ground that slides and turns in the plane.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanarBoxSpec {
@@ -77,6 +96,76 @@ pub struct PlanarBoxSpec {
     pub friction: f64,
     /// Initial planar velocity (vx, vy, yaw rate).
     pub velocity: [f64; 3],
+}
+
+/// Object model mismatch, as plain data: the simulated object's parameters are the modelled ones
+/// times these factors (all 1 by default), so a controller built on the model meets an object
+/// heavier, stiffer, more damped or more frictional than it expects (the paper's robustness
+/// experiments, movie S6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectMismatch {
+    pub mass: f64,
+    pub stiffness: f64,
+    pub damping: f64,
+    pub friction: f64,
+}
+
+impl Default for ObjectMismatch {
+    fn default() -> Self {
+        ObjectMismatch {
+            mass: 1.0,
+            stiffness: 1.0,
+            damping: 1.0,
+            friction: 1.0,
+        }
+    }
+}
+
+impl ObjectMismatch {
+    fn check(&self) -> Result<(), PlantError> {
+        let f = [self.mass, self.stiffness, self.damping, self.friction];
+        if f.iter().all(|x| *x >= 0.0 && x.is_finite()) && self.mass > 0.0 {
+            Ok(())
+        } else {
+            Err(PlantError::Setting(format!(
+                "object mismatch factors must be finite, non-negative and the mass factor \
+                 positive (got {self:?})"
+            )))
+        }
+    }
+
+    /// The door as simulated: mass, spring, damping and friction scaled.
+    pub fn door(&self, spec: &HingedDoorSpec) -> Result<HingedDoorSpec, PlantError> {
+        self.check()?;
+        Ok(HingedDoorSpec {
+            mass: spec.mass * self.mass,
+            stiffness: spec.stiffness * self.stiffness,
+            damping: spec.damping * self.damping,
+            friction: spec.friction * self.friction,
+            ..spec.clone()
+        })
+    }
+
+    /// The valve as simulated: mass, damping and friction scaled.
+    pub fn valve(&self, spec: &ValveSpec) -> Result<ValveSpec, PlantError> {
+        self.check()?;
+        Ok(ValveSpec {
+            mass: spec.mass * self.mass,
+            damping: spec.damping * self.damping,
+            friction: spec.friction * self.friction,
+            ..spec.clone()
+        })
+    }
+
+    /// The box as simulated: mass and ground friction scaled.
+    pub fn planar_box(&self, spec: &PlanarBoxSpec) -> Result<PlanarBoxSpec, PlantError> {
+        self.check()?;
+        Ok(PlanarBoxSpec {
+            mass: spec.mass * self.mass,
+            friction: spec.friction * self.friction,
+            ..spec.clone()
+        })
+    }
 }
 
 impl RobotPlant {
@@ -142,6 +231,55 @@ impl RobotPlant {
                  non-negative (got {spec:?})"
             )));
         }
+        let [w, t, h] = spec.size;
+        let panel = ColliderBuilder::cuboid(w / 2.0, t / 2.0, h / 2.0)
+            .translation(Vector3::new(w / 2.0, 0.0, h / 2.0))
+            .mass(spec.mass);
+        self.add_revolute(spec, panel, 0.0)
+    }
+
+    /// Adds a valve: a wheel (a cylinder of `radius` and `thickness`) turning about its own
+    /// axis, the z axis of `axis`, with viscous damping and Coulomb friction, starting at
+    /// `initial_angle` and turning at `initial_rate`. Its coordinate is read like a door's
+    /// ([`Self::door_angle`]).
+    pub fn add_valve(&mut self, spec: ValveSpec) -> Result<ObjectId, PlantError> {
+        let positive = [spec.radius, spec.thickness, spec.mass]
+            .iter()
+            .all(|x| *x > 0.0 && x.is_finite());
+        let non_negative = [spec.damping, spec.friction]
+            .iter()
+            .all(|x| *x >= 0.0 && x.is_finite());
+        if !positive || !non_negative || !spec.initial_rate.is_finite() {
+            return Err(PlantError::Setting(format!(
+                "valve: radius, thickness and mass must be positive, damping and friction \
+                 non-negative (got {spec:?})"
+            )));
+        }
+        // rapier's cylinder axis is its local y: turn it onto the valve's z.
+        let wheel = ColliderBuilder::cylinder(spec.thickness / 2.0, spec.radius)
+            .rotation(Vector3::x() * std::f64::consts::FRAC_PI_2)
+            .mass(spec.mass);
+        let as_door = HingedDoorSpec {
+            hinge: spec.axis,
+            size: [2.0 * spec.radius, 2.0 * spec.radius, spec.thickness],
+            mass: spec.mass,
+            stiffness: 0.0,
+            damping: spec.damping,
+            friction: spec.friction,
+            rest_angle: 0.0,
+            initial_angle: spec.initial_angle,
+        };
+        self.add_revolute(as_door, wheel, spec.initial_rate)
+    }
+
+    /// A body on a revolute joint about the z axis of `spec.hinge` (a one-link multibody on a
+    /// fixed frame), carrying `collider`, with the spec's spring, damping and friction.
+    fn add_revolute(
+        &mut self,
+        spec: HingedDoorSpec,
+        collider: ColliderBuilder,
+        initial_rate: f64,
+    ) -> Result<ObjectId, PlantError> {
         let frame = self
             .bodies
             .insert(RigidBodyBuilder::fixed().pose(spec.hinge).build());
@@ -155,14 +293,9 @@ impl RobotPlant {
                 .can_sleep(false)
                 .build(),
         );
-        let [w, t, h] = spec.size;
         let groups = InteractionGroups::new(Group::GROUP_2, Group::GROUP_1);
         self.colliders.insert_with_parent(
-            ColliderBuilder::cuboid(w / 2.0, t / 2.0, h / 2.0)
-                .translation(Vector3::new(w / 2.0, 0.0, h / 2.0))
-                .mass(spec.mass)
-                .collision_groups(groups)
-                .build(),
+            collider.collision_groups(groups).build(),
             panel,
             &mut self.bodies,
         );
@@ -183,18 +316,21 @@ impl RobotPlant {
         let handle = self
             .multibody_joints
             .insert(frame, panel, joint, true)
-            .ok_or_else(|| PlantError::Joint("door hinge".into()))?;
-        // Start at the initial angle: the joint coordinate starts at 0, so displace it.
+            .ok_or_else(|| PlantError::Joint("object hinge".into()))?;
+        // Start at the initial angle and rate: the joint coordinate starts at 0, so displace it.
         if let Some((mb, _)) = self.multibody_joints.get_mut(handle) {
             let n = mb.ndofs();
             if n > 0 {
                 let mut disp = vec![0.0; n];
                 disp[n - 1] = spec.initial_angle;
                 mb.apply_displacements(&disp);
+                mb.generalized_velocity_mut()[n - 1] = initial_rate;
             }
             mb.forward_kinematics(&self.bodies, true);
             mb.update_rigid_bodies(&mut self.bodies, true);
         }
+        let axis = spec.hinge.rotation * Vector3::z();
+        self.bodies[panel].set_angvel(axis * initial_rate, true);
         self.objects.push(HingedDoor { spec, frame, panel });
         Ok(ObjectId(self.objects.len() - 1))
     }

@@ -48,8 +48,15 @@ pub struct PlantConfig {
     pub joint_damping: f64,
     /// Whether joint torques are clamped to the URDF effort limits (default true).
     pub clamp_torques: bool,
+    /// The plant's actuators as a fraction of the URDF effort limits (default 1): an actuator
+    /// limit disturbance, weaker (or stronger) drives than the controller's model assumes.
+    pub effort_scale: f64,
     /// rapier's solver iterations (TGS substeps) per engine step (default 4).
     pub solver_iterations: usize,
+    /// Natural frequency of rapier's soft contacts, Hz (default 100; rapier's own is 30). The stiffer
+    /// the contact, the less a loaded foot sinks into the ground (at 30 Hz a trotting locobot's
+    /// stance feet sink 0.5–2.5 cm, which delays the load transfer at touchdown).
+    pub contact_frequency: f64,
 }
 
 impl Default for PlantConfig {
@@ -64,7 +71,9 @@ impl Default for PlantConfig {
             gravity: Vector3::new(0.0, 0.0, -9.81),
             joint_damping: 0.0,
             clamp_torques: true,
+            effort_scale: 1.0,
             solver_iterations: 4,
+            contact_frequency: 100.0,
         }
     }
 }
@@ -120,6 +129,10 @@ pub struct RobotPlant {
     /// Linear velocity of each rigid body at the start of the engine step, keyed by handle:
     /// rapier picks the friction basis from it, so the read-out must too.
     pre_step_linvel: Vec<(RigidBodyHandle, Vector3<f64>)>,
+    /// Warm-start impulses (normal, tangent) of each ground contact point at the start of the
+    /// engine step, keyed by (robot collider, manifold, point): rapier's reported impulse
+    /// includes them, the impulse actually applied does not.
+    pre_step_warmstart: Vec<(ContactPointKey, f64, [f64; 2])>,
     // Model data copied for read-out and actuation.
     parent: Vec<usize>,
     joint_rot: Vec<Matrix3<f64>>,
@@ -136,6 +149,9 @@ pub struct RobotPlant {
     /// Collision shapes that could not be represented (meshes), as (link, kind).
     pub skipped_shapes: Vec<(String, &'static str)>,
 }
+
+/// A ground contact point: (robot collider, manifold index, point index).
+type ContactPointKey = (ColliderHandle, usize, usize);
 
 /// rapier 0.30's friction basis for a contact (`compute_tangent_contact_directions`): with
 /// `dir = −normal`, the first tangent is the tangential part of the bodies' relative linear
@@ -193,6 +209,14 @@ impl RobotPlant {
             return Err(PlantError::Setting(format!(
                 "dt {} must be positive and substeps {} at least 1",
                 config.dt, config.substeps
+            )));
+        }
+        let scale_ok = config.effort_scale >= 0.0 && config.effort_scale.is_finite();
+        let frequency_ok = config.contact_frequency > 0.0 && config.contact_frequency.is_finite();
+        if !scale_ok || !frequency_ok {
+            return Err(PlantError::Setting(format!(
+                "effort scale {} must be non-negative and contact frequency {} Hz positive",
+                config.effort_scale, config.contact_frequency
             )));
         }
         if q0.len() != model.nq() {
@@ -336,6 +360,7 @@ impl RobotPlant {
             params: IntegrationParameters {
                 dt: config.dt / config.substeps as f64,
                 num_solver_iterations: config.solver_iterations.max(1),
+                contact_natural_frequency: config.contact_frequency,
                 ..IntegrationParameters::default()
             },
             islands: IslandManager::new(),
@@ -351,6 +376,7 @@ impl RobotPlant {
             contact_forces: vec![Vector3::zeros(); contact_colliders.len()],
             friction_forces: vec![Vector3::zeros(); contact_colliders.len()],
             pre_step_linvel: Vec::new(),
+            pre_step_warmstart: Vec::new(),
             contact_colliders,
             parent: model.bodies.iter().map(|b| b.parent.unwrap_or(0)).collect(),
             joint_rot: model
@@ -501,7 +527,7 @@ impl RobotPlant {
             });
         }
         for (k, t) in tau.iter().enumerate() {
-            let lim = self.effort[k];
+            let lim = self.effort[k] * self.config.effort_scale;
             self.torques[k] = if self.config.clamp_torques && lim > 0.0 {
                 t.clamp(-lim, lim)
             } else {
@@ -576,9 +602,11 @@ impl RobotPlant {
             self.pre_step_linvel.clear();
             for (h, b) in self.bodies.iter() {
                 if b.is_dynamic() {
-                    self.pre_step_linvel.push((h, *b.linvel()));
+                    let v = self.engine_linvel(h).unwrap_or(*b.linvel());
+                    self.pre_step_linvel.push((h, v));
                 }
             }
+            self.record_warmstart();
             self.pipeline.step(
                 &self.config.gravity,
                 &self.params,
@@ -616,6 +644,60 @@ impl RobotPlant {
         .unwrap_or_else(Vector3::zeros)
     }
 
+    /// The centre-of-mass velocity rapier will give a multibody link's rigid body when the next
+    /// step builds its contact constraints: from the multibody's generalized velocities (the
+    /// rigid body's own `linvel` is refreshed only inside the solver, a substep behind).
+    fn engine_linvel(&self, h: RigidBodyHandle) -> Option<Vector3<f64>> {
+        self.engine_velocity(h).map(|(lin, _)| lin)
+    }
+
+    /// A multibody link's centre-of-mass linear and angular velocity from the multibody's
+    /// generalized velocities (see [`Self::engine_linvel`]).
+    fn engine_velocity(&self, h: RigidBodyHandle) -> Option<(Vector3<f64>, Vector3<f64>)> {
+        let link = self.multibody_joints.rigid_body_link(h)?;
+        let mb = self.multibody_joints.get_multibody(link.multibody)?;
+        let (jac, gv) = (mb.body_jacobian(link.id), mb.generalized_velocity());
+        // Before the multibody's first forward-kinematics pass its Jacobians are not sized.
+        if jac.ncols() != gv.len() {
+            return None;
+        }
+        let v = jac * gv;
+        Some((
+            Vector3::new(v[0], v[1], v[2]),
+            Vector3::new(v[3], v[4], v[5]),
+        ))
+    }
+
+    /// Records the warm-start impulses the next engine step will start its contacts from.
+    fn record_warmstart(&mut self) {
+        self.pre_step_warmstart.clear();
+        for pair in self.narrow_phase.contact_pairs_with(self.ground) {
+            let other = if pair.collider1 == self.ground {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            for (m, manifold) in pair.manifolds.iter().enumerate() {
+                for (k, p) in manifold.points.iter().enumerate() {
+                    let t = p.data.warmstart_tangent_impulse;
+                    self.pre_step_warmstart.push((
+                        (other, m, k),
+                        p.data.warmstart_impulse,
+                        [t[0], t[1]],
+                    ));
+                }
+            }
+        }
+    }
+
+    /// The warm start a contact point started the last engine step from (zero for a new one).
+    fn warmstart_of(&self, key: ContactPointKey) -> (f64, [f64; 2]) {
+        self.pre_step_warmstart
+            .iter()
+            .find(|(k, _, _)| *k == key)
+            .map_or((0.0, [0.0; 2]), |(_, n, t)| (*n, *t))
+    }
+
     fn accumulate_contact_forces(&mut self, h: f64) {
         for pair in self.narrow_phase.contact_pairs_with(self.ground) {
             let other = if pair.collider1 == self.ground {
@@ -637,25 +719,27 @@ impl RobotPlant {
             } else {
                 -1.0
             };
-            for m in &pair.manifolds {
+            for (mi, m) in pair.manifolds.iter().enumerate() {
                 let n = m.data.normal * sign;
                 let tangents = friction_basis(
                     &m.data.normal,
                     &(self.pre_step_velocity(m.data.rigid_body1)
                         - self.pre_step_velocity(m.data.rigid_body2)),
                 );
-                for p in &m.points {
-                    // Friction impulses act on collider1 along the basis (and oppositely on
-                    // collider2); the warm start is removed as for the normal part.
-                    let dt = p.data.tangent_impulse - p.data.warmstart_tangent_impulse;
+                for (pi, p) in m.points.iter().enumerate() {
+                    // rapier 0.30 reports `impulse` (and `tangent_impulse`) as the warm start
+                    // the step began from plus every solver substep's impulse; only the latter
+                    // act on the bodies. The warm start is the previous step's last-substep
+                    // impulse, recorded before the step. Friction impulses act on collider1
+                    // along the basis (and oppositely on collider2).
+                    let (w_n, w_t) = self.warmstart_of((other, mi, pi));
+                    let dt = [
+                        p.data.tangent_impulse[0] - w_t[0],
+                        p.data.tangent_impulse[1] - w_t[1],
+                    ];
                     let on_first = tangents[0] * dt[0] + tangents[1] * dt[1];
                     self.friction_forces[i] -= on_first * (sign / h);
-                    // rapier 0.30's `impulse` also counts the warm-start impulse it started the
-                    // step from (measured: it reports (k + 1)/k × the weight at rest with k
-                    // solver substeps); that warm start is the last substep's impulse of the
-                    // previous step, which `warmstart_impulse` (this step's last substep)
-                    // approximates to within one substep's change.
-                    let impulse = p.data.impulse - p.data.warmstart_impulse;
+                    let impulse = p.data.impulse - w_n;
                     self.contact_forces[i] += n * (impulse / h) - on_first * (sign / h);
                 }
             }

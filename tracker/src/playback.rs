@@ -26,6 +26,7 @@
 //! Success: no controller failure, the base never more than `fall_distance` from its
 //! reference, and the final base position within `final_tolerance` of the plan's.
 
+use crate::hqp::HqpSettings;
 use crate::log::{
     PushRecord, Rms, TRACKING_LOG_VERSION, TrackingErrors, TrackingLog, TrackingSample,
 };
@@ -54,6 +55,8 @@ pub struct TrackOptions {
     pub plant: PlantConfig,
     /// Controller settings; `dt` is set from the rate.
     pub wbc: WbcConfig,
+    /// The controller's cascade solver settings (level QP solver, tolerances).
+    pub hqp: HqpSettings,
     pub drive: DriveGains,
     /// A base farther than this from its reference counts as a fall and stops the run (m).
     pub fall_distance: f64,
@@ -73,6 +76,37 @@ pub struct TrackOptions {
     pub adapt_contacts: bool,
     /// Stop after this much simulated time, s (default: the plan's end plus `hold`).
     pub until: Option<f64>,
+    /// Foothold feedback for swing feet (default `None`: every foot lands where planned).
+    /// Measured on the walk plan (docs/tracker.md): it shrinks the drift after a 50 N lateral
+    /// push (final error 0.20 → 0.08 m) but doubles the end-effector error and does not
+    /// rescue the full walk, so it is off by default.
+    pub footholds: Option<FootholdFeedback>,
+}
+
+/// Swing-foot targets shifted by the base's tracking error, as legged controllers do
+/// (Raibert's heuristic, the capture point): under diagonal or two-foot support the base's
+/// horizontal motion is only partly controllable through contact forces, so a base that is off
+/// its reference, or moving off it, is caught by placing the next footholds off the plan by
+/// the same amount. The shift is `position_gain · e_p + velocity_gain · e_v` (horizontal base
+/// position and velocity errors, actual minus reference), capped at `max_shift`, and blended in
+/// over the swing (zero at lift-off, full at touchdown) so the foot reference stays continuous.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootholdFeedback {
+    pub position_gain: f64,
+    /// s; about √(h/g) for a base at height h (0.2 s for locobot's 0.5 m).
+    pub velocity_gain: f64,
+    /// m.
+    pub max_shift: f64,
+}
+
+impl Default for FootholdFeedback {
+    fn default() -> Self {
+        FootholdFeedback {
+            position_gain: 1.0,
+            velocity_gain: 0.2,
+            max_shift: 0.1,
+        }
+    }
 }
 
 impl Default for TrackOptions {
@@ -84,6 +118,7 @@ impl Default for TrackOptions {
             pushes: Vec::new(),
             plant: PlantConfig::default(),
             wbc: WbcConfig::default(),
+            hqp: HqpSettings::default(),
             drive: DriveGains::default(),
             fall_distance: 0.3,
             final_tolerance: 0.05,
@@ -92,6 +127,7 @@ impl Default for TrackOptions {
             mpc_base_feedforward: true,
             adapt_contacts: false,
             until: None,
+            footholds: None,
         }
     }
 }
@@ -177,6 +213,7 @@ fn wbc_reference(
     touching: &[bool],
     ground: &[f64],
     adapt: bool,
+    foothold_shift: &Vector3<f64>,
 ) -> WbcReference {
     let base = FrameReference {
         frame: base_frame,
@@ -212,6 +249,15 @@ fn wbc_reference(
                 // shifted to start and end at the ground height measured at lift-off.
                 let mut late = Vector3::zeros();
                 let mut late_v = Vector3::zeros();
+                if let (Some(_), Some(sw)) = (contact, plan_ref.swing_phase(e, r.t)) {
+                    // Foothold feedback, blended in by a smoothstep of the swing phase.
+                    let span = (sw.touchdown - sw.lift_off).max(1e-9);
+                    let phi = ((r.t - sw.lift_off) / span).clamp(0.0, 1.0);
+                    let blend = phi * phi * (3.0 - 2.0 * phi);
+                    let rate = 6.0 * phi * (1.0 - phi) / span;
+                    late += foothold_shift * blend;
+                    late_v += foothold_shift * rate;
+                }
                 if !adapt {
                 } else if planned {
                     late.z = -LATE_CONTACT_REACH;
@@ -305,6 +351,8 @@ pub fn track(
             ..options.wbc.clone()
         },
     );
+    let mut controller = controller;
+    controller.hqp = options.hqp;
     let base_frame = controller.base_frame();
     let mut sim = ClosedLoop::new(plant, controller, model.nq(), model.nv());
     sim.drive = options.drive;
@@ -421,6 +469,7 @@ pub fn track(
                 friction_forces: per_ee(&|c| friction[c]),
                 object_positions_ref: r.object_positions.clone(),
                 object_positions: Vec::new(),
+                torques: sim.plant.joint_torques().to_vec(),
             });
         }
         if base_err > options.fall_distance || !base_err.is_finite() {
@@ -443,6 +492,7 @@ pub fn track(
             &touching,
             &ground,
             options.adapt_contacts,
+            &foothold_shift(options.footholds.as_ref(), &base, &rot, &sim.v, &r),
         );
         if let Some(mpc) = mpc.as_mut() {
             if k % mpc_every == 0 {
@@ -542,6 +592,29 @@ pub fn track(
         qp_fallbacks,
         mpc_solves,
     })
+}
+
+/// The horizontal foothold shift of [`FootholdFeedback`] for the current base state.
+fn foothold_shift(
+    feedback: Option<&FootholdFeedback>,
+    base: &Vector3<f64>,
+    rot: &UnitQuaternion<f64>,
+    v: &[f64],
+    r: &ReferencePoint,
+) -> Vector3<f64> {
+    let Some(fb) = feedback else {
+        return Vector3::zeros();
+    };
+    // The model's base velocity is in the base frame (free-flyer convention).
+    let v_world = rot * Vector3::new(v[0], v[1], v[2]);
+    let mut shift = (base - r.base_position) * fb.position_gain
+        + (v_world - r.base_velocity) * fb.velocity_gain;
+    shift.z = 0.0;
+    let n = shift.norm();
+    if n > fb.max_shift {
+        shift *= fb.max_shift / n;
+    }
+    shift
 }
 
 fn last_command_solves(sim: &ClosedLoop, forces: &mut [Vector3<f64>]) -> (usize, usize) {

@@ -4,7 +4,7 @@
 //! Decision variables x = [v̇ (nv), f (3 per stance contact, world axes)]. Task hierarchy (the
 //! paper's table S7 ordering, solved by [`crate::hqp`]):
 //! 1. floating-base equations of motion (base rows: M_b v̇ + h_b = J_c,bᵀ f) and stance contact
-//!    constraints (J_c v̇ + J̇_c v = 0);
+//!    constraints (J_c v̇ + J̇_c v = −k J_c v: a stance foot is brought to rest);
 //! 2. joint torque limits (τ = M_j v̇ + h_j − J_c,jᵀ f within the URDF effort) and linearised
 //!    friction cones (inscribed four-sided pyramid, normal force within [f_min, f_max]);
 //! 3. base pose and end-effector (and swing-foot) motion tracking: PD on the references plus the
@@ -43,6 +43,10 @@ pub struct WbcConfig {
     pub force_weight: f64,
     /// Fraction of the URDF effort limits the controller may use (default 1).
     pub torque_scale: f64,
+    /// Stance feet: the contact constraint asks J_c v̇ + J̇_c v = −k J_c v, so a foot that lands
+    /// with some velocity (or slips) is brought to rest instead of sliding on at constant
+    /// velocity, as J_c v̇ + J̇_c v = 0 alone would allow (1/s, default 50).
+    pub contact_velocity_gain: f64,
 }
 
 impl Default for WbcConfig {
@@ -60,6 +64,7 @@ impl Default for WbcConfig {
             posture_kd: 20.0,
             force_weight: 1e-3,
             torque_scale: 1.0,
+            contact_velocity_gain: 50.0,
         }
     }
 }
@@ -298,6 +303,7 @@ impl WholeBodyController {
         // Contact Jacobians (linear rows) and biases.
         let mut jc = DMatrix::zeros(3 * ns, nv);
         let mut jc_bias = DVector::zeros(3 * ns);
+        let vv = DVector::from_column_slice(v);
         for (k, &ci) in stance.iter().enumerate() {
             let frame = self.contacts[ci].frame;
             self.model.frame_jacobian(&self.kin, frame, &mut self.jac);
@@ -306,7 +312,10 @@ impl WholeBodyController {
             let (bl, _) = self
                 .model
                 .frame_acceleration_bias(&self.kin, &self.dynd, frame);
-            jc_bias.rows_mut(3 * k, 3).copy_from(&bl);
+            let foot_v = self.jac.fixed_rows::<3>(0) * &vv;
+            jc_bias
+                .rows_mut(3 * k, 3)
+                .copy_from(&(bl + foot_v * cfg.contact_velocity_gain));
         }
 
         // Level 1: base equations of motion and contact constraints.

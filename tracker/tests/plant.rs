@@ -151,6 +151,51 @@ fn bad_inputs_are_errors() {
     ));
     let mut plant = RobotPlant::new(&model, &q0, config()).unwrap();
     assert!(plant.set_joint_torques(&[1.0]).is_err());
+    for bad in [
+        PlantConfig {
+            effort_scale: -0.5,
+            ..config()
+        },
+        PlantConfig {
+            contact_frequency: 0.0,
+            ..config()
+        },
+    ] {
+        assert!(matches!(
+            RobotPlant::new(&model, &q0, bad),
+            Err(PlantError::Setting(_))
+        ));
+    }
+}
+
+/// Actuator limits as a disturbance: the plant's drives saturate at `effort_scale` × the URDF
+/// effort, whatever the controller asks.
+#[test]
+fn effort_scale_limits_the_applied_torques() {
+    let model = locobot();
+    let q0 = standing_q(&model);
+    let mut plant = RobotPlant::new(
+        &model,
+        &q0,
+        PlantConfig {
+            effort_scale: 0.25,
+            ..config()
+        },
+    )
+    .unwrap();
+    let nj = model.joints.len();
+    let asked: Vec<f64> = (0..nj)
+        .map(|k| if k % 2 == 0 { 500.0 } else { -500.0 })
+        .collect();
+    plant.set_joint_torques(&asked).unwrap();
+    for (k, (&got, j)) in plant.joint_torques().iter().zip(&model.joints).enumerate() {
+        let limit = 0.25 * j.limits.effort;
+        assert!(
+            (got.abs() - limit).abs() < 1e-12 && got.signum() == asked[k].signum(),
+            "joint {}: {got} N·m applied, limit {limit}",
+            j.name
+        );
+    }
 }
 
 /// Other robots of the conformance set (../shared/robots): the plant builds and reads its state

@@ -1,7 +1,7 @@
 //! A walk plan executed in the plant: `tests/fixtures/walk.loco` (locobot trots 1 m) is
-//! compiled and planned through the real dsl, compiler and planner, then its first 2 s are
-//! tracked by the WBC in the rapier plant at 400 Hz, with and without a 50 N, 0.2 s push on the
-//! base. Checks the
+//! compiled and planned through the real dsl, compiler and planner, then tracked to its end
+//! (plus the 0.5 s hold) by the WBC in the rapier plant at 400 Hz, with and without pushes on
+//! the base. Checks the
 //! issue's figures (base RMS ≤ 3 cm, end-effector RMS ≤ 2 cm), task success, the log's shape
 //! and its JSON round trip, and that the measured ground reactions carry the robot.
 
@@ -51,16 +51,9 @@ fn walk() -> &'static (ProblemIr, Plan) {
     })
 }
 
-/// The part of the plan tracked: the first 2 s (three trot steps). The full 7 s walk is not
-/// yet tracked to the end: the base drifts sideways under diagonal support and the run falls
-/// after ≈ 5 s (docs/tracker.md has the measured figures).
-const PREFIX: f64 = 2.0;
-
-fn prefix() -> TrackOptions {
-    TrackOptions {
-        until: Some(PREFIX),
-        ..TrackOptions::default()
-    }
+/// The whole plan, then the final reference held for 0.5 s.
+fn whole() -> TrackOptions {
+    TrackOptions::default()
 }
 
 fn report(name: &str, log: &TrackingLog) {
@@ -108,7 +101,7 @@ fn walk_plan_is_tracked_in_the_plant() {
     let (ir, plan) = walk();
     let model = ir.robot_model();
     let t = std::time::Instant::now();
-    let log = track(plan, model, &prefix()).expect("the plan runs");
+    let log = track(plan, model, &whole()).expect("the plan runs");
     let wall = t.elapsed().as_secs_f64();
     report("walk", &log);
     eprintln!(
@@ -119,8 +112,8 @@ fn walk_plan_is_tracked_in_the_plant() {
     check_figures(&log);
 
     // The log: shape, duration, round trip.
-    let duration = PREFIX;
-    assert!((log.duration - duration).abs() < 1e-9);
+    let duration = plan.samples.last().unwrap().t + 0.5;
+    assert!((log.duration - duration).abs() < 1e-6, "{} s", log.duration);
     assert_eq!(log.samples.len(), (duration * 100.0).round() as usize + 1);
     for s in &log.samples {
         assert_eq!(s.joints.len(), model.joints.len());
@@ -154,14 +147,13 @@ fn walk_plan_is_tracked_in_the_plant() {
         .fold(0.0, f64::max);
     assert!(friction_peak > 1.0, "friction forces are read out");
     // Same plan and options, same log.
-    assert_eq!(track(plan, model, &prefix()).unwrap(), log);
+    assert_eq!(track(plan, model, &whole()).unwrap(), log);
 }
 
 #[test]
 fn walk_plan_survives_a_50_newton_push() {
     let (ir, plan) = walk();
     let options = TrackOptions {
-        until: Some(PREFIX),
         pushes: vec![Push {
             force: Vector3::new(50.0, 0.0, 0.0),
             start: 1.0,
@@ -175,6 +167,26 @@ fn walk_plan_survives_a_50_newton_push() {
     assert_eq!(log.pushes.len(), 1);
 }
 
+/// A lateral push during diagonal support is harder than a forward one (the base can only be
+/// moved sideways through the two stance feet's line). On the walk of 2026-12-17, 20 N × 0.2 s
+/// is recovered within the figures and 25 N falls (docs/tracker.md has the sweep); the test
+/// pushes 15 N so that it checks recovery with some margin against plan changes.
+#[test]
+fn walk_plan_survives_a_15_newton_lateral_push() {
+    let (ir, plan) = walk();
+    let options = TrackOptions {
+        pushes: vec![Push {
+            force: Vector3::new(0.0, 15.0, 0.0),
+            start: 1.0,
+            duration: 0.2,
+        }],
+        ..whole()
+    };
+    let log = track(plan, ir.robot_model(), &options).expect("the plan runs");
+    report("walk + 15 N lateral push", &log);
+    check_figures(&log);
+}
+
 /// The two-layer controller: the centroidal MPC (1 s horizon, 0.015 s stages, friction cones,
 /// the plan's schedule) at 100 Hz supplies the WBC's contact-force references and corrects its
 /// base acceleration feed-forward.
@@ -183,10 +195,10 @@ fn walk_plan_is_tracked_with_the_mpc_layer() {
     let (ir, plan) = walk();
     let options = TrackOptions {
         mpc: Some(MpcConfig::default()),
-        ..prefix()
+        ..whole()
     };
     let log = track(plan, ir.robot_model(), &options).expect("the plan runs");
     report("walk with MPC", &log);
     check_figures(&log);
-    assert_eq!(log.mpc_solves, (PREFIX * 100.0) as usize);
+    assert_eq!(log.mpc_solves, (log.duration * 100.0).round() as usize);
 }

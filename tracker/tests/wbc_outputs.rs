@@ -69,12 +69,15 @@ fn check(torque_scale: f64, expect_qp: bool) {
     for (c, f) in contacts.iter().zip(&cmd.forces) {
         model.frame_jacobian(&kin, c.frame, &mut jac);
         rhs += jac.fixed_rows::<3>(0).transpose() * f;
-        // Stance: the foot does not accelerate.
+        // Stance: the foot's acceleration brings its velocity to rest at the contact gain
+        // (J v̇ + J̇ v = −k J v; zero acceleration for a foot at rest).
+        let foot_v = jac.fixed_rows::<3>(0) * DVector::from_column_slice(&v);
         let acc = jac.fixed_rows::<3>(0) * &cmd.vdot
-            + model.frame_acceleration_bias(&kin, &dynd, c.frame).0;
+            + model.frame_acceleration_bias(&kin, &dynd, c.frame).0
+            + foot_v * wbc.config.contact_velocity_gain;
         assert!(
             acc.norm() < 1e-6,
-            "stance foot accelerates by {}",
+            "stance foot accelerates off the contact law by {}",
             acc.norm()
         );
         // Friction pyramid (inscribed) and normal-force bounds.

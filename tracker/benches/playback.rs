@@ -1,0 +1,56 @@
+//! Simulation speed of plan playback: the first 2 s of the walk plan (`tests/fixtures/
+//! walk.plan.json`, planned from `tests/fixtures/walk.loco` and stored so the bench does not
+//! plan) tracked in the plant — rapier at 800 Hz, the WBC at 400 Hz, logging at 100 Hz — with
+//! the dense level solver and with Clarabel. One iteration is 2 simulated seconds: a median
+//! below 2 s is faster than real time.
+//! Run: `cargo bench -p locoman-tracker --bench playback`.
+
+use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use locoman_model::{LoadOptions, load_urdf};
+use locoman_planner::plan::Plan;
+use locoman_tracker::hqp::QpSolver;
+use locoman_tracker::playback::{TrackOptions, track};
+use std::path::PathBuf;
+use std::time::Duration;
+
+fn bench(c: &mut Criterion) {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let plan = Plan::from_json(
+        &std::fs::read_to_string(dir.join("tests/fixtures/walk.plan.json")).unwrap(),
+    )
+    .unwrap();
+    let model = load_urdf(
+        &dir.join("../examples/robots/locobot/locobot.urdf"),
+        &LoadOptions::default(),
+    )
+    .unwrap();
+    let mut group = c.benchmark_group("playback");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(100))
+        .measurement_time(Duration::from_secs(20));
+    for (name, solver) in [
+        ("walk_2s_dense", QpSolver::Dense),
+        ("walk_2s_clarabel", QpSolver::Clarabel),
+    ] {
+        let mut options = TrackOptions {
+            until: Some(2.0),
+            ..TrackOptions::default()
+        };
+        options.hqp.solver = solver;
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                black_box(
+                    track(&plan, &model, &options)
+                        .unwrap()
+                        .errors
+                        .base_position_rms,
+                )
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
