@@ -2,14 +2,20 @@
 //! walk.plan.json`, planned from `tests/fixtures/walk.loco` and stored so the bench does not
 //! plan) tracked in the plant — rapier at 800 Hz, the WBC at 400 Hz, logging at 100 Hz — with
 //! the dense level solver and with Clarabel. One iteration is 2 simulated seconds: a median
-//! below 2 s is faster than real time.
+//! below 2 s is faster than real time. Also the door push (`tests/door_plan`, planned in the
+//! bench's setup, not measured) tracked whole against the task's door: 2.8 s of plan plus the
+//! 0.5 s hold per iteration, so a median below 3.3 s is faster than real time.
 //! Run: `cargo bench -p locoman-tracker --bench playback`.
+
+#[path = "../tests/door_plan/mod.rs"]
+mod door_plan;
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use locoman_model::{LoadOptions, load_urdf};
 use locoman_planner::plan::Plan;
 use locoman_tracker::hqp::QpSolver;
 use locoman_tracker::playback::{TrackOptions, track};
+use locoman_tracker::task_objects::task_objects;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -49,6 +55,21 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    let (ir, door) = door_plan::plan_door_push();
+    let options = TrackOptions {
+        objects: task_objects(ir.data()).unwrap(),
+        ..TrackOptions::default()
+    };
+    group.bench_function("door_push_3_3s_dense", |b| {
+        b.iter(|| {
+            black_box(
+                track(&door, ir.robot_model(), &options)
+                    .unwrap()
+                    .errors
+                    .base_position_rms,
+            )
+        })
+    });
     group.finish();
 }
 

@@ -7,7 +7,8 @@
 //! controller), [`standing`] (the closed loop of controller and plant used by tests, benches
 //! and the tracker), [`reference`](mod@reference) (a plan as a continuous-time reference),
 //! [`playback`] (a plan run in the plant), [`log`] (the tracking log), [`mpc`] (the centroidal
-//! MPC layer on the planner's Riccati QP solver).
+//! MPC layer on the planner's Riccati QP solver), [`task_objects`] (a compiled task's objects as
+//! plant bodies).
 
 pub mod dense_qp;
 pub mod hqp;
@@ -18,4 +19,5 @@ pub mod plant;
 pub mod playback;
 pub mod reference;
 pub mod standing;
+pub mod task_objects;
 pub mod wbc;

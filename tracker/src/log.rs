@@ -102,6 +102,16 @@ pub struct TrackingErrors {
     pub joint_rms: f64,
     /// Final base position error at the end of the run.
     pub final_base_error: f64,
+    /// Per object coordinate (`object_coordinates` order): RMS error against the plan's
+    /// coordinate over the run, and the error at its end (empty when no object is simulated).
+    #[serde(default)]
+    pub object_rms: Vec<f64>,
+    #[serde(default)]
+    pub final_object_errors: Vec<f64>,
+    /// Per object coordinate: error against the plan's final coordinate at the plan's end
+    /// (before the hold; the success criterion, see `docs/tracker.md`).
+    #[serde(default)]
+    pub plan_end_object_errors: Vec<f64>,
 }
 
 impl TrackingLog {

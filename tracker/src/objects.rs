@@ -210,6 +210,46 @@ impl RobotPlant {
         Ok(ObjectId(self.boxes.len() - 1))
     }
 
+    /// A body carrying `collider` that slides on the ground and yaws, its body frame at
+    /// `pose` = (x, y, yaw) on the ground, with Coulomb friction `friction` against the ground
+    /// (combined by the minimum, as for [`Self::add_planar_box`]). Read with [`Self::box_state`].
+    pub(crate) fn add_planar_body(
+        &mut self,
+        collider: ColliderBuilder,
+        pose: &[f64],
+        friction: f64,
+    ) -> Result<ObjectId, PlantError> {
+        if !(friction >= 0.0 && friction.is_finite()) || pose.len() != 3 {
+            return Err(PlantError::Setting(format!(
+                "planar body: a pose (x, y, yaw) and a non-negative friction expected \
+                 (got {pose:?}, {friction})"
+            )));
+        }
+        let iso = Isometry3::from_parts(
+            Translation3::new(pose[0], pose[1], 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), pose[2]),
+        );
+        let body = self.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(iso)
+                .enabled_rotations(false, false, true)
+                .can_sleep(false)
+                .build(),
+        );
+        let groups = InteractionGroups::new(Group::GROUP_3, Group::GROUP_1 | Group::GROUP_2);
+        self.colliders.insert_with_parent(
+            collider
+                .friction(friction)
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .collision_groups(groups)
+                .build(),
+            body,
+            &mut self.bodies,
+        );
+        self.boxes.push(body);
+        Ok(ObjectId(self.boxes.len() - 1))
+    }
+
     /// A box's planar pose (x, y, yaw) and velocity (vx, vy, yaw rate).
     pub fn box_state(&self, id: ObjectId) -> ([f64; 3], [f64; 3]) {
         let rb = &self.bodies[self.boxes[id.0]];
@@ -274,7 +314,7 @@ impl RobotPlant {
 
     /// A body on a revolute joint about the z axis of `spec.hinge` (a one-link multibody on a
     /// fixed frame), carrying `collider`, with the spec's spring, damping and friction.
-    fn add_revolute(
+    pub(crate) fn add_revolute(
         &mut self,
         spec: HingedDoorSpec,
         collider: ColliderBuilder,

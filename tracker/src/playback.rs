@@ -7,8 +7,13 @@
 //! plus the joint-drive PD actuates the plant, and the plant steps. The plant's contact frames
 //! are the end effectors the plan ever puts on the ground.
 //!
-//! Scope: robot-only plans. A plan with object coordinates is refused
-//! ([`TrackError::Objects`]) until object plants are built from the task's object models.
+//! Objects: a plan that moves objects runs against the task's objects in the plant
+//! ([`TrackOptions::objects`], built from the compiled task by
+//! [`crate::task_objects::task_objects`], with [`TrackOptions::mismatch`] applied); without
+//! them it is refused ([`TrackError::Objects`]). An end effector in an object contact tracks
+//! the plan's motion and, as a known force on the robot ([`WholeBodyController::set_external_forces`]),
+//! the plan's contact force, so the arm exerts it; the object moves only by what the plant's
+//! contacts transmit. Object coordinates and their references are logged per sample.
 //! With [`TrackOptions::mpc`] set, the centroidal MPC ([`crate::mpc`]) runs every
 //! `rate / mpc_rate` controller steps (synchronously in simulated time, so runs are
 //! reproducible) and its forces replace the plan's as the WBC's force references; without it
@@ -24,18 +29,26 @@
 //! above or below it): its error is horizontal. The plain 3-D figure is logged as well.
 //!
 //! Success: no controller failure, the base never more than `fall_distance` from its
-//! reference, and the final base position within `final_tolerance` of the plan's.
+//! reference, the final base position within `final_tolerance` of the plan's, and (with
+//! objects) every object coordinate within `object_tolerance` of the plan's final one when
+//! the plan ends (the task's effect on the object reached). The plan's end, not the end of the
+//! hold: a plan may leave an object moving (a door pushed open swings on), and what it does
+//! after the plan is the object's dynamics, not the plan; the coordinates after the hold are
+//! logged too (`final_object_errors`). A run stopped early by `until` is judged against the
+//! reference where it stopped.
 
 use crate::hqp::HqpSettings;
 use crate::log::{
     PushRecord, Rms, TRACKING_LOG_VERSION, TrackingErrors, TrackingLog, TrackingSample,
 };
 use crate::mpc::{CentroidalMpc, MpcConfig};
+use crate::objects::ObjectMismatch;
 use crate::plant::{PlantConfig, PlantError, Push, RobotPlant};
 use crate::reference::{
     ContactKind, PlanReference, ReferenceError, ReferencePoint, rotation_matrix,
 };
 use crate::standing::{ClosedLoop, DriveGains};
+use crate::task_objects::{TaskObject, TaskObjectId};
 use crate::wbc::{Contact, FrameReference, WbcConfig, WbcReference, WholeBodyController};
 use locoman_model::nalgebra::{DVector, Matrix3, Quaternion, UnitQuaternion, Vector3};
 use locoman_model::{KinematicsData, RobotModel};
@@ -81,6 +94,17 @@ pub struct TrackOptions {
     /// push (final error 0.20 → 0.08 m) but doubles the end-effector error and does not
     /// rescue the full walk, so it is off by default.
     pub footholds: Option<FootholdFeedback>,
+    /// The task's objects, in the plan's object order (from
+    /// [`crate::task_objects::task_objects`]); required for plans with object coordinates.
+    pub objects: Vec<TaskObject>,
+    /// Object model mismatch: the simulated objects' parameters scaled (default none).
+    pub mismatch: Option<ObjectMismatch>,
+    /// Final object coordinate error allowed for success, in the coordinate's unit (rad for a
+    /// hinge, m or rad for a planar body; default 0.05, about 3°).
+    pub object_tolerance: f64,
+    /// Whether the plan's object contact forces are fed to the WBC as known forces on the
+    /// robot (default true; false leaves the object to the end effector's position PD).
+    pub object_force_feedforward: bool,
 }
 
 /// Swing-foot targets shifted by the base's tracking error, as legged controllers do
@@ -128,6 +152,10 @@ impl Default for TrackOptions {
             adapt_contacts: false,
             until: None,
             footholds: None,
+            objects: Vec::new(),
+            mismatch: None,
+            object_tolerance: 0.05,
+            object_force_feedforward: true,
         }
     }
 }
@@ -140,7 +168,8 @@ pub enum TrackError {
     #[error(transparent)]
     Plant(#[from] PlantError),
     #[error(
-        "the plan moves an object ({0}); tracking simulates robot-only plans so far (docs/tracker.md)"
+        "the plan moves an object ({0}) but no objects were given to simulate it \
+         (TrackOptions::objects, from the compiled task)"
     )]
     Objects(String),
     #[error("invalid tracking option: {0}")]
@@ -307,8 +336,14 @@ pub fn track(
     model: &RobotModel,
     options: &TrackOptions,
 ) -> Result<TrackingLog, TrackError> {
-    if !plan.object_coordinates.is_empty() {
+    if !plan.object_coordinates.is_empty() && options.objects.is_empty() {
         return Err(TrackError::Objects(plan.object_coordinates.join(", ")));
+    }
+    if options.object_tolerance.is_nan() || options.object_tolerance <= 0.0 {
+        return Err(TrackError::Option(format!(
+            "the object tolerance must be positive, got {}",
+            options.object_tolerance
+        )));
     }
     if !(options.rate > 0.0 && options.log_rate > 0.0 && options.log_rate <= options.rate) {
         return Err(TrackError::Option(format!(
@@ -359,6 +394,14 @@ pub fn track(
     for p in &options.pushes {
         sim.plant.add_push(*p);
     }
+    let object_ids = add_objects(&mut sim.plant, plan, &plan_ref, options)?;
+    let n_obj = plan.object_coordinates.len();
+    let mut object_rms = vec![Rms::default(); if object_ids.is_empty() { 0 } else { n_obj }];
+    let mut final_object_errors = vec![0.0; object_rms.len()];
+    // Against the plan's final object coordinates when the plan ends (∞ until then).
+    let object_goal = plan_ref.at(plan_ref.duration()).object_positions;
+    let mut plan_end_errors = vec![0.0; object_rms.len()];
+    let mut plan_end_seen = false;
 
     let mut mpc = match &options.mpc {
         Some(cfg) => Some(
@@ -441,6 +484,23 @@ pub fn track(
             all_ee.add(err);
             raw_ee.add(d.norm());
         }
+        let object_actual: Vec<f64> = object_ids
+            .iter()
+            .flat_map(|&id| sim.plant.task_object_coordinates(id))
+            .collect();
+        for (i, (a, b)) in object_actual.iter().zip(&r.object_positions).enumerate() {
+            object_rms[i].add((a - b).abs());
+            final_object_errors[i] = (a - b).abs();
+        }
+        if !plan_end_seen && t >= plan_ref.duration() - 0.5 * dt {
+            plan_end_seen = true;
+            for (e, (a, g)) in plan_end_errors
+                .iter_mut()
+                .zip(object_actual.iter().zip(&object_goal))
+            {
+                *e = (a - g).abs();
+            }
+        }
         if k % log_every == 0 {
             let per_ee = |f: &dyn Fn(usize) -> Vector3<f64>| -> Vec<[f64; 3]> {
                 (0..ne)
@@ -468,7 +528,7 @@ pub fn track(
                 forces: per_ee(&|c| measured[c]),
                 friction_forces: per_ee(&|c| friction[c]),
                 object_positions_ref: r.object_positions.clone(),
-                object_positions: Vec::new(),
+                object_positions: object_actual.clone(),
                 torques: sim.plant.joint_torques().to_vec(),
             });
         }
@@ -526,6 +586,10 @@ pub fn track(
                 }
             }
         }
+        if options.object_force_feedforward {
+            sim.controller
+                .set_external_forces(&object_contact_forces(&r, &plan_ref));
+        }
         if let Err(e) = sim.step(&wref) {
             failure = Some(format!("controller failed at t = {t:.3} s: {e}"));
             break;
@@ -553,6 +617,20 @@ pub fn track(
             options.final_tolerance
         ));
     }
+    if !plan_end_seen {
+        // Stopped early (`until`): judged against the reference where the run ended.
+        plan_end_errors = final_object_errors.clone();
+    }
+    if failure.is_none()
+        && let Some(i) =
+            (0..plan_end_errors.len()).find(|&i| plan_end_errors[i] > options.object_tolerance)
+    {
+        failure = Some(format!(
+            "object coordinate `{}` was {:.3} from the plan's final value at the plan's end \
+             (tolerance {})",
+            plan.object_coordinates[i], plan_end_errors[i], options.object_tolerance
+        ));
+    }
     Ok(TrackingLog {
         format_version: TRACKING_LOG_VERSION,
         task: plan.task.clone(),
@@ -561,7 +639,7 @@ pub fn track(
         joints: model.joints.iter().map(|j| j.name.clone()).collect(),
         end_effectors: plan_ref.ee_names.clone(),
         object_coordinates: plan.object_coordinates.clone(),
-        object_simulated: false,
+        object_simulated: !object_ids.is_empty(),
         control_rate: options.rate,
         log_rate: options.rate / log_every as f64,
         duration: t_end,
@@ -585,6 +663,9 @@ pub fn track(
             ee_position_rms_raw: raw_ee.value(),
             joint_rms: joint_rms.value(),
             final_base_error,
+            object_rms: object_rms.iter().map(Rms::value).collect(),
+            final_object_errors,
+            plan_end_object_errors: plan_end_errors,
         },
         success: failure.is_none(),
         failure,
@@ -592,6 +673,61 @@ pub fn track(
         qp_fallbacks,
         mpc_solves,
     })
+}
+
+/// Adds the task's objects (mismatch applied) at the plan's initial object coordinates.
+fn add_objects(
+    plant: &mut RobotPlant,
+    plan: &Plan,
+    plan_ref: &PlanReference,
+    options: &TrackOptions,
+) -> Result<Vec<TaskObjectId>, TrackError> {
+    let initial = plan_ref.at(0.0).object_positions;
+    let mut ids = Vec::with_capacity(options.objects.len());
+    let mut next = 0;
+    for o in &options.objects {
+        let o = match &options.mismatch {
+            Some(m) => o.with_mismatch(m)?,
+            None => o.clone(),
+        };
+        let n = match o.kind {
+            crate::task_objects::TaskObjectKind::Revolute { .. } => 1,
+            crate::task_objects::TaskObjectKind::Planar { .. } => 3,
+        };
+        let Some(q0) = initial.get(next..next + n) else {
+            return Err(TrackError::Option(format!(
+                "{} objects given with {} or more coordinates, the plan has {} ({})",
+                options.objects.len(),
+                next + n,
+                initial.len(),
+                plan.object_coordinates.join(", ")
+            )));
+        };
+        ids.push(plant.add_task_object(&o, q0)?);
+        next += n;
+    }
+    if next != initial.len() {
+        return Err(TrackError::Option(format!(
+            "the objects given have {next} coordinates, the plan {} ({})",
+            initial.len(),
+            plan.object_coordinates.join(", ")
+        )));
+    }
+    Ok(ids)
+}
+
+/// The plan's forces on the robot at end effectors in object contacts (known external forces
+/// for the controller).
+fn object_contact_forces(
+    r: &ReferencePoint,
+    plan_ref: &PlanReference,
+) -> Vec<(usize, Vector3<f64>)> {
+    r.contacts
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| matches!(c, ContactKind::Object(_)))
+        .map(|(e, _)| (plan_ref.ee_frames[e], r.ee_forces[e]))
+        .collect()
 }
 
 /// The horizontal foothold shift of [`FootholdFeedback`] for the current base state.

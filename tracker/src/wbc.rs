@@ -3,7 +3,8 @@
 //!
 //! Decision variables x = [v̇ (nv), f (3 per stance contact, world axes)]. Task hierarchy (the
 //! paper's table S7 ordering, solved by [`crate::hqp`]):
-//! 1. floating-base equations of motion (base rows: M_b v̇ + h_b = J_c,bᵀ f) and stance contact
+//! 1. floating-base equations of motion (base rows: M_b v̇ + h_b = J_c,bᵀ f + J_e,bᵀ f_e, with
+//!    f_e the known external forces of [`WholeBodyController::set_external_forces`]) and stance contact
 //!    constraints (J_c v̇ + J̇_c v = −k J_c v: a stance foot is brought to rest);
 //! 2. joint torque limits (τ = M_j v̇ + h_j − J_c,jᵀ f within the URDF effort) and linearised
 //!    friction cones (inscribed four-sided pyramid, normal force within [f_min, f_max]);
@@ -12,8 +13,8 @@
 //! 4. posture regularisation (joint PD towards the reference joints) and a small contact-force
 //!    regularisation towards the force references.
 //!
-//! Joint torques come from RNEA at the optimal (q, v, v̇) minus the contact forces' joint
-//! torques, so they are exact for the model even where a level had to compromise.
+//! Joint torques come from RNEA at the optimal (q, v, v̇) minus the contact and external
+//! forces' joint torques, so they are exact for the model even where a level had to compromise.
 
 use crate::hqp::{self, HqpError, HqpSettings, Level};
 use locoman_model::dynamics::DynamicsData;
@@ -162,6 +163,9 @@ pub struct WholeBodyController {
     jac: Matrix6xX<f64>,
     base_frame: usize,
     command: WbcCommand,
+    /// Known forces on the robot at frames other than its ground contacts (an object pushing
+    /// back on the gripper), world axes: see [`WholeBodyController::set_external_forces`].
+    external: Vec<(usize, Vector3<f64>)>,
 }
 
 fn rotation_error(target: &Matrix3<f64>, actual: &Matrix3<f64>) -> Vector3<f64> {
@@ -186,7 +190,18 @@ impl WholeBodyController {
             hqp: HqpSettings::default(),
             base_frame,
             command: WbcCommand::default(),
+            external: Vec::new(),
         }
+    }
+
+    /// Forces the robot is expected to receive at frames (an object's reaction on the end
+    /// effector pushing it, from the plan), kept until replaced. They enter the base's
+    /// equations of motion and the torques as known terms (τ = M v̇ + h − J_cᵀ f − J_eᵀ f_e), so
+    /// the arm exerts the planned force on the object instead of meeting it as a disturbance
+    /// that only its position PD resists.
+    pub fn set_external_forces(&mut self, forces: &[(usize, Vector3<f64>)]) {
+        self.external.clear();
+        self.external.extend_from_slice(forces);
     }
 
     /// The base link's frame index (the frame [`WbcReference::base`] refers to).
@@ -318,6 +333,13 @@ impl WholeBodyController {
                 .copy_from(&(bl + foot_v * cfg.contact_velocity_gain));
         }
 
+        // Generalised force of the known external forces, J_eᵀ f_e.
+        let mut tau_ext = DVector::zeros(nv);
+        for &(frame, f) in &self.external {
+            self.model.frame_jacobian(&self.kin, frame, &mut self.jac);
+            tau_ext += self.jac.fixed_rows::<3>(0).transpose() * f;
+        }
+
         // Level 1: base equations of motion and contact constraints.
         let mut l1 = Level::new("dynamics and contacts", n);
         l1.a = DMatrix::zeros(6 + 3 * ns, n);
@@ -329,7 +351,8 @@ impl WholeBodyController {
             l1.a.view_mut((6, 0), (3 * ns, nv)).copy_from(&jc);
             l1.b.rows_mut(6, 3 * ns).copy_from(&(-&jc_bias));
         }
-        l1.b.rows_mut(0, 6).copy_from(&(-h.rows(0, 6)));
+        l1.b.rows_mut(0, 6)
+            .copy_from(&(tau_ext.rows(0, 6) - h.rows(0, 6)));
 
         // Level 2: torque limits and friction pyramids.
         let mut l2 = Level::new("torque limits and friction", n);
@@ -351,9 +374,10 @@ impl WholeBodyController {
                 let lim = if lim > 0.0 { lim } else { f64::INFINITY };
                 let row = tau_map.row(k);
                 l2.c.row_mut(2 * k).copy_from(&row);
-                l2.d[2 * k] = lim - h[6 + k];
+                let bias = h[6 + k] - tau_ext[6 + k];
+                l2.d[2 * k] = lim - bias;
                 l2.c.row_mut(2 * k + 1).copy_from(&(-row));
-                l2.d[2 * k + 1] = lim + h[6 + k];
+                l2.d[2 * k + 1] = lim + bias;
             }
             let mu = cfg.friction / std::f64::consts::SQRT_2;
             for (k, &ci) in stance.iter().enumerate() {
@@ -432,7 +456,9 @@ impl WholeBodyController {
         };
         let dt = cfg.dt;
         let cmd = &mut self.command;
-        cmd.tau = (0..nj).map(|k| tau_full[6 + k] - contact_tau[k]).collect();
+        cmd.tau = (0..nj)
+            .map(|k| tau_full[6 + k] - contact_tau[k] - tau_ext[6 + k])
+            .collect();
         cmd.q_des = (0..nj)
             .map(|k| q[7 + k] + v[6 + k] * dt + 0.5 * vdot[6 + k] * dt * dt)
             .collect();

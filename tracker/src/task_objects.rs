@@ -1,0 +1,295 @@
+//! A task's objects as plant bodies: the compiled task's object descriptions (kind, joint axis
+//! and anchor, spring, damping, Coulomb friction, mass, inertia, shapes) turned into rapier
+//! bodies, so a plan that moves an object is executed against that object, not against a
+//! hand-written stand-in.
+//!
+//! Frames follow the compiler's IR: an articulated object's shapes are in the world-aligned
+//! frame at its joint anchor at q = 0; a planar body's in the frame on the ground under its
+//! `(x, y)`, yawing with it. A revolute object becomes a one-link multibody on a fixed hinge
+//! frame whose z axis is the joint axis (the plant's door joint, [`crate::objects`]); its mass
+//! properties are set so the inertia about the axis is the task's. A planar object becomes a
+//! body that slides and yaws on the ground. Shapes the engine cannot represent (meshes) are
+//! left out; an object with no shape left, or on a prismatic joint (not simulated yet), is
+//! refused with a clear error.
+
+use crate::objects::{HingedDoorSpec, ObjectId, ObjectMismatch};
+use crate::plant::{PlantError, RobotPlant};
+use locoman_compiler::ir::{GeometryIr, IrData, ObjectIr, ObjectKindIr, ShapeIr};
+use locoman_model::nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use rapier3d_f64::prelude::*;
+
+/// How a task object moves in the plant.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TaskObjectKind {
+    /// About the z axis of `hinge` (world pose), with a torsional spring towards `rest`,
+    /// viscous damping and Coulomb friction (joint units: N·m/rad, N·m·s/rad, N·m).
+    Revolute {
+        hinge: Isometry3<f64>,
+        stiffness: f64,
+        rest: f64,
+        damping: f64,
+        friction: f64,
+    },
+    /// Sliding and yawing on the ground with Coulomb friction `ground_friction`.
+    Planar { ground_friction: f64 },
+}
+
+/// One task object ready for the plant.
+#[derive(Debug, Clone)]
+pub struct TaskObject {
+    pub name: String,
+    pub kind: TaskObjectKind,
+    /// Shapes in the body frame (revolute: the hinge frame).
+    pub shapes: Vec<(Isometry3<f64>, SharedShape)>,
+    pub mass: f64,
+    /// About the joint axis (revolute) or the vertical (planar), kg·m².
+    pub inertia: f64,
+    /// Centre of mass in the body frame.
+    pub com: Vector3<f64>,
+    /// Friction of the object's surfaces against the robot (mean of its affordances').
+    pub surface_friction: f64,
+}
+
+/// A task object in a plant: the plant's index of its body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TaskObjectId {
+    Revolute(ObjectId),
+    Planar(ObjectId),
+}
+
+/// Why a task's objects cannot be simulated.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum TaskObjectError {
+    #[error("object `{0}`: prismatic joints are not simulated in the plant yet")]
+    Prismatic(String),
+    #[error("object `{0}` has no shape the physics engine can represent (meshes are skipped)")]
+    NoShape(String),
+    #[error("object `{0}`: its joint axis has zero length")]
+    Axis(String),
+}
+
+/// Surface friction used when an object names no affordance.
+const DEFAULT_SURFACE_FRICTION: f64 = 0.5;
+
+/// Every object of a compiled task, in the task's (= the plan's) order.
+pub fn task_objects(data: &IrData) -> Result<Vec<TaskObject>, TaskObjectError> {
+    data.objects.iter().map(task_object).collect()
+}
+
+fn shape_pose(s: &ShapeIr) -> Isometry3<f64> {
+    let [x, y, z] = s.position;
+    let [r, p, yw] = s.rpy;
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(r, p, yw),
+    )
+}
+
+/// The engine shape of one IR shape (its local z axis for cylinders and capsules).
+fn shape(s: &ShapeIr) -> Option<(Isometry3<f64>, SharedShape)> {
+    let pose = shape_pose(s);
+    let along_z = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2);
+    match s.geometry {
+        GeometryIr::Box { size } => Some((
+            pose,
+            SharedShape::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
+        )),
+        // rapier's cylinder axis is local y: turn it onto z.
+        GeometryIr::Cylinder { radius, length } => {
+            Some((pose * along_z, SharedShape::cylinder(length / 2.0, radius)))
+        }
+        GeometryIr::Sphere { radius } => Some((pose, SharedShape::ball(radius))),
+        GeometryIr::Capsule { radius, length } => {
+            Some((pose, SharedShape::capsule_z(length / 2.0, radius)))
+        }
+        GeometryIr::Mesh { .. } => None,
+    }
+}
+
+fn task_object(o: &ObjectIr) -> Result<TaskObject, TaskObjectError> {
+    let mut shapes: Vec<_> = o.shapes.iter().filter_map(shape).collect();
+    if shapes.is_empty() {
+        return Err(TaskObjectError::NoShape(o.name.clone()));
+    }
+    let surface_friction = if o.affordances.is_empty() {
+        DEFAULT_SURFACE_FRICTION
+    } else {
+        o.affordances.iter().map(|a| a.friction).sum::<f64>() / o.affordances.len() as f64
+    };
+    let com = Vector3::from(o.com);
+    let d = &o.dynamics;
+    let (kind, com) = match &o.kind {
+        ObjectKindIr::Articulated {
+            prismatic: true, ..
+        } => {
+            return Err(TaskObjectError::Prismatic(o.name.clone()));
+        }
+        ObjectKindIr::Articulated { anchor, axis, .. } => {
+            let axis = Vector3::from(*axis)
+                .try_normalize(1e-9)
+                .ok_or_else(|| TaskObjectError::Axis(o.name.clone()))?;
+            // Hinge frame: at the anchor, z along the axis; body-frame shapes re-expressed in it.
+            let rot = UnitQuaternion::rotation_between(&Vector3::z(), &axis).unwrap_or_else(|| {
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+            });
+            let to_hinge = Isometry3::from_parts(Translation3::identity(), rot.inverse());
+            for (pose, _) in &mut shapes {
+                *pose = to_hinge * *pose;
+            }
+            let hinge = Isometry3::from_parts(Translation3::from(Vector3::from(*anchor)), rot);
+            (
+                TaskObjectKind::Revolute {
+                    hinge,
+                    stiffness: d.stiffness,
+                    rest: d.rest,
+                    damping: d.damping,
+                    friction: d.coulomb,
+                },
+                rot.inverse() * com,
+            )
+        }
+        ObjectKindIr::Planar {
+            ground_friction, ..
+        } => (
+            TaskObjectKind::Planar {
+                ground_friction: *ground_friction,
+            },
+            com,
+        ),
+    };
+    Ok(TaskObject {
+        name: o.name.clone(),
+        kind,
+        shapes,
+        mass: o.mass,
+        inertia: o.inertia,
+        com,
+        surface_friction,
+    })
+}
+
+impl TaskObject {
+    /// The object as simulated under `mismatch`: mass (and inertia with it), spring, damping,
+    /// joint and ground friction scaled.
+    pub fn with_mismatch(&self, mismatch: &ObjectMismatch) -> Result<TaskObject, PlantError> {
+        // Validates the factors (the door spec is only a carrier here).
+        let m = mismatch.door(&HingedDoorSpec {
+            hinge: Isometry3::identity(),
+            size: [1.0; 3],
+            mass: 1.0,
+            stiffness: 1.0,
+            damping: 1.0,
+            friction: 1.0,
+            rest_angle: 0.0,
+            initial_angle: 0.0,
+        })?;
+        let kind = match self.kind.clone() {
+            TaskObjectKind::Revolute {
+                hinge,
+                stiffness,
+                rest,
+                damping,
+                friction,
+            } => TaskObjectKind::Revolute {
+                hinge,
+                stiffness: stiffness * m.stiffness,
+                rest,
+                damping: damping * m.damping,
+                friction: friction * m.friction,
+            },
+            TaskObjectKind::Planar { ground_friction } => TaskObjectKind::Planar {
+                ground_friction: ground_friction * m.friction,
+            },
+        };
+        Ok(TaskObject {
+            kind,
+            mass: self.mass * m.mass,
+            inertia: self.inertia * m.mass,
+            ..self.clone()
+        })
+    }
+
+    /// Mass properties with the task's mass, centre of mass and inertia about the joint axis
+    /// (revolute: z of the hinge frame, by the parallel-axis theorem) or the vertical (planar,
+    /// about the centre of mass); isotropic, as only that axis turns.
+    fn mass_properties(&self) -> MassProperties {
+        let offset = match self.kind {
+            TaskObjectKind::Revolute { .. } => self.mass * self.com.xy().norm_squared(),
+            TaskObjectKind::Planar { .. } => 0.0,
+        };
+        let at_com = (self.inertia - offset).max(1e-6 * self.mass.max(1e-9));
+        MassProperties::new(Point3::from(self.com), self.mass, Vector3::repeat(at_com))
+    }
+}
+
+impl RobotPlant {
+    /// Adds a task object at its initial coordinates (revolute: the angle; planar: x, y, yaw).
+    pub fn add_task_object(
+        &mut self,
+        object: &TaskObject,
+        initial: &[f64],
+    ) -> Result<TaskObjectId, PlantError> {
+        let want = match object.kind {
+            TaskObjectKind::Revolute { .. } => 1,
+            TaskObjectKind::Planar { .. } => 3,
+        };
+        let ok = initial.len() == want
+            && initial.iter().all(|x| x.is_finite())
+            && object.mass > 0.0
+            && object.inertia >= 0.0
+            && object.surface_friction >= 0.0;
+        if !ok {
+            return Err(PlantError::Setting(format!(
+                "object `{}`: {want} finite initial coordinate(s), positive mass and non-negative \
+                 inertia and friction expected (got {initial:?}, mass {}, inertia {})",
+                object.name, object.mass, object.inertia
+            )));
+        }
+        let collider = ColliderBuilder::compound(object.shapes.clone())
+            .mass_properties(object.mass_properties())
+            .friction(object.surface_friction);
+        match object.kind {
+            TaskObjectKind::Revolute {
+                hinge,
+                stiffness,
+                rest,
+                damping,
+                friction,
+            } => {
+                let spec = HingedDoorSpec {
+                    hinge,
+                    size: [0.0; 3],
+                    mass: object.mass,
+                    stiffness,
+                    damping,
+                    friction,
+                    rest_angle: rest,
+                    initial_angle: initial[0],
+                };
+                let ok = [stiffness, damping, friction]
+                    .iter()
+                    .all(|x| *x >= 0.0 && x.is_finite());
+                if !ok {
+                    return Err(PlantError::Setting(format!(
+                        "object `{}`: stiffness, damping and friction must be non-negative",
+                        object.name
+                    )));
+                }
+                Ok(TaskObjectId::Revolute(
+                    self.add_revolute(spec, collider, 0.0)?,
+                ))
+            }
+            TaskObjectKind::Planar { ground_friction } => Ok(TaskObjectId::Planar(
+                self.add_planar_body(collider, initial, ground_friction)?,
+            )),
+        }
+    }
+
+    /// A task object's coordinates (revolute: angle; planar: x, y, yaw).
+    pub fn task_object_coordinates(&self, id: TaskObjectId) -> Vec<f64> {
+        match id {
+            TaskObjectId::Revolute(i) => vec![self.door_angle(i).0],
+            TaskObjectId::Planar(i) => self.box_state(i).0.to_vec(),
+        }
+    }
+}
