@@ -280,7 +280,7 @@ fn packs_carry_the_structures_and_refuse_tampered_ones() {
         assert_eq!(st.n_pairs as u64, v.table.admitted_pairs());
     }
     let summary = pack.summary();
-    assert_eq!(summary.format_version, 2);
+    assert_eq!(summary.format_version, 3);
     assert_eq!(summary.variants[0].ocp_structures, 5473);
     assert!(summary.to_string().contains("OCP structures 5473 stored"));
 

@@ -10,11 +10,18 @@
 //!   nonprehensile surface contact of the gripper (object state and dynamics in the OCP;
 //!   fixtures in `tests/ocp_common/objects.rs`), from the default guess.
 //!
+//! - `first_extensions`: the examples' first extensions (`tests/task_common/extensions.rs`:
+//!   every action the rule table admits at each example's start state, toward the centre of
+//!   its goal region, through the task layer's `OcpModeSolver` with its collision rows), all
+//!   solved cold one after the other; the mean per segment is the time ÷ the number of cases.
+//!
 //! Before timing, one line per case prints status, SQP and QP iterations, time per SQP
 //! iteration and the time split (model evaluation, QP, line search) of a single solve.
 
 #[path = "../tests/ocp_common/mod.rs"]
 mod ocp_common;
+#[path = "../tests/task_common/mod.rs"]
+mod task_common;
 
 use std::time::Duration;
 
@@ -37,7 +44,42 @@ fn report(name: &str, r: &SegmentResult) {
     );
 }
 
+/// The first-extension case set, with one line per case and the mean of one cold pass.
+fn first_extensions() -> Vec<task_common::extensions::FirstExtensions> {
+    let sets: Vec<_> = task_common::extensions::EXAMPLES
+        .iter()
+        .map(|&(file, variant)| {
+            let ir = task_common::example(file, variant);
+            let name = variant.map_or(file.to_owned(), |v| format!("{file}:{v}"));
+            task_common::extensions::first_extensions(&name, &ir, SqpSettings::default())
+        })
+        .collect();
+    let (mut total, mut count, mut converged) = (Duration::ZERO, 0, 0);
+    for set in &sets {
+        for i in 0..set.jobs.len() {
+            let t = std::time::Instant::now();
+            let out = set.solve_raw(i);
+            total += t.elapsed();
+            count += 1;
+            let label = set.label(i);
+            match out {
+                Ok(r) => {
+                    converged += usize::from(r.status == SqpStatus::Converged);
+                    report(&label, &r);
+                }
+                Err(f) => println!("{label}: failed: {}", f.reason),
+            }
+        }
+    }
+    println!(
+        "first extensions: {count} segments, {converged} converged, mean {:.1} ms per segment (one cold pass)",
+        total.as_secs_f64() * 1e3 / count.max(1) as f64
+    );
+    sets
+}
+
 fn bench(c: &mut Criterion) {
+    let firsts = first_extensions();
     let model = ocp_common::locobot();
     let x0 = ocp_common::standing_state(&model);
     let target = Se2 {
@@ -88,6 +130,18 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("door_push_20deg_cold", |b| {
         b.iter(|| door.solve(&door_x0, None).expect("solvable").status)
+    });
+    let n_cases: usize = firsts.iter().map(|s| s.jobs.len()).sum();
+    group.bench_function(format!("first_extensions_all_{n_cases}"), |b| {
+        b.iter(|| {
+            let mut ok = 0;
+            for set in &firsts {
+                ok += (0..set.jobs.len())
+                    .filter(|&i| set.solve(i).is_ok())
+                    .count();
+            }
+            ok
+        })
     });
     group.finish();
 }

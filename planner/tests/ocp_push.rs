@@ -77,9 +77,10 @@ fn door_opens_twenty_degrees_through_a_surface_contact() {
 }
 
 /// Establishing a contact with an affordance 1.5 m above the gripper cannot be done: the
-/// solve ends non-converged, with finite numbers, and does not panic.
+/// solve ends `Infeasible` (the projection steps of the restoration stall, or a QP has no
+/// feasible point) well before the iteration limit, with finite numbers, and does not panic.
 #[test]
-fn unreachable_affordance_is_not_converged() {
+fn unreachable_affordance_is_infeasible() {
     let p_g = gripper_at_standing() + nalgebra::Vector3::new(0.0, 0.0, 1.5);
     let (model, x0) = with_object(valve_at(p_g));
     let arm = vec![
@@ -99,14 +100,17 @@ fn unreachable_affordance_is_not_converged() {
         },
     ];
     let s = pushing_structure(&model, &x0, T, DT, arm, 0.0);
-    let settings = SqpSettings {
-        max_iter: 15,
-        ..SqpSettings::default()
-    };
+    let settings = SqpSettings::default();
+    let max_iter = settings.max_iter;
     let mut solver = SegmentSolver::new(&model, s, settings).unwrap();
     let r = solver.solve(&x0, None).unwrap();
     report("unreachable", &r);
-    assert_ne!(r.status, SqpStatus::Converged);
+    assert_eq!(r.status, SqpStatus::Infeasible, "{:?}", r.message);
+    assert!(
+        r.iterations <= max_iter / 2,
+        "{} iterations to find the mode infeasible",
+        r.iterations
+    );
     assert!(r.cost.is_finite() && r.violation_norm.is_finite());
     assert!(
         r.trajectory

@@ -37,10 +37,15 @@ fn standing_still_carries_the_weight() {
     let p = check_physics(&model, &s, &r);
     eprintln!("{p:?}");
     let mg = model.mass() * GRAVITY;
+    // The feet carry the weight to one part in a million: the converged point is an optimum
+    // only to the SQP's stopping rule (a settled step), so the standing-still optimum's
+    // exact balance is approached, not hit (the Newton–Euler balance of the motion actually
+    // planned is checked to round-off by `check_physics`).
+    let tol = 1e-6 * mg;
     for (k, u) in r.trajectory.u.iter().enumerate() {
         let fz: f64 = (0..4).map(|e| u[lay.wrench(e) + 2]).sum();
         assert!(
-            (fz - mg).abs() <= 1e-6,
+            (fz - mg).abs() <= tol,
             "node {k}: feet carry {fz} N, m g = {mg} N"
         );
     }

@@ -104,6 +104,51 @@ fn same_seed_same_tree_on_one_and_two_threads() {
     }
 }
 
+fn run_batched(
+    world: &PlanarTestModel,
+    seed: u64,
+    threads: usize,
+    batch: usize,
+) -> SearchResult<PlanarState, PlanarSegment> {
+    let settings = SearchSettings {
+        seed,
+        threads,
+        extension_batch: batch,
+        stop: StopRule::Budget,
+        max_extensions: 200,
+        ..SearchSettings::default()
+    };
+    Planner::new(world.problem(), world, settings)
+        .unwrap()
+        .run(SearchControl::new())
+        .unwrap()
+}
+
+#[test]
+fn batched_extensions_give_the_same_tree_on_one_and_two_threads() {
+    let world = door_world(true);
+    for seed in [0, 5] {
+        let one = run_batched(&world, seed, 1, 3);
+        let two = run_batched(&world, seed, 2, 3);
+        assert!(one.tree.nodes().len() > 50, "a tree worth comparing");
+        assert!(
+            one.solved(),
+            "seed {seed}: the batched search still solves the door"
+        );
+        assert_eq!(
+            fingerprint(&one),
+            fingerprint(&two),
+            "seed {seed}: 1 vs 2 threads"
+        );
+        // A batch of 1 is the unbatched search.
+        assert_eq!(
+            fingerprint(&run_batched(&world, seed, 2, 1)),
+            fingerprint(&run(&world, seed, 2)),
+            "seed {seed}: batch 1"
+        );
+    }
+}
+
 #[test]
 fn different_seeds_grow_different_trees() {
     let world = door_world(true);

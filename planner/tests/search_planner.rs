@@ -210,7 +210,7 @@ fn budget_mode_keeps_improving() {
         SearchSettings {
             stop: locoman_planner::search::StopRule::Budget,
             max_extensions: 1500,
-            ..settings(2)
+            ..settings(4)
         },
     );
     assert_eq!(r.stop, StopReason::ExtensionLimit);
@@ -422,7 +422,7 @@ fn improvement_and_bound_targets_stop_the_search() {
         SearchSettings {
             stop: StopRule::Improvement { relative: 0.05 },
             max_extensions: 3000,
-            ..settings(2)
+            ..settings(4)
         },
     );
     assert_eq!(r.stop, StopReason::ImprovementReached);

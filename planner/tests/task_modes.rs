@@ -98,9 +98,10 @@ fn object_modes_map_onto_phases_and_walls_are_not_walked_through() {
     ));
 
     // The gripper sits 0.74 m ahead of the base and the door 1.2 m: 0.6 m forward would hit
-    // it. The OCP's collision rows keep the robot off the door, so either the segment stops
-    // short of it (and the final check finds no overlap) or the solve fails; it never passes
-    // through.
+    // it. The OCP's collision rows keep the robot off the door, so either the segment stays
+    // in front of it (no end effector at any node beyond the panel's front face at 1.18 m,
+    // and the final check finds no overlap) — by stopping short or by drawing the arm back —
+    // or the solve fails; it never passes through.
     let keep = mode(&table, &ir, Action::Keep);
     let into_door = RefPoint::new([0.6, 0.0, 0.0], here.objects.clone());
     match solve(&keep, &into_door) {
@@ -110,12 +111,19 @@ fn object_modes_map_onto_phases_and_walls_are_not_walked_through() {
             f.reason
         ),
         Ok(out) => {
-            let end = solver.reference_point(&out.terminal);
-            assert!(
-                end.base[0] < 0.46,
-                "stops short of the door: {:?}",
-                end.base
-            );
+            assert_eq!(out.segment.object, None, "the door at rest is not carried");
+            let model = solver.model();
+            let mut ws = model.workspace();
+            let mut pos = vec![nalgebra::Vector3::zeros(); model.layout().n_ee()];
+            for (k, x) in out.segment.result.trajectory.x.iter().enumerate() {
+                model.end_effector_positions(&mut ws, x.as_slice(), &mut pos, None);
+                for p in &pos {
+                    assert!(
+                        p.x < 1.18,
+                        "node {k}: an end effector at {p:?}, past the door"
+                    );
+                }
+            }
         }
     }
     // Without the rows, the converged walk goes through the door and the final check

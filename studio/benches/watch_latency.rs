@@ -2,10 +2,21 @@
 //! ≤ 50 ms and ≤ 100 ms). The session runs in-process with its real `notify` watcher and
 //! debounce (20 ms, the CLI default); each iteration writes the task file and times until the
 //! session reports the compilation. Planning is off, so the figure is the edit → compile path
-//! alone. Run: `cargo bench -p locoman-studio --bench watch_latency`.
+//! alone.
+//!
+//! The `recompile` group sets the watch loop's incremental compilation
+//! (`watch::Incremental`: only the watched variant, the robot model reused) beside what the
+//! loop did before it (`compile_document` of the base task and every variant, the URDF loaded
+//! again), on an edit of `examples/door.loco` (the door's mass) compiled for `push_no_recoil`,
+//! without file events or debounce.
+//!
+//! Run: `cargo bench -p locoman-studio --bench watch_latency`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use locoman_studio::watch::{Observer, Report, WatchOptions, run};
+use locoman_compiler::ir::compile_document;
+use locoman_dsl::Document;
+use locoman_studio::commands::check::FsLoader;
+use locoman_studio::watch::{Incremental, Observer, Report, WatchOptions, run};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -56,6 +67,7 @@ impl Session {
             threads: 1,
             debounce: Duration::from_millis(20),
             plan: false,
+            track: false,
         };
         let s = stop.clone();
         let thread = std::thread::spawn(move || {
@@ -129,5 +141,98 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// A copy of the door example whose mass the `recompile` benches edit.
+struct DoorCopy {
+    dir: PathBuf,
+    task: PathBuf,
+    text: String,
+    n: u64,
+}
+
+impl DoorCopy {
+    fn new() -> DoorCopy {
+        let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+        let dir =
+            std::env::temp_dir().join(format!("locoman-recompile-bench-{}", std::process::id()));
+        let robot = dir.join("robots/locobot");
+        std::fs::create_dir_all(&robot).unwrap();
+        std::fs::copy(
+            examples.join("robots/locobot.loco"),
+            dir.join("robots/locobot.loco"),
+        )
+        .unwrap();
+        for f in ["locobot.urdf", "locobot.srdf"] {
+            std::fs::copy(examples.join("robots/locobot").join(f), robot.join(f)).unwrap();
+        }
+        let text = std::fs::read_to_string(examples.join("door.loco")).unwrap();
+        assert!(text.contains("let door_mass = 20 kg"));
+        let task = dir.join("door.loco");
+        std::fs::write(&task, &text).unwrap();
+        DoorCopy {
+            dir,
+            task,
+            text,
+            n: 0,
+        }
+    }
+
+    /// A new door mass every call, so the contents always change.
+    fn edit(&mut self) {
+        self.n += 1;
+        let mass = format!("let door_mass = {} kg", 20 + self.n % 7);
+        std::fs::write(
+            &self.task,
+            self.text.replace("let door_mass = 20 kg", &mass),
+        )
+        .unwrap();
+    }
+}
+
+impl Drop for DoorCopy {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+fn recompile(c: &mut Criterion) {
+    let mut door = DoorCopy::new();
+    let variant = "push_no_recoil";
+    let mut g = c.benchmark_group("recompile");
+    g.sample_size(30)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(4));
+    g.bench_function("door_every_variant", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                door.edit();
+                let t0 = Instant::now();
+                let path = door.task.to_string_lossy().into_owned();
+                let doc = Document::load(&path, &FsLoader).unwrap();
+                let compiled = compile_document(&doc, &FsLoader);
+                assert!(compiled.variant(Some(variant)).unwrap().ir.is_some());
+                total += t0.elapsed();
+            }
+            total
+        })
+    });
+    let mut inc = Incremental::new();
+    g.bench_function("door_incremental", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                door.edit();
+                let t0 = Instant::now();
+                let c = inc.compile(&door.task, Some(variant), None);
+                assert!(c.ir.is_some());
+                total += t0.elapsed();
+            }
+            total
+        })
+    });
+    g.finish();
+    assert_eq!(inc.robot_builds(), 1, "the URDF was loaded once");
+}
+
+criterion_group!(benches, bench, recompile);
 criterion_main!(benches);

@@ -100,7 +100,12 @@ fn pack_inspect_reports_the_ocp_structures() {
     );
     let o = locoman(&dir, &["pack", "inspect", "door.lpk", "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
-    assert_eq!(v["format_version"], 2);
+    assert_eq!(v["format_version"], 3);
+    assert_eq!(
+        v["plans"],
+        serde_json::json!([]),
+        "a compiled pack holds no plans"
+    );
     assert_eq!(v["variants"][0]["ocp_structures"], 5473);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,8 +1,8 @@
 //! `locoman track` end to end: the tracker's walk fixture is planned with `locoman plan`, then
 //! its first 2 s are tracked in the plant from the plan file (robot from the plan's task file
 //! next to it), with a push; the log is written and parses, an existing log is kept without
-//! `--force` (exit 2), a malformed `--push` is a usage error (exit 2), a task pack as the plan
-//! is refused with what to do instead (exit 1).
+//! `--force` (exit 2), a malformed `--push` is a usage error (exit 2), a task pack without
+//! plans is refused with how to add one (exit 1).
 
 use std::path::{Path, PathBuf};
 
@@ -83,7 +83,7 @@ fn a_planned_walk_is_tracked_and_logged() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("T:FX,FY,FZ:DUR"));
     assert!(!dir.join("x.json").exists());
 
-    // A task pack holds no plans: refused, saying what to do.
+    // A task pack without plans: refused, saying how to add one (tests/cli_pack_plans.rs).
     let c = locoman(&dir, &["compile", "walk.loco", "-o", "walk.lpk"]);
     assert_eq!(code(&c), 0, "{}", String::from_utf8_lossy(&c.stderr));
     let p = locoman(&dir, &["track", "walk.lpk", "-o", "y.json"]);

@@ -1,7 +1,10 @@
 //! `locoman plan --rrd` read back with the official rerun-sdk (the pinned version, in its own
 //! virtual environment): the recording's entities, and its values against the plan written
 //! beside it — the contact-mode timeline of every end effector, the contact forces at every
-//! sample, and the base link's pose along the plan.
+//! sample, the base link's pose along the plan, the search tree, and the planner's progress on
+//! the timeline the default layout shows; then `locoman track --rrd` of the same plan: the
+//! tracking entities (simulated robot, reference vs actual base, errors, forces) against the
+//! tracking log written beside them.
 
 #[path = "rerun_common/mod.rs"]
 mod common;
@@ -192,6 +195,18 @@ fn the_rrd_of_a_plan_holds_its_scene_modes_forces_and_poses() {
         );
     }
 
+    // The planner's progress is on the plan's timeline too (the one the viewer opens on), at
+    // the same search seconds as on its own, so the default layout's planner plot has data.
+    for entity in ["/planner/tree/nodes", "/planner/best_cost"] {
+        let on: Vec<&str> = r["timelines"][entity]
+            .as_array()
+            .unwrap_or_else(|| panic!("{entity} is temporal: {}", r["timelines"]))
+            .iter()
+            .map(|t| t.as_str().unwrap())
+            .collect();
+        assert_eq!(on, ["plan_time", "planner_time"], "{entity}");
+    }
+
     // The static goal region spans the task's goal interval in x: around(1 m, 0.1 m).
     let goal = &r["static"]["/world/goal"];
     let half = f(&goal["Boxes3D:half_sizes"][0][0]);
@@ -199,5 +214,110 @@ fn the_rrd_of_a_plan_holds_its_scene_modes_forces_and_poses() {
     assert!(
         (centre - 1.0).abs() < 1e-6 && (half - 0.1).abs() < 1e-6,
         "goal {goal}"
+    );
+    // The plan tracked in the plant, recorded beside it: reference vs actual on the plan's
+    // timeline, against the tracking log written with it.
+    let tracking_file = dir.join("walk.tracking.json");
+    let tracked_rrd = dir.join("walk.tracked.rrd");
+    let out = Command::new(env!("CARGO_BIN_EXE_locoman"))
+        .args(["track", plan_file.to_str().unwrap(), "-o"])
+        .arg(&tracking_file)
+        .arg("--rrd")
+        .arg(&tracked_rrd)
+        .output()
+        .unwrap();
+    // 0: task achieved, 1: the run failed; the log and the recording are written either way.
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)) && tracked_rrd.exists(),
+        "track: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let log: Value =
+        serde_json::from_str(&std::fs::read_to_string(&tracking_file).unwrap()).unwrap();
+    let out = run(Command::new(python())
+        .arg(tool("readback.py"))
+        .arg(&tracked_rrd))
+    .unwrap();
+    let back: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let t = &back["recordings"][0];
+    let entities: Vec<&str> = t["entities"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e.as_str().unwrap())
+        .collect();
+    let mut wanted: Vec<String> = [
+        "/world/robot/base",
+        "/world/tracked/base",
+        "/world/tracked/base/shape_0",
+        "/world/tracking/base/reference",
+        "/world/tracking/base/actual",
+        "/world/tracking/end_effectors",
+        "/tracking/base/reference",
+        "/tracking/base/actual",
+        "/tracking/errors/base",
+    ]
+    .map(String::from)
+    .to_vec();
+    for e in &ees {
+        wanted.push(format!("/modes/{e}"));
+        wanted.push(format!("/tracking/errors/{e}"));
+        wanted.push(format!("/tracking/forces/{e}/reference"));
+        wanted.push(format!("/tracking/forces/{e}/actual"));
+    }
+    for w in &wanted {
+        assert!(entities.contains(&w.as_str()), "entity {w} in {entities:?}");
+    }
+    let tracked = log["samples"].as_array().unwrap();
+    assert!(tracked.len() > 10, "the log has samples");
+    let temporal = &t["temporal"];
+    let series = |entity: &str, column: &str| -> Vec<Value> {
+        temporal[entity][column]
+            .as_array()
+            .unwrap_or_else(|| panic!("{entity} {column}: {}", temporal[entity]))
+            .clone()
+    };
+    let actual = series("/tracking/base/actual", "Scalars:scalars");
+    let reference = series("/tracking/base/reference", "Scalars:scalars");
+    let errors = series("/tracking/errors/base", "Scalars:scalars");
+    let poses = series("/world/tracked/base", "Transform3D:translation");
+    assert_eq!(actual.len(), tracked.len(), "one row per logged sample");
+    assert_eq!(poses.len(), tracked.len());
+    for (k, s) in tracked.iter().enumerate() {
+        let time = f(&s["t"]);
+        for (rows, key) in [
+            (&actual, "base_position"),
+            (&reference, "base_position_ref"),
+        ] {
+            assert!((f(&rows[k][0]) - time).abs() < 1e-6, "{key} at t = {time}");
+            for i in 0..3 {
+                assert!(
+                    (f(&rows[k][1][i]) - f(&s[key][i])).abs() < 1e-9,
+                    "{key} at {time}"
+                );
+            }
+        }
+        let err: f64 = (0..3)
+            .map(|i| (f(&s["base_position"][i]) - f(&s["base_position_ref"][i])).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(
+            (f(&errors[k][1][0]) - err).abs() < 1e-9,
+            "base error at {time}"
+        );
+        // The simulated robot's base link sits at the simulated base position.
+        for i in 0..3 {
+            assert!(
+                (f(&poses[k][1][0][i]) - f(&s["base_position"][i])).abs() < 1e-4,
+                "tracked base pose at {time}"
+            );
+        }
+    }
+    let lines = series("/diagnostics", "TextLog:text");
+    assert!(
+        lines.iter().any(|l| l[1][0]
+            .as_str()
+            .is_some_and(|t| t.starts_with("tracking: "))),
+        "the outcome is a text log: {lines:?}"
     );
 }

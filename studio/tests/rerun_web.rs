@@ -1,6 +1,7 @@
 //! `locoman watch --rerun web` in a browser: the web viewer served by the process, opened in
-//! headless Chromium (Debian's `chromium`, software WebGL) once the first plan is logged; the
-//! screenshot is saved under the target directory and must not be blank.
+//! headless Chromium (Debian's `chromium`, software WebGL) once the first plan and its tracking
+//! run (`--track`) are logged; the screenshot is saved under the target directory and must not
+//! be blank.
 
 #[path = "rerun_common/mod.rs"]
 mod common;
@@ -33,6 +34,7 @@ fn the_served_web_viewer_shows_the_plan() {
             &web.to_string(),
             "--grpc-port",
             &grpc.to_string(),
+            "--track",
         ],
         &dir,
     );
@@ -44,6 +46,9 @@ fn the_served_web_viewer_shows_the_plan() {
         .trim()
         .to_string();
     w.expect("watch: plan #1: solved", Duration::from_secs(240));
+    // `--track`: the plan is run in the plant and the run is logged beside it.
+    let tracked = w.expect("watch: tracked #1: ", Duration::from_secs(240));
+    assert!(tracked.contains("base RMS"), "{tracked}");
 
     let shot = Path::new(env!("CARGO_TARGET_TMPDIR")).join("rerun-web-viewer.png");
     let out = run(Command::new(py).arg(tool("screenshot.py")).args([

@@ -2,7 +2,8 @@
 //! an edit of the goal changes the plan, and an edit during planning cancels it; a syntax
 //! error is reported and the watcher keeps running with the last plan; the fix replans; an
 //! atomic save (temporary file renamed over) and a delete-then-recreate are picked up; the
-//! watched files are never written; every replan is its own recording in the `.rrd`.
+//! watched files are never written; every replan is its own recording in the `.rrd`; a
+//! replan replays the last solved plan's schedule as its warm start.
 
 #[path = "rerun_common/mod.rs"]
 mod common;
@@ -72,6 +73,11 @@ fn watch_replans_on_edits_survives_errors_and_atomic_saves() {
     std::fs::write(&task, walk_task(0.8)).unwrap();
     let fourth = w.expect("watch: plan #4:", PLAN);
     assert_ends_near(&fourth, 0.8);
+    // A replan of the same robot and variant starts from the last solved plan's schedule.
+    assert!(
+        fourth.contains("of the last plan replayed"),
+        "plan #4 replays plan #3: {fourth}"
+    );
 
     // 5. An editor's atomic save.
     atomic_save(&task, &walk_task(1.2));

@@ -4,9 +4,11 @@ tests (studio/tests/rerun_rrd.rs, studio/tests/watch_session.rs).
 Usage: python readback.py FILE.rrd [--summary]
 
 Output: {"recordings": [{"id", "application_id", "name", "entities": [...],
-"static": {entity: {column: value}}, "temporal": {entity: {column: [[t, value], ...]}}}]}
+"static": {entity: {column: value}}, "temporal": {entity: {column: [[t, value], ...]}},
+"timelines": {entity: [timeline, ...]}}]}
 with `t` in seconds on the `plan_time` timeline (`planner_time` for the planner's entities,
-`/planner/...`, which the search tree also logs at plan time 0).
+`/planner/...`, which the search tree also logs at plan time 0); `timelines` lists, per
+temporal entity, the timelines (of `plan_time`, `planner_time`) its rows are on.
 `--summary` leaves out the values. Uses `rerun.experimental.RrdReader` of rerun-sdk 0.36.3.
 """
 
@@ -60,6 +62,7 @@ def read(path, summary):
             "entities": set(),
             "static": {},
             "temporal": {},
+            "timelines": {},
         }
         for chunk in store.stream().to_chunks():
             entity = chunk.entity_path
@@ -88,6 +91,12 @@ def read(path, summary):
             timeline = next((t for t in order if t in batch.schema.names), None)
             if timeline is None:
                 continue
+            on = rec["timelines"].setdefault(entity, set())
+            for t in TIMELINES:
+                if t in batch.schema.names:
+                    col = batch.column(batch.schema.get_field_index(t))
+                    if col.null_count < len(col):
+                        on.add(t)
             times = seconds(batch.column(batch.schema.get_field_index(timeline)))
             slot = rec["temporal"].setdefault(entity, {})
             for name, col in cols:
@@ -99,8 +108,9 @@ def read(path, summary):
             for rows in slot.values():
                 rows.sort(key=lambda r: r[0])
         rec["entities"] = sorted(rec["entities"])
+        rec["timelines"] = {e: sorted(t) for e, t in rec["timelines"].items()}
         if summary:
-            del rec["static"], rec["temporal"]
+            del rec["static"], rec["temporal"], rec["timelines"]
         result.append(rec)
     return {"rerun_version": rr.__version__, "recordings": result}
 

@@ -112,6 +112,17 @@ pub fn lower(problem: &Problem, loader: &dyn SourceLoader) -> Lowering {
     lower_cached(problem, loader, &mut RobotCache::default())
 }
 
+/// [`lower`] with robot models reused from (and added to) `cache`: a caller that lowers the
+/// same task again and again (the watch loop) keeps one cache, so an edit that leaves the URDF
+/// and SRDF unchanged does not rebuild the robot model.
+pub fn lower_with_cache(
+    problem: &Problem,
+    loader: &dyn SourceLoader,
+    cache: &mut RobotCache,
+) -> Lowering {
+    lower_cached(problem, loader, cache)
+}
+
 fn lower_cached(problem: &Problem, loader: &dyn SourceLoader, cache: &mut RobotCache) -> Lowering {
     let mut diags = Vec::new();
     let ir = build(problem, loader, cache, &mut diags);

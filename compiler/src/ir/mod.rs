@@ -25,7 +25,10 @@ mod robot;
 mod start;
 
 pub use data::*;
-pub use lower::{CompiledDocument, Lowering, VariantLowering, compile_document, lower};
+pub use lower::{
+    CompiledDocument, Lowering, VariantLowering, compile_document, lower, lower_with_cache,
+};
+pub use robot::RobotCache;
 
 use locoman_model::RobotModel;
 use locoman_model::object::ObjectModel;

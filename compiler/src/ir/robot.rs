@@ -13,10 +13,25 @@ use super::models::{limb_root_frame, robot_model};
 use crate::contact::{ContactType, LimbCategory};
 
 /// Robot models already built from a URDF (and SRDF) text, so the variants of one document
-/// load their URDF once.
+/// load their URDF once, and a long-lived caller (`locoman watch`, through
+/// [`super::lower::lower_with_cache`]) does not rebuild the model when an edit leaves the URDF
+/// and SRDF unchanged. Keyed by the texts themselves, so a changed file is always rebuilt.
 #[derive(Default)]
-pub(crate) struct RobotCache {
+pub struct RobotCache {
     models: Vec<(String, Option<String>, RobotModel)>,
+    builds: usize,
+}
+
+/// Models a [`RobotCache`] keeps (the most recent ones): enough for a document's variants and
+/// an edit back and forth, bounded so a long watch session does not grow without end.
+const ROBOT_CACHE_CAPACITY: usize = 4;
+
+impl RobotCache {
+    /// How many robot models this cache had to build from a URDF (cache misses), for callers
+    /// that report or test the reuse.
+    pub fn builds(&self) -> usize {
+        self.builds
+    }
 }
 
 /// "`typed` is not a {what} of the URDF" with a did-you-mean suggestion.
@@ -98,7 +113,10 @@ pub(crate) fn lower_robot(
         .map(|(_, _, m)| m.clone());
     let built = match cached {
         Some(m) => Ok(m),
-        None => robot_model(&urdf_text, srdf_text.as_deref()),
+        None => {
+            cache.builds += 1;
+            robot_model(&urdf_text, srdf_text.as_deref())
+        }
     };
     let model = match built {
         Ok(m) => {
@@ -107,6 +125,9 @@ pub(crate) fn lower_robot(
                 .iter()
                 .any(|(u, s, _)| *u == urdf_text && *s == srdf_text)
             {
+                if cache.models.len() >= ROBOT_CACHE_CAPACITY {
+                    cache.models.remove(0);
+                }
                 cache
                     .models
                     .push((urdf_text.clone(), srdf_text.clone(), m.clone()));

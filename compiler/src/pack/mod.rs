@@ -18,17 +18,19 @@
 //! [`TABLE_BUDGET_BYTES`], else only the [`RuleSet`], from which loading rebuilds the table;
 //! and (format 2) its OCP data: the shared [`OcpProblem`] and the [`StructureTable`] of every
 //! admitted (state, action) pair in every gait situation, deduplicated per end-effector phase
-//! list. Loading re-validates the IR (robot rebuilt from its URDF text), checks the table
+//! list; and (format 3) the plans section: at most one plan per variant ([`plans`]). Loading re-validates the IR (robot rebuilt from its URDF text), checks the table
 //! against the IR's rules ([`RuleTable::verify`]) and the OCP data against what the compiler
-//! makes from the IR ([`StructureTable::verify`]).
+//! makes from the IR ([`StructureTable::verify`]), and the plans against the variants.
 //!
 //! Invariants: the same sources give byte-identical packs (no maps, no timestamps, fixed
 //! orders); a pack that is truncated, corrupted (checksum), of a newer format or inconsistent
 //! is refused with a [`PackError`]. The compiler does no IO: studio writes the bytes atomically.
 
+pub mod plans;
 mod summary;
 
-pub use summary::{PackSummary, VariantSummary};
+pub use plans::StoredPlan;
+pub use summary::{PackSummary, PlanSummary, VariantSummary};
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -40,7 +42,7 @@ use crate::rules::{RuleSet, RuleTable};
 /// First bytes of every pack.
 pub const MAGIC: [u8; 8] = *b"LOCOPACK";
 /// The format this compiler writes and the newest it reads.
-pub const FORMAT_VERSION: u16 = 2;
+pub const FORMAT_VERSION: u16 = 3;
 /// Header length in bytes.
 pub const HEADER_LEN: usize = 52;
 /// Largest rule-table bit array stored as such; larger tables are rebuilt on load.
@@ -73,7 +75,8 @@ pub enum PackError {
     },
     /// Written by an older locoman in a format this one no longer reads.
     #[error(
-        "pack format version {found} is older than this locoman reads ({FORMAT_VERSION}): it has no OCP structures; compile the task again"
+        "pack format version {found} is older than this locoman reads ({FORMAT_VERSION}): {}; compile the task again",
+        older_lacks(.found)
     )]
     OlderFormat {
         /// The pack's version.
@@ -124,6 +127,20 @@ pub enum PackError {
     /// The document has errors, so some variant has no IR.
     #[error("cannot pack: variant {0} has errors")]
     HasErrors(String),
+    /// A plan names a variant the pack does not hold.
+    #[error("the pack has no variant {0} to store a plan for")]
+    UnknownVariant(String),
+    /// The variant has a plan already and replacing it was not asked for.
+    #[error("the pack holds a plan for {0} already (replace it with --force)")]
+    PlanExists(String),
+}
+
+/// What an older format lacks, for its refusal.
+fn older_lacks(found: &u16) -> &'static str {
+    match found {
+        1 => "it has no OCP structures and no plans section",
+        _ => "it has no plans section",
+    }
 }
 
 /// One source file: path as loaded and SHA-256 of its bytes (hex).
@@ -156,6 +173,8 @@ struct Body {
     source_hash: String,
     sources: Vec<SourceEntry>,
     variants: Vec<StoredVariant>,
+    /// Format 3.
+    plans: Vec<StoredPlan>,
 }
 
 /// One variant of a pack: its IR and its (verified) rule table.
@@ -185,6 +204,8 @@ pub struct Pack {
     pub sources: Vec<SourceEntry>,
     /// Base task first, then the variants in definition order.
     pub variants: Vec<PackVariant>,
+    /// At most one plan per variant, in variant order ([`Pack::set_plan`]).
+    pub plans: Vec<StoredPlan>,
 }
 
 fn hex(bytes: &[u8]) -> String {
@@ -209,11 +230,7 @@ impl Pack {
             let ir =
                 v.ir.as_ref()
                     .ok_or_else(|| PackError::HasErrors(variant_label(v.variant.as_deref())))?;
-            let r = &ir.data().robot;
-            files.push((r.urdf_path.clone(), r.urdf_text.as_bytes().to_vec()));
-            if let Some(s) = &r.srdf_text {
-                files.push((format!("{} (SRDF)", r.urdf_path), s.as_bytes().to_vec()));
-            }
+            robot_files(ir, &mut files);
             let table = RuleTable::build(ir.rules().clone());
             let table_stored = table.bits().len() * 8 <= TABLE_BUDGET_BYTES;
             let ocp = OcpProblem::new(ir).map_err(|e| PackError::Ocp {
@@ -233,26 +250,31 @@ impl Pack {
                 structures,
             });
         }
-        files.sort();
-        files.dedup();
-        let mut all = Sha256::new();
-        let mut sources = Vec::new();
-        for (path, bytes) in &files {
-            all.update((path.len() as u64).to_le_bytes());
-            all.update(path.as_bytes());
-            all.update((bytes.len() as u64).to_le_bytes());
-            all.update(bytes);
-            sources.push(SourceEntry {
-                path: path.clone(),
-                sha256: hex(&Sha256::digest(bytes)),
-            });
-        }
+        let (source_hash, sources) = source_hashes(files);
         Ok(Pack {
             compiler_version: COMPILER_VERSION.to_owned(),
-            source_hash: hex(&all.finalize()),
+            source_hash,
             sources,
             variants,
+            plans: Vec::new(),
         })
+    }
+
+    /// The source hash and per-file hashes a pack of `compiled` (loaded from `task_files`)
+    /// would carry, without building its tables: what `locoman plan --pack` compares to tell
+    /// whether a pack was compiled from these sources.
+    pub fn source_hash_of(
+        compiled: &CompiledDocument,
+        task_files: &[(String, Vec<u8>)],
+    ) -> Result<(String, Vec<SourceEntry>), PackError> {
+        let mut files: Vec<(String, Vec<u8>)> = task_files.to_vec();
+        for v in &compiled.variants {
+            let ir =
+                v.ir.as_ref()
+                    .ok_or_else(|| PackError::HasErrors(variant_label(v.variant.as_deref())))?;
+            robot_files(ir, &mut files);
+        }
+        Ok(source_hashes(files))
     }
 
     /// The variant called `name` (`None`: the base task).
@@ -269,6 +291,7 @@ impl Pack {
             source_hash: self.source_hash.clone(),
             sources: self.sources.clone(),
             variants: self.variants.iter().map(stored).collect(),
+            plans: self.plans.clone(),
         };
         let payload = rmp_serde::to_vec(&body).expect("pack bodies serialise");
         let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
@@ -291,12 +314,15 @@ impl Pack {
             .into_iter()
             .map(loaded)
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Pack {
+        let pack = Pack {
             compiler_version: body.compiler_version,
             source_hash: body.source_hash,
             sources: body.sources,
             variants,
-        })
+            plans: body.plans,
+        };
+        pack.check_plans()?;
+        Ok(pack)
     }
 
     /// Encoded size of one variant's IR, rules and OCP data, in bytes (the 1 MB budget's
@@ -304,6 +330,34 @@ impl Pack {
     pub fn variant_size(v: &PackVariant) -> usize {
         rmp_serde::to_vec(&stored(v)).map_or(0, |b| b.len())
     }
+}
+
+/// The robot's URDF and SRDF as source files of a pack.
+fn robot_files(ir: &ProblemIr, files: &mut Vec<(String, Vec<u8>)>) {
+    let r = &ir.data().robot;
+    files.push((r.urdf_path.clone(), r.urdf_text.as_bytes().to_vec()));
+    if let Some(s) = &r.srdf_text {
+        files.push((format!("{} (SRDF)", r.urdf_path), s.as_bytes().to_vec()));
+    }
+}
+
+/// The hash over all files (path and bytes, sorted by path, repeats dropped) and each file's.
+fn source_hashes(mut files: Vec<(String, Vec<u8>)>) -> (String, Vec<SourceEntry>) {
+    files.sort();
+    files.dedup();
+    let mut all = Sha256::new();
+    let mut sources = Vec::new();
+    for (path, bytes) in &files {
+        all.update((path.len() as u64).to_le_bytes());
+        all.update(path.as_bytes());
+        all.update((bytes.len() as u64).to_le_bytes());
+        all.update(bytes);
+        sources.push(SourceEntry {
+            path: path.clone(),
+            sha256: hex(&Sha256::digest(bytes)),
+        });
+    }
+    (hex(&all.finalize()), sources)
 }
 
 fn stored(v: &PackVariant) -> StoredVariant {

@@ -61,6 +61,19 @@ pub struct VariantSummary {
     pub ocp_inexpressible: usize,
 }
 
+/// One stored plan.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PlanSummary {
+    /// `None` for the base task.
+    pub variant: Option<String>,
+    /// The plan format version of the stored bytes.
+    pub plan_format: u32,
+    /// Bytes of the stored plan.
+    pub bytes: usize,
+    /// SHA-256 of the stored plan.
+    pub sha256: String,
+}
+
 /// The whole pack.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PackSummary {
@@ -74,6 +87,8 @@ pub struct PackSummary {
     pub sources: Vec<super::SourceEntry>,
     /// Per variant.
     pub variants: Vec<VariantSummary>,
+    /// The plans section.
+    pub plans: Vec<PlanSummary>,
 }
 
 fn variant_summary(v: &PackVariant) -> VariantSummary {
@@ -140,6 +155,16 @@ impl Pack {
             source_hash: self.source_hash.clone(),
             sources: self.sources.clone(),
             variants: self.variants.iter().map(variant_summary).collect(),
+            plans: self
+                .plans
+                .iter()
+                .map(|p| PlanSummary {
+                    variant: p.variant.clone(),
+                    plan_format: p.plan_format,
+                    bytes: p.bytes.len(),
+                    sha256: p.sha256.clone(),
+                })
+                .collect(),
         }
     }
 }
@@ -210,6 +235,27 @@ impl fmt::Display for PackSummary {
                     f,
                     "  OCP structures {} ({} gait situations × admitted pairs), made per mode when planning (over the pack's budget)",
                     v.ocp_structures, v.gait_situations
+                )?;
+            }
+        }
+        if self.plans.is_empty() {
+            writeln!(
+                f,
+                "plans: none (add one with `locoman plan TASK --pack PACK`)"
+            )?;
+        } else {
+            writeln!(f, "plans: {}", self.plans.len())?;
+            for p in &self.plans {
+                let name = p
+                    .variant
+                    .as_deref()
+                    .map_or("(base task)".to_owned(), |n| format!("variant {n}"));
+                writeln!(
+                    f,
+                    "  {name}: {} bytes, plan format {}, sha256 {}",
+                    p.bytes,
+                    p.plan_format,
+                    &p.sha256[..16]
                 )?;
             }
         }

@@ -20,9 +20,10 @@
 //!
 //! With an object ([`CentroidalModel::with_object`]) the state also carries `(q_o, v_o)`:
 //! `q̇_o = v_o`, `v̇_o = M_o⁻¹ (τ_passive(q_o, v_o) + Σ_(e,c) J_c(q_o)ᵀ w_{o,e})`, summed over the
-//! mode's active object contacts ([`ObjectLoad`], given per evaluation). `u` holds the wrench
-//! acting *on the robot* at `p_e`; the object receives the reaction at the same point,
-//! `−(f, τ)`, transported to the affordance origin `a_c(q_o)`:
+//! mode's active object contacts ([`ObjectLoad`], given per evaluation), with the range limits
+//! as rigid stops ([`super::stop`]: only the value of `v̇_o` is held, its derivatives are the
+//! free object's). `u` holds the wrench acting *on the robot* at `p_e`; the object receives the
+//! reaction at the same point, `−(f, τ)`, transported to the affordance origin `a_c(q_o)`:
 //! `w_{o,e} = −(f, τ + (p_e − a_c) × f)`. The robot's centroidal rows are therefore unchanged:
 //! the reaction on the robot is the input wrench itself.
 //!
@@ -37,6 +38,7 @@ use locoman_model::{KinematicsData, RobotModel};
 use super::OcpError;
 use super::euler;
 use super::layout::{ContactKind, Layout};
+use super::stop;
 
 /// Standard gravity used by the model, m/s².
 pub const GRAVITY: f64 = 9.81;
@@ -528,7 +530,8 @@ impl CentroidalModel {
         let obj_wrenches = self.object_wrenches(x, u, loads, &out.ee_pos);
         if let Some(obj) = &self.object {
             let (qo, vo) = (self.object_coordinates(x), self.object_velocities(x));
-            let acc = obj.forward_dynamics(&qo, &vo, &obj_wrenches);
+            let mut acc = obj.forward_dynamics(&qo, &vo, &obj_wrenches);
+            stop::hold(obj, &qo, &vo, &mut acc);
             out.f.rows_mut(lay.object_q(), lay.no).copy_from(&vo);
             out.f.rows_mut(lay.object_v(), lay.no).copy_from(&acc);
         }
@@ -693,7 +696,8 @@ impl CentroidalModel {
         }
         let wrenches = self.object_wrenches(x, u, loads, &out.ee_pos);
         let (qo, vo) = (self.object_coordinates(x), self.object_velocities(x));
-        let acc = obj.forward_dynamics(&qo, &vo, &wrenches);
+        let mut acc = obj.forward_dynamics(&qo, &vo, &wrenches);
+        stop::hold(obj, &qo, &vo, &mut acc);
         out.f.rows_mut(lay.object_q(), no).copy_from(&vo);
         out.f.rows_mut(lay.object_v(), no).copy_from(&acc);
         if deriv == Derivatives::First {

@@ -7,6 +7,7 @@
 //! - [`centroidal`]: full centroidal dynamics with `A_G` from the multibody model, the object's
 //!   forward dynamics driven by the mode's active object contacts ([`ObjectLoad`]; the object
 //!   gets the reaction `−w_e`), and all Jacobians;
+//! - [`stop`]: the object's range limits as rigid stops (a door shut on its stop stays there);
 //! - [`integrator`]: one shooting interval (RK2/RK4) with sensitivities; a stiff object
 //!   (smoothed stiction with `dt·∂v̇_o/∂v_o > 2`) is substepped inside the interval;
 //! - [`structure`]: the OCP structure of a mode as plain data (phases, weights, reference, grid);
@@ -14,8 +15,11 @@
 //!   [`PhaseKind::Prehensile`] (grasp), each with an `establish` flag for a switch inside the
 //!   segment, and [`PhaseKind::Release`] after breaking one;
 //! - [`gait`]: periodic gait schedules and the swing-height profile;
+//! - [`guess`]: the default initial guess's approach of limbs that establish a contact;
 //! - [`terms`]: constraint terms, one module per kind (stance, swing, friction cone, joint
 //!   limits, object contacts, grasps, collision avoidance); [`cost`]: cost terms, one per kind;
+//! - [`progress`]: when the SQP switches to projection steps and when it declares a mode
+//!   locally infeasible;
 //! - [`sqp`]: multiple-shooting transcription and the Gauss–Newton SQP with a filter line search;
 //! - [`settings`], [`result`]: what the solver takes and returns.
 //!
@@ -27,7 +31,8 @@
 //!   stand;
 //! - wrenches a mode holds at zero (swing feet, a free arm) are removed from the QP's inputs
 //!   instead of being constrained there; their zero value is still reported as a term kind;
-//! - once the cost settles, a projection step restores feasibility at Newton's rate ([`sqp`]);
+//! - once the cost settles (or the violation stalls), projection steps restore feasibility at
+//!   Newton's rate, and a stalled restoration ends the mode as infeasible ([`progress`]);
 //! - object contacts hold position (and, for grasps, rotation) over each shooting interval in
 //!   the affordance frame rather than the relative twist at the node
 //!   ([`terms::object_contact`], [`terms::grasp`]): the node form let a grasped valve handle
@@ -41,11 +46,14 @@ pub mod centroidal;
 pub mod cost;
 pub mod euler;
 pub mod gait;
+pub mod guess;
 pub mod integrator;
 pub mod layout;
+pub mod progress;
 pub mod result;
 pub mod settings;
 pub mod sqp;
+pub mod stop;
 pub mod structure;
 pub mod terms;
 

@@ -25,7 +25,9 @@ pub enum SqpStatus {
     Converged,
     /// The iteration limit was reached first.
     IterationLimit,
-    /// A QP subproblem was infeasible: the mode cannot satisfy its constraints from this state.
+    /// The mode cannot satisfy its constraints from this state: a QP subproblem had no
+    /// feasible point, or the projection steps of the restoration stalled before any feasible
+    /// iterate was found (a local verdict, as every SQP's).
     Infeasible,
     /// No step length down to `alpha_min` was acceptable to the filter.
     LineSearchFailed,

@@ -15,9 +15,14 @@ pub struct SqpSettings {
     pub tol_step: f64,
     /// … or when a full step changes the cost by less than `tol_cost · (1 + |J|)`. Default 1e-4
     /// (OCS2's cost tolerance, here relative).
-    /// When the cost has settled this way but the point is not yet feasible, the next
-    /// iterations are projection steps onto the constraints (see the solver).
     pub tol_cost: f64,
+    /// While infeasible, a full step that changes the cost by less than
+    /// `tol_settle · (1 + |J|)` counts as a settled cost, and projection steps onto the
+    /// constraints take over ([`progress`](super::progress)). Default 1e-3: at 1e-4 the trot
+    /// of the segment bench crept on for three more Gauss–Newton iterations of linear
+    /// convergence (the violation halving per iteration, the cost moving by 0.04 % in all)
+    /// before the projection that then converged in one step.
+    pub tol_settle: f64,
     /// Smallest line-search step. Default 1e-4.
     pub alpha_min: f64,
     /// Filter: above this violation `g` only a decrease of `g` is accepted. Default 1 (1e-2
@@ -35,7 +40,19 @@ pub struct SqpSettings {
     /// Penalty `ρ` of the reported merit `J + ρ g` (reporting only; the filter decides steps).
     /// Default 100.
     pub merit_penalty: f64,
-    /// Settings of the structured QP solver.
+    /// Whether the default guess moves limbs that establish an object contact onto it over
+    /// their approach phase ([`guess`](super::guess)). Default true.
+    pub reach_guess: bool,
+    /// Tolerance (feasibility and gap) of the QPs solved while the iterate is infeasible
+    /// (violation above `tol_feasibility`); the QPs at feasible iterates, whose steps decide
+    /// the converged point's optimality, use `qp`'s own tolerances. Default 1e-6: a step far
+    /// from the solution needs no 1e-8 QP (its acceptance is judged on the nonlinear
+    /// problem); on the examples' first extensions this saved a fifth to a half of the
+    /// interior-point iterations (docs/benchmarks.md, "Segment solve").
+    pub qp_tol_infeasible: f64,
+    /// Settings of the structured QP solver. Default [`IpmSettings::default`] (tolerances
+    /// 1e-8, 50 iterations: capping them at 25 left the projection QPs of the door's grasp
+    /// unsolved and that segment unconverged).
     pub qp: IpmSettings,
 }
 
@@ -46,6 +63,7 @@ impl Default for SqpSettings {
             tol_feasibility: 1e-6,
             tol_step: 1e-4,
             tol_cost: 1e-4,
+            tol_settle: 1e-3,
             alpha_min: 1e-4,
             g_max: 1.0,
             g_min: 1e-6,
@@ -53,6 +71,8 @@ impl Default for SqpSettings {
             armijo: 1e-4,
             hessian_reg: 1e-8,
             merit_penalty: 100.0,
+            reach_guess: true,
+            qp_tol_infeasible: 1e-6,
             qp: IpmSettings::default(),
         }
     }
@@ -65,6 +85,8 @@ impl SqpSettings {
             ("tol_feasibility", self.tol_feasibility),
             ("tol_step", self.tol_step),
             ("tol_cost", self.tol_cost),
+            ("tol_settle", self.tol_settle),
+            ("qp_tol_infeasible", self.qp_tol_infeasible),
             ("alpha_min", self.alpha_min),
             ("g_max", self.g_max),
             ("g_min", self.g_min),

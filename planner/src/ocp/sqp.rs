@@ -13,6 +13,12 @@
 //!
 //! Globalisation: the filter line search of OCS2 (formulation.md §4) on the pair
 //! (cost `J`, violation `g = sqrt(Σ_k dt ‖violation_k‖²)`), with step lengths 1, ½, … ≥ `alpha_min`.
+//! The [`progress`](super::progress) monitor switches to projection steps when the cost has
+//! settled, the violation stalls or no step is accepted, and ends a mode whose projection
+//! steps stall as `Infeasible`; so does a QP with a Farkas certificate (the structured IPM's,
+//! or Clarabel's when the structured IPM breaks down on it). QPs at infeasible iterates are
+//! solved to `qp_tol_infeasible`, those at feasible iterates to the QP settings' own
+//! tolerances, and only a strict QP's step can end the solve by a settled cost.
 //!
 //! Invariant: the QP structure (stage dimensions, which rows and cones exist) is fixed by the
 //! [`OcpStructure`] when the solver is built; every solve only overwrites values, and the
@@ -28,6 +34,7 @@ use super::cost::{
 };
 use super::integrator::Shooting;
 use super::layout::Layout;
+use super::progress::{Next, Progress};
 use super::result::{IterationLog, SegmentResult, SqpStatus, TimeSplit, Trajectory};
 use super::settings::SqpSettings;
 use super::structure::{OcpStructure, PhaseKind, Se2};
@@ -35,8 +42,9 @@ use super::terms::collision::CollisionTerms;
 use super::terms::object_contact::{self, AffordanceFrame};
 use super::terms::swing::Swing;
 use super::terms::{TermKind, friction_cone, grasp, joint_limits, stance, swing, workspace};
-use super::{OcpError, euler};
-use crate::qp::{IpmSolver, OcpQp, QpStatus, StageDims};
+use super::{OcpError, euler, guess};
+use crate::qp::clarabel_ref::{self, ReferenceSettings};
+use crate::qp::{IpmSettings, IpmSolver, OcpQp, QpStatus, StageDims};
 use locoman_model::object::{AffordanceKind, ObjectKind};
 
 /// One block of equality rows at a node.
@@ -439,14 +447,20 @@ impl<'m> SegmentSolver<'m> {
     }
 
     /// The default initial guess: every state at `x_init`, inputs at the weight-compensating
-    /// reference.
+    /// reference, except that limbs establishing an object contact reach for it over their
+    /// approach phase ([`guess`](super::guess), when [`SqpSettings::reach_guess`] is on).
     pub fn default_guess(&mut self, x_init: &DVector<f64>) -> Trajectory {
         self.update_force_reference(x_init);
-        Trajectory {
+        let mut traj = Trajectory {
             t: (0..=self.n).map(|k| self.structure.time(k)).collect(),
             x: vec![x_init.clone(); self.n + 1],
             u: self.u_ref.clone(),
+        };
+        if self.settings.reach_guess {
+            let limits = &self.pos_limits[..self.n_pos_joints];
+            guess::reach_for_contacts(self.model, &mut self.ws, &self.structure, limits, &mut traj);
         }
+        traj
     }
 
     fn start_pose(x_init: &DVector<f64>) -> Se2 {
@@ -619,11 +633,12 @@ impl<'m> SegmentSolver<'m> {
         time.line_search += tl.elapsed();
         let mut status = SqpStatus::IterationLimit;
         let mut trial = traj.clone();
-        // Once the cost has settled but the point is not yet feasible, the Gauss–Newton steps
-        // shrink only linearly; a projection step (the same QP without the cost gradient: the
-        // smallest step in the Hessian's metric onto the linearised constraints) restores
-        // feasibility at Newton's rate instead.
-        let mut project = false;
+        // Once the cost has settled (or the violation stalled, or no step was accepted) but the
+        // point is not yet feasible, projection steps (the same QP without the cost gradient:
+        // the smallest step in the Hessian's metric onto the linearised constraints) restore
+        // feasibility at Newton's rate; when they stall the mode is locally infeasible
+        // ([`Progress`]).
+        let mut progress = Progress::new(current.g);
         // The filter's memory: `(cost, violation)` pairs of earlier iterates that a trial point
         // must improve on. Testing against the current point alone lets the iterates cycle
         // (lower cost, then lower violation, then back to the first point, seen on the door's
@@ -640,7 +655,7 @@ impl<'m> SegmentSolver<'m> {
                 message = Some(e.to_string());
                 break;
             }
-            if project {
+            if progress.restoring() {
                 for st in &mut self.qp.stages {
                     st.qv.fill(0.0);
                     st.rv.fill(0.0);
@@ -648,9 +663,30 @@ impl<'m> SegmentSolver<'m> {
             }
             time.model += tm.elapsed();
             let tq = Instant::now();
-            let solved = self.ipm.solve(&self.qp);
+            let qp_set = &self.settings.qp;
+            // A loose QP's step may end the solve only by feasibility (a restoration), never
+            // by a settled cost: one more step with the strict QP decides optimality.
+            let loose = current.max_violation() > self.settings.tol_feasibility;
+            if loose {
+                let t = self.settings.qp_tol_infeasible.max(qp_set.tol_feas);
+                self.ipm
+                    .set_tolerances(t, t.max(qp_set.tol_gap_abs), t.max(qp_set.tol_gap_rel));
+            } else {
+                self.ipm
+                    .set_tolerances(qp_set.tol_feas, qp_set.tol_gap_abs, qp_set.tol_gap_rel);
+            }
+            let solved = self.ipm.solve(&self.qp).cloned();
+            // The structured IPM has no homogeneous embedding: on a QP without a feasible point
+            // it can break down instead of finding a Farkas certificate (seen on an affordance
+            // out of reach). Clarabel, the reference solver, settles such a QP either way.
+            let solved = match solved {
+                Ok(s) if s.status == QpStatus::NumericalError => {
+                    clarabel_ref::solve(&self.qp, &reference_settings(&self.settings.qp))
+                }
+                other => other,
+            };
             time.qp += tq.elapsed();
-            let sol = match solved {
+            let sol = match &solved {
                 Ok(s) => s,
                 Err(e) => {
                     status = SqpStatus::NumericalFailure;
@@ -660,6 +696,7 @@ impl<'m> SegmentSolver<'m> {
             };
             qp_iterations += sol.info.iterations;
             let qp_its = sol.info.iterations;
+            let qp_status = sol.status;
             match sol.status {
                 QpStatus::Solved | QpStatus::AlmostSolved | QpStatus::MaxIterations => {}
                 QpStatus::PrimalInfeasible => {
@@ -736,16 +773,38 @@ impl<'m> SegmentSolver<'m> {
             });
             let Some(next) = accepted else {
                 let small = step <= self.settings.tol_step * (1.0 + z_norm(&traj));
-                if current.max_violation() <= self.settings.tol_feasibility && small {
+                let feasible = current.max_violation() <= self.settings.tol_feasibility;
+                if feasible && small {
                     status = SqpStatus::Converged;
-                } else {
+                    break;
+                }
+                if feasible {
                     status = SqpStatus::LineSearchFailed;
                     message = Some(format!(
                         "no step ≥ {} accepted at iteration {iterations}",
                         self.settings.alpha_min
                     ));
+                    break;
                 }
-                break;
+                // A QP that ran out of iterations gives no evidence about the constraints.
+                let trusted = matches!(qp_status, QpStatus::Solved | QpStatus::AlmostSolved);
+                if progress.rejected(current.g) == Next::Infeasible {
+                    if trusted {
+                        status = SqpStatus::Infeasible;
+                        message = Some(format!(
+                            "locally infeasible: no projection step onto the constraints was accepted at iteration {iterations} (violation {:.2e})",
+                            current.g
+                        ));
+                    } else {
+                        status = SqpStatus::LineSearchFailed;
+                        message = Some(format!(
+                            "no projection step ≥ {} accepted at iteration {iterations} after an inexact QP",
+                            self.settings.alpha_min
+                        ));
+                    }
+                    break;
+                }
+                continue;
             };
             if !f_type {
                 filter.push((current.cost, current.g));
@@ -757,11 +816,34 @@ impl<'m> SegmentSolver<'m> {
             let feasible = current.max_violation() <= self.settings.tol_feasibility;
             let small_step = alpha * step <= self.settings.tol_step * (1.0 + z_norm(&traj));
             let small_dj = alpha == 1.0 && dj <= self.settings.tol_cost * (1.0 + prev_cost.abs());
-            if feasible && (small_step || small_dj || project) {
+            let settled = alpha == 1.0 && dj <= self.settings.tol_settle * (1.0 + prev_cost.abs());
+            if feasible && (small_step || small_dj) && !loose {
                 status = SqpStatus::Converged;
                 break;
             }
-            project = small_dj && !feasible && current.g < self.settings.g_max;
+            if feasible && progress.restoring() {
+                status = SqpStatus::Converged;
+                break;
+            }
+            if feasible {
+                progress.feasible();
+            }
+            if !feasible
+                && progress.accepted(
+                    current.g,
+                    alpha,
+                    settled,
+                    current.g < self.settings.g_max,
+                    matches!(qp_status, QpStatus::Solved | QpStatus::AlmostSolved),
+                ) == Next::Infeasible
+            {
+                status = SqpStatus::Infeasible;
+                message = Some(format!(
+                    "locally infeasible: projection steps stalled at violation {:.2e} (iteration {iterations})",
+                    current.g
+                ));
+                break;
+            }
         }
         time.total = t_start.elapsed();
         if status == SqpStatus::IterationLimit {
@@ -1293,6 +1375,45 @@ impl<'m> SegmentSolver<'m> {
 }
 
 impl SegmentSolver<'_> {
+    /// Cost `J` and violation `g` (and its ∞-norm over every kind) of `traj` from `x_init`,
+    /// as the line search measures them: what long-horizon polishing reports as the cost
+    /// before it solves (`traj.x[0]` is taken as `x_init`).
+    pub fn evaluate(
+        &mut self,
+        x_init: &DVector<f64>,
+        traj: &Trajectory,
+    ) -> Result<(f64, f64, f64), OcpError> {
+        let lay = self.model.layout().clone();
+        let n = self.n;
+        if x_init.len() != lay.nx() || traj.x.len() != n + 1 || traj.u.len() != n {
+            return Err(OcpError::Dimension {
+                what: "evaluated trajectory nodes",
+                expected: n + 1,
+                found: traj.x.len(),
+            });
+        }
+        if traj.x.iter().any(|x| x.len() != lay.nx()) || traj.u.iter().any(|u| u.len() != lay.nu())
+        {
+            return Err(OcpError::Structure(
+                "evaluated states or inputs have the wrong length".into(),
+            ));
+        }
+        self.update_force_reference(x_init);
+        let oq = lay.object_q();
+        self.obj_start = x_init.as_slice()[oq..oq + lay.no].to_vec();
+        let mut t = traj.clone();
+        t.x[0].copy_from(x_init);
+        for (k, u) in t.u.iter_mut().enumerate() {
+            for &(o, d) in &self.plans[k].zero {
+                u.rows_mut(o, d).fill(0.0);
+            }
+        }
+        let p = self.evaluate_point(&Self::start_pose(x_init), &t)?;
+        Ok((p.cost, p.g, p.max_violation()))
+    }
+}
+
+impl SegmentSolver<'_> {
     /// Linearised collision rows of node `k` from row `n0` of its inequalities.
     fn collision_rows(&mut self, k: usize, n0: usize, x: &DVector<f64>) -> Result<(), OcpError> {
         let Some(col) = self.collision.as_mut() else {
@@ -1465,6 +1586,17 @@ fn check_object_phases(model: &CentroidalModel, s: &OcpStructure) -> Result<(), 
         }
     }
     Ok(())
+}
+
+/// Clarabel at the structured solver's tolerances (the fallback of a QP breakdown).
+fn reference_settings(qp: &IpmSettings) -> ReferenceSettings {
+    ReferenceSettings {
+        tol_feas: qp.tol_feas,
+        tol_gap_abs: qp.tol_gap_abs,
+        tol_gap_rel: qp.tol_gap_rel,
+        constant_row_tol: qp.constant_row_tol,
+        ..ReferenceSettings::default()
+    }
 }
 
 fn z_norm(t: &Trajectory) -> f64 {

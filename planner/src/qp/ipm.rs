@@ -235,6 +235,14 @@ impl IpmSolver {
         &self.settings
     }
 
+    /// Change the tolerances of later solves (`tol_feas`, `tol_gap_abs`, `tol_gap_rel`), e.g.
+    /// an SQP that solves its early subproblems loosely; the structure and workspace stay.
+    pub fn set_tolerances(&mut self, tol_feas: f64, tol_gap_abs: f64, tol_gap_rel: f64) {
+        self.settings.tol_feas = tol_feas;
+        self.settings.tol_gap_abs = tol_gap_abs;
+        self.settings.tol_gap_rel = tol_gap_rel;
+    }
+
     fn allocate(&mut self, qp: &OcpQp, layout: Layout) {
         let n = qp.stages.len();
         let mut ws = Vec::with_capacity(n);

@@ -10,7 +10,8 @@
 //! - [`solver`]: [`ModeSolver`], what the search needs from the inner level;
 //! - [`anastar`]: ANA*'s open set and selection rule (and a reference ANA* on explicit graphs);
 //! - [`tree`]: nodes ⟨s, x_T⟩ and edges holding solved segments;
-//! - [`planner`]: the loop, pruning and parallel successor solves;
+//! - [`planner`]: the loop, pruning, parallel (optionally batched) successor solves, and
+//!   seeding a run with an earlier solution ([`Planner::run_seeded`], watch-mode replanning);
 //! - [`control`]: cancellation token and progress reports; [`result`]: what a run returns.
 //!
 //! Invariants: the search never proposes an action the rule table does not admit for the
@@ -29,7 +30,7 @@ pub mod space;
 pub mod tree;
 
 pub use control::{CancelToken, Progress, ProgressEvent, ProgressNode, SearchControl};
-pub use planner::{Planner, SearchProblem};
+pub use planner::{Planner, SearchProblem, SeedStep};
 pub use result::{SearchFailure, SearchResult, SearchStats, Solution, StopReason};
 pub use sampling::{SampleKind, Sampler, Target};
 pub use settings::{FreeComponents, MetricWeights, SearchSettings, StopRule};

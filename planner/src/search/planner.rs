@@ -2,8 +2,8 @@
 //! with ANA* node selection, and Algorithm 2 (GenerateSuccessors), solved in parallel.
 //!
 //! Determinism: every random draw happens on the calling thread, in loop order; the
-//! successors of a node are solved in parallel but collected and inserted in action-index
-//! order; no decision reads a clock except the time budget. So a seed fixes the tree, whatever
+//! successors of a node (of a batch of nodes, with `extension_batch` > 1) are solved in
+//! parallel but collected and inserted in batch order, then action-index order; no decision reads a clock except the time budget. So a seed fixes the tree, whatever
 //! the thread count, as long as the budget is not what stops the search.
 //!
 //! Choices where the paper is silent:
@@ -42,7 +42,7 @@ use super::result::{SearchResult, SearchStats, Solution, StopReason};
 use super::sampling::{Sampler, Target};
 use super::settings::{SearchSettings, StopRule};
 use super::solver::{Mode, ModeSolver, SegmentFailure, SegmentOutcome, SegmentRequest};
-use super::space::{GoalRegion, Metric, ReferenceSpace};
+use super::space::{GoalRegion, Metric, RefPoint, ReferenceSpace};
 use super::tree::{Edge, Node, NodeId, NodeStatus, Tree};
 
 /// One planning problem as the search sees it.
@@ -58,6 +58,18 @@ pub struct SearchProblem<'a, S> {
     pub space: ReferenceSpace,
     /// X_goal.
     pub goal: GoalRegion,
+}
+
+/// One step of an earlier solution, replayed by [`Planner::run_seeded`].
+#[derive(Debug)]
+pub struct SeedStep<'s, G> {
+    /// The switching action a_k of the step.
+    pub action: Action,
+    /// The reference r̃ the step's segment tracked.
+    pub reference: RefPoint,
+    /// The step's solved segment, the warm start of its new solve (`None`: the solver's
+    /// default guess).
+    pub segment: Option<&'s G>,
 }
 
 /// A configured search over one problem with one segment solver.
@@ -139,9 +151,32 @@ impl<'a, M: ModeSolver> Planner<'a, M> {
     /// [`failure`](SearchResult::failure) says why.
     pub fn run(
         &self,
+        control: SearchControl<'_>,
+    ) -> Result<SearchResult<M::State, M::Segment>, SearchError> {
+        self.run_seeded(control, &[])
+    }
+
+    /// [`Self::run`], seeded with an earlier solution: warm-started replanning (watch mode).
+    ///
+    /// Before the search proper, `seed` is replayed from the root: each step's action, when
+    /// the rule table (with its gates) still admits it at the node reached so far, is solved
+    /// toward the step's reference r̃ (absolute coordinates, clamped into the new bounds) with
+    /// the step's segment as the warm start (the OCP solver moves it to the node's pose and
+    /// uses it when its contact phases are those of the new segment), and its node is inserted
+    /// as any successor (cost bound, duplicate and dominance pruning apply). The replay stops
+    /// at the first step that is no longer admitted or fails to solve, and Algorithm 1 then
+    /// runs as usual over the tree that holds the replayed nodes: when the earlier schedule
+    /// still fits, its goal node is the first one ANA* pops and the search ends after one
+    /// solve per step; when it fits only partly, the search grows from what still fits.
+    /// [`SearchStats::replayed`] counts the replayed steps. Same seed, same problem and same
+    /// `seed` steps give the same tree, as for [`Self::run`].
+    pub fn run_seeded(
+        &self,
         mut control: SearchControl<'_>,
+        seed: &[SeedStep<'_, M::Segment>],
     ) -> Result<SearchResult<M::State, M::Segment>, SearchError> {
         let mut run = Run::new(self);
+        run.stats.replayed = run.replay(seed, &mut control)?;
         let stop = run.search(&mut control)?;
         run.stats.elapsed = run.started.elapsed();
         let progress = run.progress(ProgressEvent::Finished, Duration::ZERO);
@@ -250,19 +285,35 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
                     settings.goal_free,
                 );
                 self.stats.goal_samples += 1;
-                for _ in 0..settings.goal_expansions {
+                let mut left = settings.goal_expansions;
+                while left > 0 {
                     if let Some(stop) = self.should_stop(control) {
                         return Ok(stop);
                     }
-                    let Some(n) = self.pop_open() else {
-                        break;
-                    };
-                    if self.tree.node(n).in_goal {
-                        self.record_solution(n, control);
+                    // Pop a batch of nodes (ANA*'s order), stopping at a goal node or an
+                    // empty open set; the batch's successors are solved in one parallel pass.
+                    let mut batch = Vec::new();
+                    let mut done = false;
+                    while batch.len() < settings.extension_batch.min(left) {
+                        let Some(n) = self.pop_open() else {
+                            done = true;
+                            break;
+                        };
+                        if self.tree.node(n).in_goal {
+                            self.record_solution(n, control);
+                            done = true;
+                            break;
+                        }
+                        self.tree.node_mut(n).status = NodeStatus::Expanded;
+                        batch.push(n);
+                    }
+                    if !batch.is_empty() {
+                        left -= batch.len();
+                        added += self.extend_batch(&batch, &target, control)?;
+                    }
+                    if done {
                         break;
                     }
-                    self.tree.node_mut(n).status = NodeStatus::Expanded;
-                    added += self.extend(n, &target, control)?;
                 }
             } else if let Some(entry) = self.open.pop_goal() {
                 self.record_solution(NodeId(entry.id), control);
@@ -391,6 +442,88 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
         control.report(&progress);
     }
 
+    /// Replays `steps` from the root (see [`Planner::run_seeded`]); returns how many were
+    /// inserted.
+    fn replay(
+        &mut self,
+        steps: &[SeedStep<'_, M::Segment>],
+        control: &mut SearchControl<'_>,
+    ) -> Result<u64, SearchError> {
+        let planner = self.planner;
+        let (problem, solver) = (&planner.problem, planner.solver);
+        let space = problem.rules.space();
+        let mut at = self.tree.root();
+        let mut replayed = 0;
+        for step in steps {
+            if self.should_stop(control).is_some() || step.reference.dim() != problem.space.dim() {
+                break;
+            }
+            let node = self.tree.node(at);
+            let gate = solver.gate(&node.state);
+            let admitted = problem
+                .rules
+                .admitted_actions(
+                    node.contacts,
+                    node.prev,
+                    gate.as_ref().map(|g| g as &dyn GateContext),
+                )
+                .map_err(SearchError::Rules)?
+                .any(|a| a == step.action);
+            if !admitted {
+                break;
+            }
+            let next = space
+                .apply_index(node.contacts, step.action)
+                .map_err(SearchError::Rules)?;
+            let mut reference = step.reference.clone();
+            problem.space.clamp(&mut reference);
+            let job = Job {
+                mode: Mode {
+                    state: node.contacts,
+                    action: step.action,
+                    next,
+                    from_contacts: space.state(node.contacts).map_err(SearchError::Rules)?,
+                    to_contacts: space.state(next).map_err(SearchError::Rules)?,
+                },
+                reference,
+            };
+            let t = Instant::now();
+            let result = solver.solve(SegmentRequest {
+                from: &node.state,
+                mode: &job.mode,
+                reference: &job.reference,
+                horizon: planner.settings.horizon,
+                warm_start: step.segment,
+            });
+            let dt = t.elapsed();
+            self.stats.segment_solves += 1;
+            self.stats.solve_time += dt;
+            let parent = Parent {
+                id: at,
+                g: node.g,
+                depth: node.depth,
+                contacts: node.contacts,
+            };
+            let outcome = match result {
+                Ok(o) => o,
+                Err(SegmentFailure { reason }) => {
+                    self.stats.count_failure(&reason);
+                    break;
+                }
+            };
+            if !self.insert(parent, job, outcome, dt)? {
+                break;
+            }
+            at = NodeId(self.tree.nodes().len() as u32 - 1);
+            replayed += 1;
+        }
+        if !steps.is_empty() {
+            let progress = self.progress(ProgressEvent::Extension, Duration::ZERO);
+            control.report(&progress);
+        }
+        Ok(replayed)
+    }
+
     /// Algorithm 2 for node `n` toward `target`; returns the number of nodes added.
     fn extend(
         &mut self,
@@ -398,7 +531,12 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
         target: &Target,
         control: &mut SearchControl<'_>,
     ) -> Result<usize, SearchError> {
-        let t0 = Instant::now();
+        self.extend_batch(&[n], target, control)
+    }
+
+    /// The successor jobs of node `n` toward `target` (GenerateSuccessors: the admitted
+    /// actions, gates included, in action-index order, each with its reference r̃).
+    fn jobs(&self, n: NodeId, target: &Target) -> Result<Vec<Job>, SearchError> {
         let planner = self.planner;
         let (problem, solver) = (&planner.problem, planner.solver);
         let node = self.tree.node(n);
@@ -433,17 +571,36 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
                 reference,
             });
         }
-        let warm = node.parent.map(|e| &self.tree.edge(e).segment);
+        Ok(jobs)
+    }
+
+    /// Algorithm 2 for each node of `nodes` toward `target`: every successor of the batch is
+    /// solved in one parallel pass, then inserted node by node in batch order and action
+    /// order, so the tree does not depend on the thread count. Returns the nodes added.
+    fn extend_batch(
+        &mut self,
+        nodes: &[NodeId],
+        target: &Target,
+        control: &mut SearchControl<'_>,
+    ) -> Result<usize, SearchError> {
+        let t0 = Instant::now();
+        let planner = self.planner;
+        let solver = planner.solver;
+        let mut jobs: Vec<(NodeId, Job)> = Vec::new();
+        for &n in nodes {
+            jobs.extend(self.jobs(n, target)?.into_iter().map(|j| (n, j)));
+        }
         let horizon = planner.settings.horizon;
-        let from = &node.state;
-        let solve = |job: &Job| {
+        let tree = &self.tree;
+        let solve = |(n, job): &(NodeId, Job)| {
+            let node = tree.node(*n);
             let t = Instant::now();
             let r = solver.solve(SegmentRequest {
-                from,
+                from: &node.state,
                 mode: &job.mode,
                 reference: &job.reference,
                 horizon,
-                warm_start: warm,
+                warm_start: node.parent.map(|e| &tree.edge(e).segment),
             });
             (r, t.elapsed())
         };
@@ -451,29 +608,41 @@ impl<'p, 'a, M: ModeSolver> Run<'p, 'a, M> {
             Some(pool) => pool.install(|| jobs.par_iter().map(solve).collect()),
             None => jobs.par_iter().map(solve).collect(),
         };
-        let (parent_g, parent_depth, parent_contacts) = (node.g, node.depth, node.contacts);
+        let parents: Vec<Parent> = nodes
+            .iter()
+            .map(|&n| {
+                let node = self.tree.node(n);
+                Parent {
+                    id: n,
+                    g: node.g,
+                    depth: node.depth,
+                    contacts: node.contacts,
+                }
+            })
+            .collect();
         let mut added = 0;
-        for (job, (result, dt)) in jobs.into_iter().zip(results) {
+        for ((n, job), (result, dt)) in jobs.into_iter().zip(results) {
             self.stats.segment_solves += 1;
             self.stats.solve_time += dt;
             match result {
                 Err(SegmentFailure { reason }) => self.stats.count_failure(&reason),
                 Ok(outcome) => {
-                    let parent = Parent {
-                        id: n,
-                        g: parent_g,
-                        depth: parent_depth,
-                        contacts: parent_contacts,
-                    };
+                    let parent = *parents
+                        .iter()
+                        .find(|p| p.id == n)
+                        .expect("every job's node is in the batch");
                     added += usize::from(self.insert(parent, job, outcome, dt)?);
                 }
             }
         }
         let dt = t0.elapsed();
-        self.stats.extensions += 1;
-        self.stats.extension_time += dt;
-        let progress = self.progress(ProgressEvent::Extension, dt);
-        control.report(&progress);
+        let each = dt / nodes.len().max(1) as u32;
+        for _ in nodes {
+            self.stats.extensions += 1;
+            self.stats.extension_time += each;
+            let progress = self.progress(ProgressEvent::Extension, each);
+            control.report(&progress);
+        }
         Ok(added)
     }
 

@@ -78,6 +78,9 @@ pub struct SearchStats {
     pub solve_time: Duration,
     /// Wall time of the whole search.
     pub elapsed: Duration,
+    /// Steps of an earlier solution replayed before the search
+    /// ([`Planner::run_seeded`](super::Planner::run_seeded)).
+    pub replayed: u64,
 }
 
 impl SearchStats {

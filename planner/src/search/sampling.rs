@@ -1,5 +1,5 @@
 //! The samples ŷ that steer tree extensions: goal-directed ones from a normal distribution
-//! around the goal region, exploratory ones uniform over the reference-space bounds.
+//! around the goal region, truncated to it, exploratory ones uniform over the reference-space bounds.
 //!
 //! Every draw comes from one ChaCha8 stream seeded by the settings and is made on the
 //! search's main thread in a fixed order (components in flat order, one draw per sampled
@@ -11,6 +11,10 @@ use rand_distr::{Distribution, Normal};
 
 use super::settings::FreeComponents;
 use super::space::{BASE_YAW, FIRST_OBJECT, GoalRegion, RefPoint, ReferenceSpace, wrap_angle};
+
+/// Most draws of one truncated goal-directed component before it is clamped into the goal
+/// interval (a fixed count keeps the draw sequence a function of the seed alone).
+pub const TRUNCATION_TRIES: usize = 16;
 
 /// A sample ŷ. Components marked `free` carry no pull: the reference keeps the node's own
 /// value there (a goal-directed sample leaves components the goal does not constrain free).
@@ -71,13 +75,30 @@ impl Sampler {
             let mean = 0.5 * (lo + hi);
             let sigma = sigma_scale * 0.5 * (hi - lo);
             let v = match Normal::new(mean, sigma) {
-                Ok(n) if sigma > 0.0 => n.sample(&mut self.rng),
+                Ok(n) if sigma > 0.0 => self.truncated(&n, lo, hi),
                 _ => mean,
             };
             point.set(i, v);
         }
         space.clamp(&mut point);
         Target { point, free }
+    }
+
+    /// A draw of `n` inside `[lo, hi]`: rejection with at most [`TRUNCATION_TRIES`] draws,
+    /// then the last draw clamped. Why truncated: one goal-directed sample steers a whole
+    /// phase of up to `goal_expansions` extensions, and the nodes it produces end where the
+    /// sample is; a sample just outside the goal region (a third of the draws per component
+    /// with σ = the half-width) made the whole phase converge beside the goal (seen on a
+    /// 0.2 m walk: two segments spent reaching a point 4 cm short of the goal's x interval).
+    fn truncated(&mut self, n: &Normal<f64>, lo: f64, hi: f64) -> f64 {
+        let mut v = n.sample(&mut self.rng);
+        for _ in 1..TRUNCATION_TRIES {
+            if (lo..=hi).contains(&v) {
+                return v;
+            }
+            v = n.sample(&mut self.rng);
+        }
+        v.clamp(lo, hi)
     }
 
     /// True with probability `p` (no draw when p is 0 or 1).
@@ -155,6 +176,22 @@ mod tests {
     }
 
     #[test]
+    fn goal_directed_components_stay_in_the_goal_region() {
+        let goal = GoalRegion {
+            base: [Some([4.0, 4.5]), Some([-0.1, 0.1]), None],
+            objects: vec![Some([1.0, 1.2])],
+        };
+        let mut s = Sampler::new(11);
+        let ts: Vec<Target> = (0..500)
+            .map(|_| s.goal_directed(&goal, &space(), 1.0, FreeComponents::Keep))
+            .collect();
+        assert!(ts.iter().all(|t| goal.contains(&t.point)));
+        // Truncated, not collapsed: the draws still spread over the interval.
+        let x: Vec<f64> = ts.iter().map(|t| t.point.base[0]).collect();
+        assert!(x.iter().any(|&v| v < 4.1) && x.iter().any(|&v| v > 4.4));
+    }
+
+    #[test]
     fn free_object_coordinates_can_be_drawn_uniformly() {
         let goal = GoalRegion {
             base: [Some([4.0, 4.5]), None, None],
@@ -188,8 +225,10 @@ mod tests {
             .collect();
         let mean = xs.iter().sum::<f64>() / n as f64;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
-        // N(2, 1): the standard error of the mean is 1/√4000 ≈ 0.016.
-        assert!((mean - 2.0).abs() < 0.08, "mean {mean}");
-        assert!((var.sqrt() - 1.0).abs() < 0.08, "std {}", var.sqrt());
+        // N(2, 1) truncated to [1, 3]: mean 2, standard deviation
+        // √(1 − 2φ(1)/(2Φ(1) − 1)) ≈ 0.540; the standard error of the mean is below 0.01.
+        assert!((mean - 2.0).abs() < 0.04, "mean {mean}");
+        assert!((var.sqrt() - 0.540).abs() < 0.03, "std {}", var.sqrt());
+        assert!(xs.iter().all(|x| (1.0..=3.0).contains(x)));
     }
 }

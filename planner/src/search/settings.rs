@@ -90,13 +90,20 @@ pub struct SearchSettings {
     /// Most node expansions in one goal-directed phase (the "max iterations" of Algorithm 1).
     /// Default 8.
     pub goal_expansions: usize,
+    /// Nodes a goal-directed phase pops at once and extends together, all their successors
+    /// solved in one parallel pass (the paper's future work: parallel tree extensions). 1 is
+    /// Algorithm 1 as written (each extension sees the nodes the previous one added); k > 1
+    /// keeps k solves per node busy on more threads at the price of extending nodes popped
+    /// before their batch-mates' successors were inserted. The tree depends on k, not on the
+    /// thread count. Default 1.
+    pub extension_batch: usize,
     /// Uniform samples tried per random phase before giving up on adding a node. Default 8.
     pub random_attempts: usize,
     /// Consecutive rounds that add no node, with the open set empty, after which the search
     /// stops as exhausted. Default 25.
     pub max_stalled_rounds: usize,
     /// Standard deviation of the goal-directed normal as a multiple of each goal interval's
-    /// half-width. Default 1 (samples fall mostly in or just around the goal region).
+    /// half-width; draws are truncated to the goal interval ([`super::sampling`]). Default 1.
     pub goal_sigma: f64,
     /// Free components of goal-directed samples. Default [`FreeComponents::UniformObjects`].
     pub goal_free: FreeComponents,
@@ -129,6 +136,7 @@ impl Default for SearchSettings {
             goal_bias: 1.0,
             initial_weight: None,
             goal_expansions: 8,
+            extension_batch: 1,
             random_attempts: 8,
             max_stalled_rounds: 25,
             goal_sigma: 1.0,
@@ -194,6 +202,9 @@ impl SearchSettings {
         }
         if self.goal_expansions == 0 {
             return bad("goal_expansions", "must be at least 1".into());
+        }
+        if self.extension_batch == 0 {
+            return bad("extension_batch", "must be at least 1".into());
         }
         if self.random_attempts == 0 {
             return bad("random_attempts", "must be at least 1".into());
@@ -263,6 +274,7 @@ mod tests {
             ("goal_bias", Box::new(|s| s.goal_bias = 1.5)),
             ("initial_weight", Box::new(|s| s.initial_weight = Some(0.5))),
             ("goal_expansions", Box::new(|s| s.goal_expansions = 0)),
+            ("extension_batch", Box::new(|s| s.extension_batch = 0)),
             ("random_attempts", Box::new(|s| s.random_attempts = 0)),
             ("max_stalled_rounds", Box::new(|s| s.max_stalled_rounds = 0)),
             ("goal_sigma", Box::new(|s| s.goal_sigma = 0.0)),

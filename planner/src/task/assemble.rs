@@ -10,7 +10,8 @@
 //! otherwise. The object the segment's OCP carried follows its trajectory (coordinates and
 //! velocities); the others keep the segment's start coordinates, at rest.
 //!
-//! No long-horizon polish runs yet, so `cost_after_polish` equals `cost_before_polish`.
+//! The path may be the searched one or its polished version ([`crate::polish`] cuts the long
+//! trajectory back into segments of the same form).
 
 use locoman_compiler::ir::ProblemIr;
 use locoman_model::KinematicsData;

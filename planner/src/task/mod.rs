@@ -34,7 +34,7 @@ pub mod space;
 
 pub use assemble::assemble_plan;
 pub use gait::GridGait;
-pub use run::{PlanOptions, TaskOutcome, plan_task};
+pub use run::{PlanOptions, TaskOutcome, plan_task, replan_task};
 pub use settings::search_settings;
 pub use single::{SingleOutcome, solve_mode};
 pub use solver::{OcpModeSolver, TaskSegment, TaskState};

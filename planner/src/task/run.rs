@@ -4,6 +4,11 @@
 //! A plan is `solved` when its last state lies in the goal region and every segment passed the
 //! consistency check: converged, with every constraint kind (dynamics defects included)
 //! within the SQP's feasibility tolerance.
+//!
+//! The best path is polished ([`crate::polish`]) before assembly unless
+//! [`PlanOptions::skip_polish`]; the plan's `cost_before_polish` / `cost_after_polish` are the
+//! long OCP's costs of the searched and the polished trajectory (equal when the searched one
+//! was kept; the search's cost when the long OCP could not be set up).
 
 use locoman_compiler::RuleTable;
 use locoman_compiler::ir::ProblemIr;
@@ -11,11 +16,14 @@ use locoman_compiler::ir::ProblemIr;
 use super::TaskError;
 use super::assemble::{PlanMeta, assemble_plan};
 use super::settings::search_settings;
-use super::solver::OcpModeSolver;
+use super::solver::{OcpModeSolver, TaskSegment};
 use super::space::{goal_region, reference_space};
 use crate::ocp::{SqpSettings, SqpStatus};
 use crate::plan::{Plan, PlanStats};
-use crate::search::{ModeSolver, Planner, SearchControl, SearchProblem, SearchStats, StopReason};
+use crate::polish::{PolishReport, polish_path};
+use crate::search::{
+    Edge, ModeSolver, Planner, SearchControl, SearchProblem, SearchStats, SeedStep, StopReason,
+};
 
 /// Overrides of the task's planner block, and solver settings.
 #[derive(Clone, Debug, Default)]
@@ -30,6 +38,10 @@ pub struct PlanOptions {
     pub threads: usize,
     /// Settings of every segment solve.
     pub sqp: SqpSettings,
+    /// Assemble the searched path without long-horizon polishing.
+    pub skip_polish: bool,
+    /// Replaces the search's [`extension_batch`](crate::search::SearchSettings::extension_batch).
+    pub extension_batch: Option<usize>,
 }
 
 /// What planning a task produced.
@@ -47,6 +59,11 @@ pub struct TaskOutcome {
     pub failure: Option<String>,
     /// The best solution's mode sequence as (e, c) pairs, 1-based.
     pub actions: Vec<(usize, usize)>,
+    /// What long-horizon polishing did (`None` without a plan or with `skip_polish`).
+    pub polish: Option<PolishReport>,
+    /// The best path's edges as assembled (polished segments when polishing was kept), root
+    /// first: what [`replan_task`] replays. Empty without a plan.
+    pub path: Vec<Edge<TaskSegment>>,
 }
 
 /// Plans `ir` (see the module docs).
@@ -54,6 +71,40 @@ pub fn plan_task(
     ir: &ProblemIr,
     options: &PlanOptions,
     control: SearchControl<'_>,
+) -> Result<TaskOutcome, TaskError> {
+    plan_seeded(ir, options, control, &[])
+}
+
+/// Warm-started replanning (watch mode): plans `ir`, an edited version of the task that
+/// produced `previous`, replaying `previous.path` first ([`Planner::run_seeded`]): every step
+/// whose action the new rule table still admits is solved again toward its old reference,
+/// warm-started from its old segment, and the search continues from there. When the edit
+/// leaves the old schedule feasible and in the goal, the new plan costs one segment solve per
+/// step instead of a search; otherwise the search grows from the part that still fits. The
+/// result does not depend on timing: same `ir`, options and `previous`, same plan.
+pub fn replan_task(
+    ir: &ProblemIr,
+    options: &PlanOptions,
+    control: SearchControl<'_>,
+    previous: &TaskOutcome,
+) -> Result<TaskOutcome, TaskError> {
+    let seed: Vec<SeedStep<'_, TaskSegment>> = previous
+        .path
+        .iter()
+        .map(|e| SeedStep {
+            action: e.mode.action,
+            reference: e.reference.clone(),
+            segment: Some(&e.segment),
+        })
+        .collect();
+    plan_seeded(ir, options, control, &seed)
+}
+
+fn plan_seeded(
+    ir: &ProblemIr,
+    options: &PlanOptions,
+    control: SearchControl<'_>,
+    seed: &[SeedStep<'_, TaskSegment>],
 ) -> Result<TaskOutcome, TaskError> {
     let mut planner_ir = ir.data().planner.clone();
     if let Some(seed) = options.seed {
@@ -64,6 +115,9 @@ pub fn plan_task(
     }
     let mut settings = search_settings(&planner_ir)?;
     settings.threads = options.threads;
+    if let Some(k) = options.extension_batch {
+        settings.extension_batch = k;
+    }
     let solver = OcpModeSolver::new(ir, options.sqp.clone())?;
     let table = RuleTable::build(ir.rules().clone());
     let problem = SearchProblem {
@@ -75,11 +129,32 @@ pub fn plan_task(
     };
     let goal = problem.goal.clone();
     let planner = Planner::new(problem, &solver, settings.clone())?;
-    let result = planner.run(control)?;
+    let result = planner.run_seeded(control, seed)?;
     let path = result.path();
     let actions = result.modes().iter().map(|m| m.action.to_paper()).collect();
     let tree_nodes = result.tree.nodes().len();
+    let mut polish = None;
+    let mut assembled = Vec::new();
     let plan = result.best().map(|best| {
+        let report =
+            (!options.skip_polish).then(|| polish_path(ir, &solver, &path, &goal, &options.sqp));
+        let polished = report.as_ref().map(|r| r.edges(&path));
+        let path: Vec<_> = match &polished {
+            Some(edges) => edges.iter().collect(),
+            None => path.clone(),
+        };
+        let before = report
+            .as_ref()
+            .and_then(|r| r.cost_before)
+            .unwrap_or(best.cost);
+        let after = report
+            .as_ref()
+            .filter(|r| r.segments.is_some())
+            .and_then(|r| r.cost_after)
+            .unwrap_or(before);
+        let polished_in_goal = report.as_ref().is_some_and(|r| r.segments.is_some());
+        polish = report;
+        assembled = path.iter().map(|e| (*e).clone()).collect();
         let tol = options.sqp.tol_feasibility;
         let consistent = path.iter().all(|e| {
             let r = &e.segment.result;
@@ -90,14 +165,14 @@ pub fn plan_task(
         let meta = PlanMeta {
             task: options.task.clone(),
             seed: settings.seed,
-            solved: consistent && solver.in_goal(last, &goal),
+            solved: consistent && (polished_in_goal || solver.in_goal(last, &goal)),
             stats: PlanStats {
                 planning_time_s: stats.elapsed.as_secs_f64(),
                 tree_nodes,
                 tree_extensions: stats.extensions as usize,
                 mean_extension_time_ms: stats.mean_extension_time().as_secs_f64() * 1e3,
-                cost_before_polish: best.cost,
-                cost_after_polish: best.cost,
+                cost_before_polish: before,
+                cost_after_polish: after,
             },
         };
         assemble_plan(ir, &solver, &path, meta)
@@ -109,5 +184,7 @@ pub fn plan_task(
         stats: result.stats.clone(),
         tree_nodes,
         actions,
+        polish,
+        path: assembled,
     })
 }

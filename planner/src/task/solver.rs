@@ -373,6 +373,76 @@ impl OcpModeSolver {
         out
     }
 
+    /// The segment OCP of a request, solved (warm-started as the module docs say), whatever
+    /// its status: the structure, the carried object and the solver's result. A failure here
+    /// means the OCP could not be built or broke down; [`ModeSolver::solve`] adds the
+    /// acceptance checks (converged, collision-free).
+    pub fn solve_segment(
+        &self,
+        request: &SegmentRequest<'_, TaskState, TaskSegment>,
+    ) -> Result<(OcpStructure, Option<usize>, SegmentResult), SegmentFailure> {
+        let mode = request.mode;
+        let horizon = self.intervals as f64 * self.dt;
+        if (request.horizon - horizon).abs() > 1e-9 {
+            return Err(SegmentFailure::new(format!(
+                "the search asks for a {} s segment but the OCP grid is {horizon} s",
+                request.horizon
+            )));
+        }
+        let from = request.from;
+        let (structure, object) = self
+            .structure(
+                from,
+                &mode.from_contacts,
+                &mode.to_contacts,
+                request.reference,
+            )
+            .map_err(|why| SegmentFailure::new(format!("unsupported mode: {why}")))?;
+        let model = self.model_for(object);
+        let x0 = self.ocp_state(from, object);
+        let built = |e: crate::ocp::OcpError| {
+            SegmentFailure::new(format!("segment OCP could not be built: {e}"))
+        };
+        let rows = if self.collision_rows {
+            let touching: Vec<usize> = (0..self.limbs.len())
+                .filter(|&e| {
+                    [mode.from_contacts.slots()[e], mode.to_contacts.slots()[e]]
+                        .iter()
+                        .any(|&c| {
+                            c > 0
+                                && self
+                                    .affordances
+                                    .get(usize::from(c) - 1)
+                                    .is_some_and(|a| Some(a.object) == object)
+                        })
+                })
+                .collect();
+            self.avoidance
+                .terms(model, object, &touching, &from.objects)
+                .map_err(built)?
+        } else {
+            None
+        };
+        let mut solver =
+            SegmentSolver::with_collision(model, structure.clone(), self.sqp.clone(), rows)
+                .map_err(built)?;
+        let guess = request
+            .warm_start
+            .filter(|g| {
+                self.warm_start && g.object == object && g.structure.contacts == structure.contacts
+            })
+            .map(|g| moved(&g.result.trajectory, model.layout(), &x0));
+        let failed =
+            |e: crate::ocp::OcpError| SegmentFailure::new(format!("segment OCP failed: {e}"));
+        let mut result = solver.solve(&x0, guess.as_ref()).map_err(failed)?;
+        if guess.is_some() && result.status != SqpStatus::Converged {
+            // The moved parent can be a poor guess (the new reference turns away from it):
+            // the solver's default guess decides then.
+            result = solver.solve(&x0, None).map_err(failed)?;
+        }
+        Ok((structure, object, result))
+    }
+
     /// The OCP structure of mode `from → to` from node `state` toward `reference`, and the
     /// object it carries; an error names why the mode cannot be expressed.
     pub fn structure(
@@ -519,64 +589,9 @@ impl ModeSolver for OcpModeSolver {
         request: SegmentRequest<'_, TaskState, TaskSegment>,
     ) -> Result<SegmentOutcome<TaskState, TaskSegment>, SegmentFailure> {
         let mode = request.mode;
-        let horizon = self.intervals as f64 * self.dt;
-        if (request.horizon - horizon).abs() > 1e-9 {
-            return Err(SegmentFailure::new(format!(
-                "the search asks for a {} s segment but the OCP grid is {horizon} s",
-                request.horizon
-            )));
-        }
         let from = request.from;
-        let (structure, object) = self
-            .structure(
-                from,
-                &mode.from_contacts,
-                &mode.to_contacts,
-                request.reference,
-            )
-            .map_err(|why| SegmentFailure::new(format!("unsupported mode: {why}")))?;
+        let (structure, object, result) = self.solve_segment(&request)?;
         let model = self.model_for(object);
-        let x0 = self.ocp_state(from, object);
-        let built = |e: crate::ocp::OcpError| {
-            SegmentFailure::new(format!("segment OCP could not be built: {e}"))
-        };
-        let rows = if self.collision_rows {
-            let touching: Vec<usize> = (0..self.limbs.len())
-                .filter(|&e| {
-                    [mode.from_contacts.slots()[e], mode.to_contacts.slots()[e]]
-                        .iter()
-                        .any(|&c| {
-                            c > 0
-                                && self
-                                    .affordances
-                                    .get(usize::from(c) - 1)
-                                    .is_some_and(|a| Some(a.object) == object)
-                        })
-                })
-                .collect();
-            self.avoidance
-                .terms(model, object, &touching, &from.objects)
-                .map_err(built)?
-        } else {
-            None
-        };
-        let mut solver =
-            SegmentSolver::with_collision(model, structure.clone(), self.sqp.clone(), rows)
-                .map_err(built)?;
-        let guess = request
-            .warm_start
-            .filter(|g| {
-                self.warm_start && g.object == object && g.structure.contacts == structure.contacts
-            })
-            .map(|g| moved(&g.result.trajectory, model.layout(), &x0));
-        let failed =
-            |e: crate::ocp::OcpError| SegmentFailure::new(format!("segment OCP failed: {e}"));
-        let mut result = solver.solve(&x0, guess.as_ref()).map_err(failed)?;
-        if guess.is_some() && result.status != SqpStatus::Converged {
-            // The moved parent can be a poor guess (the new reference turns away from it):
-            // the solver's default guess decides then.
-            result = solver.solve(&x0, None).map_err(failed)?;
-        }
         if result.status != SqpStatus::Converged {
             return Err(SegmentFailure::new(format!(
                 "segment OCP did not converge ({:?})",

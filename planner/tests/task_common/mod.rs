@@ -83,3 +83,5 @@ pub fn affordance(ir: &ProblemIr, name: &str) -> usize {
         .position(|a| a.name == name)
         .unwrap_or_else(|| panic!("no affordance `{name}`"))
 }
+
+pub mod extensions;

@@ -1,6 +1,7 @@
 //! One module per subcommand. Exit codes: 0 success, 1 diagnostics / failed check,
 //! 2 usage or I/O errors.
 
+pub mod bench;
 pub mod check;
 pub mod compile;
 pub mod explain;
@@ -49,6 +50,8 @@ pub enum Command {
     Track(track::TrackArgs),
     /// Watch a task file: re-check, recompile and replan on every edit, optionally shown in Rerun.
     Watch(watch::WatchArgs),
+    /// Benchmark the planner over the examples (the paper's Table 1), optionally into the docs.
+    Bench(bench::BenchArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
@@ -63,5 +66,6 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Solve(args) => solve::run(args),
         Command::Track(args) => track::run(args),
         Command::Watch(args) => watch::run_command(args),
+        Command::Bench(args) => bench::run(args),
     }
 }

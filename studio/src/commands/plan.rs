@@ -6,7 +6,9 @@
 //! Exit codes: 0 a solved plan was written; 1 the task has errors, or no plan solves it (the
 //! reason is printed; a plan that reaches the goal but fails its consistency check is still
 //! written, with `solved: false`); 2 usage or I/O errors. The plan is written atomically and an
-//! existing file is never replaced without `--force`.
+//! existing file is never replaced without `--force`. With `--pack PACK` the plan is stored in
+//! the pack (checked before planning: same sources, the variant present, no plan for it unless
+//! `--force`), which is rewritten atomically; other variants' plans are kept.
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -52,6 +54,10 @@ pub struct PlanArgs {
     /// Also record the plan, the scene and the planner's progress for Rerun (`.rrd`).
     #[arg(long, value_name = "FILE")]
     pub rrd: Option<PathBuf>,
+    /// Store the plan in this task pack, compiled from the same sources (docs/packs.md); its
+    /// plan for the variant is replaced only with --force. Without -o, no plan file is written.
+    #[arg(long, value_name = "PACK")]
+    pub pack: Option<PathBuf>,
 }
 
 pub(crate) fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
@@ -177,11 +183,22 @@ pub fn run(args: PlanArgs) -> ExitCode {
         );
     }
     let variant = args.variant.as_deref();
-    let output = args
-        .output
-        .clone()
-        .unwrap_or_else(|| task_output(&args.file, variant, "plan"));
-    if let Err(code) = refuse_existing(&output, args.force) {
+    // With --pack the plan goes into the pack, and to a file only when -o names one.
+    let output = match (&args.output, &args.pack) {
+        (Some(o), _) => Some(o.clone()),
+        (None, Some(_)) => None,
+        (None, None) => Some(task_output(&args.file, variant, "plan")),
+    };
+    if let Some(output) = &output
+        && let Err(code) = refuse_existing(output, args.force)
+    {
+        return code;
+    }
+    if let Some(pack) = &args.pack
+        && let Err((code, msg)) =
+            super::pack::check_plan_target(pack, &args.file, variant, args.force)
+    {
+        eprintln!("error: {msg}");
         return code;
     }
     let ir = match problem(&args.file, variant) {
@@ -226,14 +243,33 @@ pub fn run(args: PlanArgs) -> ExitCode {
                 .unwrap_or_else(|| "no plan reaches the goal".into()),
         );
     };
-    let binary = output.extension().is_some_and(|e| e == "msgpack");
+    let binary = output
+        .as_ref()
+        .is_some_and(|o| o.extension().is_some_and(|e| e == "msgpack"));
     let bytes = if binary {
         plan.to_binary()
     } else {
         plan.to_json().into_bytes()
     };
-    if let Err(e) = write_atomic(&output, &bytes, args.force) {
+    if let Some(output) = &output
+        && let Err(e) = write_atomic(output, &bytes, args.force)
+    {
         return fail(2, format!("cannot write `{}`: {e}", output.display()));
+    }
+    if let Some(pack) = &args.pack {
+        if !plan.solved {
+            return fail(
+                1,
+                format!(
+                    "the plan reaches the goal but fails the consistency check; `{}` keeps what it held",
+                    pack.display()
+                ),
+            );
+        }
+        if let Err((code, msg)) = super::pack::store_plan(pack, variant, &plan, args.force) {
+            eprintln!("error: {msg}");
+            return code;
+        }
     }
     if let Some(rrd) = &args.rrd {
         match crate::viz::record::save_plan(&ir, &plan, &history, rrd, args.force) {
@@ -247,9 +283,14 @@ pub fn run(args: PlanArgs) -> ExitCode {
         .iter()
         .map(|(e, c)| format!("({e},{c})"))
         .collect();
+    let written = [output.as_deref(), args.pack.as_deref()]
+        .into_iter()
+        .flatten()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(" and ");
     eprintln!(
-        "wrote {}: {} segments, {:.2} s of motion, cost {:.3}, modes {}",
-        output.display(),
+        "wrote {written}: {} segments, {:.2} s of motion, cost {:.3}, modes {}",
         plan.segments.len(),
         plan.segments.last().map_or(0.0, |seg| seg.t1),
         plan.stats.cost_before_polish,

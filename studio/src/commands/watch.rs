@@ -1,4 +1,5 @@
-//! `locoman watch FILE [--variant V] [--seed N] [--rerun spawn|connect URL|save FILE|web]`:
+//! `locoman watch FILE [--variant V] [--seed N] [--rerun spawn|connect URL|save FILE|web]
+//! [--track]`:
 //! re-check, recompile and replan the task whenever it, a file it `use`s or its URDF changes
 //! (see `crate::watch`). Diagnostics are rendered here (miette) and, with `--rerun`, logged to
 //! the viewer beside the plans. Runs until interrupted; bad input never stops it.
@@ -13,9 +14,9 @@ use std::time::Duration;
 use super::check::render;
 use super::plan::fail;
 use crate::panel::{Panel, PanelHandle, Tee};
-use crate::viz::{Target, Viewer};
+use crate::viz::{Target, Viewer, tracking};
 use crate::watch::run::run_steered;
-use crate::watch::{Observer, Report, WatchOptions, run};
+use crate::watch::{Observer, Report, Reuse, WatchOptions, run};
 
 #[derive(Debug, Args)]
 #[command(
@@ -51,6 +52,10 @@ pub struct WatchArgs {
     /// Quiet time after the last change before recompiling, ms.
     #[arg(long, default_value_t = 20)]
     pub debounce_ms: u64,
+    /// Track each new plan in the physics plant once it is found (`locoman track`'s defaults)
+    /// and show the run beside the plan in the viewer.
+    #[arg(long)]
+    pub track: bool,
     /// Serve the browser panel on ADDR, e.g. 127.0.0.1:8080 (docs/panel-protocol.md).
     #[arg(long, value_name = "ADDR")]
     pub panel: Option<std::net::SocketAddr>,
@@ -58,6 +63,15 @@ pub struct WatchArgs {
 
 /// Prints reports on stderr: one `watch:` line per event, diagnostics rendered by miette.
 pub struct Terminal;
+
+/// How many steps of the previous plan a replan replayed (empty for a fresh search).
+fn replayed(steps: u64) -> String {
+    match steps {
+        0 => String::new(),
+        1 => " (1 step of the last plan replayed)".into(),
+        n => format!(" ({n} steps of the last plan replayed)"),
+    }
+}
 
 fn summary(id: u64, o: &TaskOutcome) -> String {
     match &o.plan {
@@ -69,7 +83,7 @@ fn summary(id: u64, o: &TaskOutcome) -> String {
                 .map(|(e, c)| format!("({e},{c})"))
                 .collect();
             format!(
-                "plan #{id}: {}, {} segments, {:.2} s of motion, cost {:.3}, base ends at ({:.3}, {:.3}, {:.3}), planned in {:.2} s, modes {}",
+                "plan #{id}: {}, {} segments, {:.2} s of motion, cost {:.3}, base ends at ({:.3}, {:.3}, {:.3}), planned in {:.2} s{}, modes {}",
                 if p.solved { "solved" } else { "not solved" },
                 p.segments.len(),
                 p.segments.last().map_or(0.0, |s| s.t1),
@@ -78,6 +92,7 @@ fn summary(id: u64, o: &TaskOutcome) -> String {
                 end[1],
                 end[2],
                 o.stats.elapsed.as_secs_f64(),
+                replayed(o.stats.replayed),
                 modes.join(" ")
             )
         }
@@ -110,8 +125,13 @@ impl Observer for Terminal {
                 }
                 let ms = c.elapsed.as_secs_f64() * 1e3;
                 if c.ir.is_some() {
+                    let reuse = match c.reuse {
+                        Reuse::Nothing => "",
+                        Reuse::RobotModel => ", robot model reused",
+                        Reuse::Everything => ", no input changed",
+                    };
                     eprintln!(
-                        "watch: compiled in {ms:.1} ms ({} warning(s))",
+                        "watch: compiled in {ms:.1} ms ({} warning(s){reuse})",
                         c.diagnostics.len()
                     );
                 } else {
@@ -133,6 +153,10 @@ impl Observer for Terminal {
             Report::Planned { id, outcome } => match outcome {
                 Ok(o) => eprintln!("watch: {}", summary(id, o)),
                 Err(e) => eprintln!("watch: plan #{id}: cannot plan: {e}"),
+            },
+            Report::Tracked { id, result } => match result {
+                Ok(log) => eprintln!("watch: tracked #{id}: {}", tracking::summary(log)),
+                Err(e) => eprintln!("watch: tracked #{id}: cannot track: {e}"),
             },
             Report::Problem(p) => eprintln!("watch: warning: {p}"),
         }
@@ -174,6 +198,7 @@ pub fn run_command(args: WatchArgs) -> ExitCode {
         threads: args.threads,
         debounce: Duration::from_millis(args.debounce_ms),
         plan: true,
+        track: args.track,
     };
     let stop = AtomicBool::new(false);
     let result = match args.panel {

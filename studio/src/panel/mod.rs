@@ -391,6 +391,17 @@ impl Observer for Panel {
                 self.publish(ServerMessage::Plan(s));
                 self.status(State::Planned, Some(id), message);
             }
+            Report::Tracked { id, result } => match result {
+                Ok(log) => self.notice(
+                    if log.failure.is_none() {
+                        Level::Info
+                    } else {
+                        Level::Warning
+                    },
+                    format!("plan #{id}: {}", crate::viz::tracking::summary(log)),
+                ),
+                Err(e) => self.notice(Level::Error, format!("plan #{id}: cannot track: {e}")),
+            },
             Report::Problem(p) => self.notice(Level::Warning, p),
         }
     }

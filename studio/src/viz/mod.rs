@@ -10,10 +10,13 @@
 //! - `world/trajectories/{base,com,objects/<object>}`: whole-plan paths (static);
 //! - `modes/<end effector>`: the contact-mode timeline (state changes);
 //! - `forces/<end effector>`: force components as time series;
-//! - `planner/…`: tree size and best cost while the search runs (timeline `planner_time`);
+//! - `planner/…`: tree size and best cost while the search runs (timeline `planner_time`, and
+//!   `plan_time` at the same search seconds so the default layout's plot shows them);
 //!   `planner/search_tree/{nodes,edges}`: the search tree in the reference space (see
 //!   [`progress`]);
-//! - `diagnostics`: the task file's diagnostics as text logs.
+//! - `diagnostics`: the task file's diagnostics as text logs;
+//! - `world/tracked/<link>`, `world/tracking/…`, `tracking/…`: a tracking run of the plan in
+//!   the physics plant, reference vs actual (see [`tracking`]).
 //!
 //! Invariants: everything is in world axes and SI units, as in the plan format; logging
 //! failures (a viewer that went away) never stop planning: they are reported, not fatal.
@@ -24,6 +27,7 @@ pub mod progress;
 pub mod record;
 pub mod scene;
 pub mod sink;
+pub mod tracking;
 
 pub use sink::{Target, Viewer};
 

@@ -47,6 +47,17 @@ pub fn log_robot_pose(
     data: &mut KinematicsData,
     q: &[f64],
 ) -> Result<(), rerun::RecordingStreamError> {
+    log_robot_pose_under(rec, model, data, q, &["world", "robot"])
+}
+
+/// [`log_robot_pose`] for the robot drawn under `root` (see `scene::log_robot_under`).
+pub fn log_robot_pose_under(
+    rec: &RecordingStream,
+    model: &RobotModel,
+    data: &mut KinematicsData,
+    q: &[f64],
+    root: &[&str],
+) -> Result<(), rerun::RecordingStreamError> {
     model.forward_kinematics(data, q);
     for (frame, name) in drawn_links(model) {
         let p = data.frame_position(frame);
@@ -54,7 +65,9 @@ pub fn log_robot_pose(
             *data.frame_rotation(frame),
         ));
         let pose = Isometry3::from_parts(Translation3::new(p.x, p.y, p.z), r);
-        rec.log(path(&["world", "robot", name]), &transform(&pose))?;
+        let mut parts = root.to_vec();
+        parts.push(name);
+        rec.log(path(&parts), &transform(&pose))?;
     }
     Ok(())
 }

@@ -1,5 +1,12 @@
-//! The planner's progress while it searches (timeline [`super::PLANNER_TIME`]) and the task
-//! file's diagnostics and session messages as text logs.
+//! The planner's progress while it searches and the task file's diagnostics and session
+//! messages as text logs.
+//!
+//! Progress counts and the best cost sit on two timelines at the search's elapsed seconds:
+//! [`super::PLANNER_TIME`], and [`super::PLAN_TIME`] too, because a time-series view plots
+//! against the time panel's timeline and a Rerun 0.36 blueprint cannot give one view a
+//! timeline of its own: on the plan's timeline, which the viewer opens on, the "planner" plot
+//! shows data without the user switching timelines (its x axis is then search time, in the
+//! same unit, seconds; the view's name says so).
 //!
 //! The search tree (`planner/search_tree/{nodes,edges}`) is drawn in the reference space:
 //! a node at (base x, base y, z) with z = the first object coordinate when the problem has
@@ -138,20 +145,24 @@ pub fn log_progress(
         rec.disable_timeline(PLANNER_TIME);
         return r;
     }
+    let t = p.elapsed.as_secs_f64();
+    rec.set_duration_secs(PLAN_TIME, t);
     let counts = [
         ("nodes", p.nodes as f64),
         ("edges", p.edges as f64),
         ("open", p.open as f64),
         ("solutions", p.solutions as f64),
     ];
+    let mut r = Ok(());
     for (name, v) in counts {
-        rec.log(format!("planner/tree/{name}"), &rerun::Scalars::single(v))?;
+        r = r.and_then(|_| rec.log(format!("planner/tree/{name}"), &rerun::Scalars::single(v)));
     }
     if p.best_cost.is_finite() {
-        rec.log("planner/best_cost", &rerun::Scalars::single(p.best_cost))?;
+        r = r.and_then(|_| rec.log("planner/best_cost", &rerun::Scalars::single(p.best_cost)));
     }
+    rec.disable_timeline(PLAN_TIME);
     rec.disable_timeline(PLANNER_TIME);
-    Ok(())
+    r
 }
 
 /// The level of a message.

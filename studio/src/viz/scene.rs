@@ -1,6 +1,9 @@
 //! The static scene of a task: ground, obstacles, goal region, the objects' shapes and the
-//! robot's link shapes (URDF visuals, or collisions for a link without visuals; meshes through
-//! Rerun's asset loader when their files are found and of a kind it reads: glTF/GLB, OBJ, STL).
+//! robot's link shapes: a link's URDF visuals, or its collision shapes when it has no visual
+//! or a visual cannot be drawn (a mesh file that is missing or unreadable: example-robot-data
+//! ships collision meshes only). Meshes of a kind Rerun's asset loader reads (glTF/GLB, OBJ,
+//! STL) go to it as files; COLLADA (`.dae`), which it does not read, is read here by
+//! `mesh-loader` (the model crate's mesh reader; units applied) and logged as triangles.
 //!
 //! Shapes are logged once, static, under the entity whose pose changes over time (a link or
 //! an object body), each with its own static placement; [`super::plan`] then logs only poses.
@@ -119,6 +122,139 @@ fn f3(v: [f64; 3]) -> [f32; 3] {
     [v[0] as f32, v[1] as f32, v[2] as f32]
 }
 
+/// A shape ready to log: everything that can fail (reading mesh files) is done.
+enum Drawable {
+    Box([f64; 3]),
+    Cylinder {
+        radius: f64,
+        length: f64,
+    },
+    Sphere(f64),
+    Capsule {
+        radius: f64,
+        length: f64,
+    },
+    /// A file Rerun's asset loader reads, and its scale.
+    Asset(Box<rerun::Asset3D>, [f64; 3]),
+    /// Triangles read here (COLLADA), and the scale.
+    Triangles(Box<rerun::Mesh3D>, [f64; 3]),
+}
+
+/// Whether a mesh file is COLLADA (read by `mesh-loader` rather than the viewer).
+fn is_collada(file: &Path) -> bool {
+    file.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("dae"))
+}
+
+/// A COLLADA file as one triangle mesh (every mesh of the file merged, in the file's units
+/// scaled to metres), coloured `color`.
+fn collada_mesh(file: &Path, color: [u8; 4]) -> Result<rerun::Mesh3D, String> {
+    let scene = mesh_loader::Loader::default()
+        .merge_meshes(true)
+        .load_collada(file)
+        .map_err(|e| e.to_string())?;
+    let mesh = mesh_loader::Mesh::merge(scene.meshes);
+    if mesh.vertices.is_empty() || mesh.faces.is_empty() {
+        return Err("the mesh has no triangles".into());
+    }
+    let n = mesh.vertices.len() as u32;
+    if mesh.faces.iter().flatten().any(|&i| i >= n) {
+        return Err("a triangle indexes a vertex the mesh does not have".into());
+    }
+    let mut m = rerun::Mesh3D::new(mesh.vertices.iter().copied())
+        .with_triangle_indices(mesh.faces.iter().copied())
+        .with_albedo_factor(rerun::datatypes::Rgba32::from_unmultiplied_rgba(
+            color[0], color[1], color[2], color[3],
+        ));
+    if mesh.normals.len() == mesh.vertices.len() {
+        m = m.with_vertex_normals(mesh.normals.iter().copied());
+    }
+    Ok(m)
+}
+
+/// Reads what `geometry` needs; the error says why it cannot be drawn.
+fn prepare(geometry: &Geometry<'_>, color: [u8; 4]) -> Result<Drawable, String> {
+    Ok(match geometry {
+        Geometry::Box(size) => Drawable::Box(*size),
+        Geometry::Cylinder { radius, length } => Drawable::Cylinder {
+            radius: *radius,
+            length: *length,
+        },
+        Geometry::Sphere(r) => Drawable::Sphere(*r),
+        Geometry::Capsule { radius, length } => Drawable::Capsule {
+            radius: *radius,
+            length: *length,
+        },
+        Geometry::Mesh { file, scale } if is_collada(file) => Drawable::Triangles(
+            Box::new(
+                collada_mesh(file, color).map_err(|e| format!("mesh `{}`: {e}", file.display()))?,
+            ),
+            *scale,
+        ),
+        Geometry::Mesh { file, scale } => match rerun::Asset3D::from_file_path(file) {
+            Ok(asset) if asset.media_type.is_some() => Drawable::Asset(Box::new(asset), *scale),
+            Ok(_) => {
+                return Err(format!(
+                    "mesh `{}`: a format the viewer does not read (use glTF, OBJ, STL or COLLADA)",
+                    file.display()
+                ));
+            }
+            Err(e) => return Err(format!("mesh `{}`: {e}", file.display())),
+        },
+        Geometry::Missing(uri) => return Err(format!("mesh `{uri}`: file not found")),
+    })
+}
+
+/// Logs a prepared shape at `entity` (static), placed by `placement` in its parent's frame.
+fn log_drawable(
+    rec: &RecordingStream,
+    entity: &EntityPath,
+    drawable: &Drawable,
+    placement: &Isometry3<f64>,
+    color: [u8; 4],
+) -> Result<(), rerun::RecordingStreamError> {
+    let solid = rerun::components::FillMode::Solid;
+    let color = rerun::Color::from_unmultiplied_rgba(color[0], color[1], color[2], color[3]);
+    let mut pose = transform(placement);
+    match drawable {
+        Drawable::Box(size) => rec.log_static(
+            entity.clone(),
+            &rerun::Boxes3D::from_sizes([f3(*size)])
+                .with_fill_mode(solid)
+                .with_colors([color]),
+        )?,
+        Drawable::Cylinder { radius, length } => rec.log_static(
+            entity.clone(),
+            &rerun::Cylinders3D::from_lengths_and_radii([*length as f32], [*radius as f32])
+                .with_fill_mode(solid)
+                .with_colors([color]),
+        )?,
+        Drawable::Sphere(r) => rec.log_static(
+            entity.clone(),
+            &rerun::Ellipsoids3D::from_radii([*r as f32])
+                .with_fill_mode(solid)
+                .with_colors([color]),
+        )?,
+        // Rerun's capsule starts at its origin and extends along +z.
+        Drawable::Capsule { radius, length } => rec.log_static(
+            entity.clone(),
+            &rerun::Capsules3D::from_lengths_and_radii([*length as f32], [*radius as f32])
+                .with_translations([[0.0, 0.0, -(*length as f32) / 2.0]])
+                .with_colors([color]),
+        )?,
+        Drawable::Asset(asset, scale) => {
+            rec.log_static(entity.clone(), &**asset)?;
+            pose = pose.with_scale(f3(*scale));
+        }
+        Drawable::Triangles(mesh, scale) => {
+            rec.log_static(entity.clone(), &**mesh)?;
+            pose = pose.with_scale(f3(*scale));
+        }
+    }
+    rec.log_static(entity.clone(), &pose)?;
+    Ok(())
+}
+
 /// Logs `geometry` at `entity` (static), placed by `placement` in its parent's frame.
 /// Returns a warning when the shape cannot be drawn.
 pub fn log_shape(
@@ -128,52 +264,10 @@ pub fn log_shape(
     placement: &Isometry3<f64>,
     color: [u8; 4],
 ) -> Result<Option<String>, rerun::RecordingStreamError> {
-    let solid = rerun::components::FillMode::Solid;
-    let color = rerun::Color::from_unmultiplied_rgba(color[0], color[1], color[2], color[3]);
-    let mut pose = transform(placement);
-    match geometry {
-        Geometry::Box(size) => rec.log_static(
-            entity.clone(),
-            &rerun::Boxes3D::from_sizes([f3(*size)])
-                .with_fill_mode(solid)
-                .with_colors([color]),
-        )?,
-        Geometry::Cylinder { radius, length } => rec.log_static(
-            entity.clone(),
-            &rerun::Cylinders3D::from_lengths_and_radii([*length as f32], [*radius as f32])
-                .with_fill_mode(solid)
-                .with_colors([color]),
-        )?,
-        Geometry::Sphere(r) => rec.log_static(
-            entity.clone(),
-            &rerun::Ellipsoids3D::from_radii([*r as f32])
-                .with_fill_mode(solid)
-                .with_colors([color]),
-        )?,
-        // Rerun's capsule starts at its origin and extends along +z.
-        Geometry::Capsule { radius, length } => rec.log_static(
-            entity.clone(),
-            &rerun::Capsules3D::from_lengths_and_radii([*length as f32], [*radius as f32])
-                .with_translations([[0.0, 0.0, -(*length as f32) / 2.0]])
-                .with_colors([color]),
-        )?,
-        Geometry::Mesh { file, scale } => match rerun::Asset3D::from_file_path(file) {
-            Ok(asset) if asset.media_type.is_some() => {
-                rec.log_static(entity.clone(), &asset)?;
-                pose = pose.with_scale(f3(*scale));
-            }
-            Ok(_) => {
-                return Ok(Some(format!(
-                    "mesh `{}`: a format the viewer does not read (use glTF, OBJ or STL)",
-                    file.display()
-                )));
-            }
-            Err(e) => return Ok(Some(format!("mesh `{}`: {e}", file.display()))),
-        },
-        Geometry::Missing(uri) => return Ok(Some(format!("mesh `{uri}`: file not found"))),
+    match prepare(geometry, color) {
+        Ok(d) => log_drawable(rec, entity, &d, placement, color).map(|_| None),
+        Err(w) => Ok(Some(w)),
     }
-    rec.log_static(entity.clone(), &pose)?;
-    Ok(None)
 }
 
 /// The robot model with mesh paths resolved against the URDF's directory (the IR's own model
@@ -185,25 +279,76 @@ pub fn robot_for_display(ir: &ProblemIr) -> RobotModel {
         .unwrap_or_else(|_| ir.robot_model().clone())
 }
 
+/// The shapes of one link prepared for drawing: its visuals when every one can be drawn, else
+/// its collision shapes when every one of those can (a stand-in, with a warning), else
+/// whatever of the visuals (or, without visuals, of the collisions) can be drawn. Returns the
+/// shapes (with their placements) and the warnings.
+fn link_shapes(
+    link: &locoman_model::Link,
+    color: [u8; 4],
+) -> (Vec<(Drawable, Isometry3<f64>)>, Vec<String>) {
+    let prepared = |shapes: &[locoman_model::LinkGeometry]| {
+        shapes
+            .iter()
+            .map(|g| prepare(&Geometry::of_urdf(&g.shape), color).map(|d| (d, g.origin)))
+            .collect::<Vec<_>>()
+    };
+    let visuals = prepared(&link.visuals);
+    let visual_errors: Vec<String> = visuals
+        .iter()
+        .filter_map(|r| r.as_ref().err().cloned())
+        .collect();
+    if !visuals.is_empty() && visual_errors.is_empty() {
+        return (visuals.into_iter().filter_map(Result::ok).collect(), vec![]);
+    }
+    let collisions = prepared(&link.collisions);
+    let collision_errors: Vec<String> = collisions
+        .iter()
+        .filter_map(|r| r.as_ref().err().cloned())
+        .collect();
+    if !collisions.is_empty() && collision_errors.is_empty() {
+        let warnings = visual_errors
+            .into_iter()
+            .map(|w| format!("{w}; drawn with its collision shapes"))
+            .collect();
+        return (
+            collisions.into_iter().filter_map(Result::ok).collect(),
+            warnings,
+        );
+    }
+    let (shapes, errors) = if visuals.is_empty() {
+        (collisions, collision_errors)
+    } else {
+        (visuals, visual_errors)
+    };
+    (shapes.into_iter().filter_map(Result::ok).collect(), errors)
+}
+
 /// Logs the robot's link shapes under `world/robot/<link>/…`; returns warnings.
 pub fn log_robot(
     rec: &RecordingStream,
     model: &RobotModel,
 ) -> Result<Vec<String>, rerun::RecordingStreamError> {
+    log_robot_under(rec, model, &["world", "robot"], ROBOT)
+}
+
+/// Logs the robot's link shapes under `root/<link>/…` in `color` (a second robot: the
+/// tracked one beside the plan's); returns warnings.
+pub fn log_robot_under(
+    rec: &RecordingStream,
+    model: &RobotModel,
+    root: &[&str],
+    color: [u8; 4],
+) -> Result<Vec<String>, rerun::RecordingStreamError> {
     let mut warnings = Vec::new();
     for link in &model.links {
-        let shapes = if link.visuals.is_empty() {
-            &link.collisions
-        } else {
-            &link.visuals
-        };
-        for (k, g) in shapes.iter().enumerate() {
-            let entity = path(&["world", "robot", &link.name, &format!("shape_{k}")]);
-            if let Some(w) =
-                log_shape(rec, &entity, &Geometry::of_urdf(&g.shape), &g.origin, ROBOT)?
-            {
-                warnings.push(format!("link `{}`: {w}", link.name));
-            }
+        let (shapes, w) = link_shapes(link, color);
+        warnings.extend(w.into_iter().map(|w| format!("link `{}`: {w}", link.name)));
+        for (k, (d, origin)) in shapes.iter().enumerate() {
+            let shape = format!("shape_{k}");
+            let mut parts = root.to_vec();
+            parts.extend([link.name.as_str(), shape.as_str()]);
+            log_drawable(rec, &path(&parts), d, origin, color)?;
         }
     }
     Ok(warnings)

@@ -1,14 +1,15 @@
 //! One check-and-compile of the watched task: the task file and everything it `use`s, read
 //! through a loader that records every path it was asked for — found or not — so the watcher
 //! knows exactly which files (the task, its `use`s, URDFs, SRDF candidates, even files that do
-//! not exist yet) can change the result.
+//! not exist yet) can change the result. The session compiles through
+//! [`super::incremental::Incremental`], which reuses what an edit did not change.
 
-use locoman_compiler::ir::{ProblemIr, compile_document};
-use locoman_dsl::{Diagnostic, Document, Severity, SourceLoader, SourceMap};
+use locoman_compiler::ir::ProblemIr;
+use locoman_dsl::{Diagnostic, Severity, SourceLoader, SourceMap};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use crate::commands::check::FsLoader;
 
@@ -34,8 +35,19 @@ impl SourceLoader for RecordingLoader {
     }
 }
 
+/// What a compilation took over from the previous one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reuse {
+    /// Compiled from scratch (the first compilation, a changed URDF or SRDF, or errors).
+    Nothing,
+    /// Recompiled, with the robot model of an earlier compilation (the URDF and SRDF unchanged).
+    RobotModel,
+    /// No input changed: the previous result as it was.
+    Everything,
+}
+
 /// The result of checking and compiling the watched task once.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Compilation {
     /// The sources read (empty when the task file itself could not be read).
     pub sources: SourceMap,
@@ -50,9 +62,24 @@ pub struct Compilation {
     pub dependencies: BTreeSet<PathBuf>,
     /// Time to read, check and compile.
     pub elapsed: Duration,
+    /// What was reused from the previous compilation.
+    pub reuse: Reuse,
 }
 
 impl Compilation {
+    /// Nothing read, nothing compiled.
+    pub(crate) fn empty() -> Self {
+        Compilation {
+            sources: SourceMap::default(),
+            diagnostics: Vec::new(),
+            failure: None,
+            ir: None,
+            dependencies: BTreeSet::new(),
+            elapsed: Duration::ZERO,
+            reuse: Reuse::Nothing,
+        }
+    }
+
     /// Error diagnostics.
     pub fn errors(&self) -> usize {
         self.diagnostics
@@ -62,47 +89,7 @@ impl Compilation {
     }
 }
 
-/// Reads, checks and compiles `file` (absolute) for `variant`.
+/// Reads, checks and compiles `file` (absolute) for `variant`, once, with nothing to reuse.
 pub fn compile(file: &Path, variant: Option<&str>) -> Compilation {
-    let t0 = Instant::now();
-    let loader = RecordingLoader::default();
-    let path = file.to_string_lossy().into_owned();
-    let mut c = Compilation {
-        sources: SourceMap::default(),
-        diagnostics: Vec::new(),
-        failure: None,
-        ir: None,
-        dependencies: BTreeSet::new(),
-        elapsed: Duration::ZERO,
-    };
-    match Document::load(&path, &loader) {
-        Err(why) => c.failure = Some(format!("cannot read `{path}`: {why}")),
-        Ok(doc) => {
-            let compiled = compile_document(&doc, &loader);
-            match compiled.variant(variant) {
-                Some(v) => {
-                    c.diagnostics = v.diagnostics.clone();
-                    c.ir = v.ir.clone();
-                }
-                None => {
-                    let known: Vec<String> = doc.variants().into_iter().map(|v| v.value).collect();
-                    c.diagnostics = compiled.diagnostics.clone();
-                    c.failure = Some(format!(
-                        "there is no variant `{}` (variants: {})",
-                        variant.unwrap_or(""),
-                        if known.is_empty() {
-                            "none".to_string()
-                        } else {
-                            known.join(", ")
-                        }
-                    ));
-                }
-            }
-            c.sources = doc.sources;
-        }
-    }
-    c.dependencies = loader.paths();
-    c.dependencies.insert(file.to_path_buf());
-    c.elapsed = t0.elapsed();
-    c
+    super::incremental::Incremental::new().compile(file, variant, None)
 }

@@ -3,6 +3,8 @@
 //! - [`session`]: the state machine (debounce, errors keep the last plan, cancel and replan),
 //!   no IO;
 //! - [`loader`]: one check-and-compile, recording every file it read or looked for;
+//! - [`incremental`]: recompiling after an edit, reusing unchanged inputs, the robot model, and
+//!   lowering only the watched variant;
 //! - [`fswatch`]: `notify` on the dependencies' directories (atomic saves, delete/recreate);
 //! - [`run`]: the event loop wiring them to the planner thread and the Rerun viewer, reporting
 //!   to an [`run::Observer`] (the terminal in the binary, a probe in the benchmark).
@@ -11,10 +13,12 @@
 //! an unreadable, missing or broken task is a report, and the loop goes on.
 
 pub mod fswatch;
+pub mod incremental;
 pub mod loader;
 pub mod run;
 pub mod session;
 
-pub use loader::{Compilation, compile};
+pub use incremental::Incremental;
+pub use loader::{Compilation, Reuse, compile};
 pub use run::{Observer, Report, WatchOptions, run};
 pub use session::{Action, Session};

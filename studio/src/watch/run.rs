@@ -1,25 +1,30 @@
-//! The watch event loop: file events, planner progress and planner results arrive on one
-//! channel; the [`Session`] decides; this module does the IO (compiling, starting and
-//! cancelling the planner thread, logging to the viewer) and tells an [`Observer`].
+//! The watch event loop: file events, planner progress, planner results and (with
+//! [`WatchOptions::track`]) tracking runs arrive on one channel; the [`Session`] decides; this
+//! module does the IO (compiling, starting and cancelling the planner thread, tracking each
+//! new plan on its own thread, logging to the viewer) and tells an [`Observer`].
 
 use locoman_compiler::ir::ProblemIr;
 use locoman_model::RobotModel;
 use locoman_planner::search::{CancelToken, Progress, SearchControl};
-use locoman_planner::task::{PlanOptions, TaskOutcome, plan_task};
+use locoman_planner::task::{PlanOptions, TaskOutcome, plan_task, replan_task};
+use locoman_tracker::log::TrackingLog;
+use locoman_tracker::playback::{TrackOptions, track};
 use rerun::RecordingStream;
 use std::collections::BTreeSet;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError, Sender};
 use std::time::{Duration, Instant};
 
 use super::fswatch::{DirWatcher, relevant};
+use super::incremental::Incremental;
 use super::loader::Compilation;
 use super::session::{Action, Session};
 use crate::viz::progress::{Level, TreeLog, log_diagnostics, log_message, log_progress};
-use crate::viz::{Viewer, plan as vplan, scene};
+use crate::viz::{Viewer, plan as vplan, scene, tracking};
 // The browser panel's hook (issue 8): commands polled each turn, overridden task text.
-use crate::panel::steer::{Steer, Steering, compile_overlaid};
+use crate::panel::steer::{Steer, Steering};
 
 /// What to watch and how to plan.
 #[derive(Clone, Debug)]
@@ -37,6 +42,8 @@ pub struct WatchOptions {
     pub debounce: Duration,
     /// Plan after each successful compilation (the benchmark of compile latency turns it off).
     pub plan: bool,
+    /// Track each new plan in the physics plant once it is found, and log the run beside it.
+    pub track: bool,
 }
 
 /// What happened, for the terminal or a probe.
@@ -67,6 +74,12 @@ pub enum Report<'a> {
         id: u64,
         outcome: &'a Result<TaskOutcome, String>,
     },
+    /// The tracking run of plan `id` finished (a log, possibly of a failed run) or could not
+    /// start.
+    Tracked {
+        id: u64,
+        result: &'a Result<TrackingLog, String>,
+    },
     /// A problem of the session itself (watching, viewer); never fatal.
     Problem(&'a str),
 }
@@ -80,6 +93,7 @@ enum Event {
     Fs(notify::Result<notify::Event>),
     Progress(u64, Progress),
     Planned(u64, Box<Result<TaskOutcome, String>>),
+    Tracked(u64, Box<Result<TrackingLog, String>>),
 }
 
 /// The recording of one planning run.
@@ -103,9 +117,58 @@ struct Loop<'a> {
     errors_rec: Option<RecordingStream>,
     /// The diagnostics of the compilation that produced the problem being planned.
     last: Option<Compilation>,
+    /// The robot model with mesh paths resolved, by URDF path and text: a replan of a task
+    /// whose URDF did not change draws with the same model instead of loading it again.
+    display: Option<(String, String, RobotModel)>,
+    /// Track each new plan (see [`WatchOptions::track`]).
+    track: bool,
+    /// The run being planned and what it plans for (see [`PriorKey`]).
+    planning: Option<(u64, PriorKey)>,
+    /// The last solved plan, replayed by the next replan of the same robot and variant.
+    prior: Option<(PriorKey, Arc<TaskOutcome>)>,
+}
+
+/// What a previous plan must share with a new problem to be replayed as its warm start: the
+/// robot (the state's dimensions), the variant and the sizes of the contact catalog (actions
+/// name end effectors and contacts by index). Anything else may change: the replay re-checks
+/// every step against the new rules and re-solves it in the new problem.
+#[derive(Clone, Debug, PartialEq)]
+struct PriorKey {
+    urdf: String,
+    variant: Option<String>,
+    end_effectors: usize,
+    contacts: usize,
+    objects: usize,
+}
+
+impl PriorKey {
+    fn of(ir: &ProblemIr) -> Self {
+        let d = ir.data();
+        Self {
+            urdf: d.robot.urdf_text.clone(),
+            variant: d.variant.clone(),
+            end_effectors: d.n_end_effectors(),
+            contacts: d.n_contacts(),
+            objects: d.objects.len(),
+        }
+    }
 }
 
 impl Loop<'_> {
+    /// The robot to draw for `ir` (see [`Loop::display`]).
+    fn display_model(&mut self, ir: &ProblemIr) -> RobotModel {
+        let r = &ir.data().robot;
+        if let Some((p, t, m)) = &self.display
+            && *p == r.urdf_path
+            && *t == r.urdf_text
+        {
+            return m.clone();
+        }
+        let m = scene::robot_for_display(ir);
+        self.display = Some((r.urdf_path.clone(), r.urdf_text.clone(), m.clone()));
+        m
+    }
+
     fn problem(&mut self, text: &str) {
         self.observer.report(Report::Problem(text));
     }
@@ -171,7 +234,7 @@ impl Loop<'_> {
         if let Some(v) = self.viewer.as_mut() {
             match v.recording(&format!("{} #{id}", self.options.task)) {
                 Ok(rec) => {
-                    let model = scene::robot_for_display(&ir);
+                    let model = self.display_model(&ir);
                     let log = RunLog {
                         id,
                         rec,
@@ -196,7 +259,14 @@ impl Loop<'_> {
         }
         let token = CancelToken::new();
         self.cancel = Some((id, token.clone()));
-        spawn_planner(id, ir, self.options.clone(), self.tx.clone(), token);
+        let key = PriorKey::of(&ir);
+        let prior = self
+            .prior
+            .as_ref()
+            .filter(|(k, _)| *k == key)
+            .map(|(_, o)| Arc::clone(o));
+        self.planning = Some((id, key));
+        spawn_planner(id, ir, self.options.clone(), self.tx.clone(), token, prior);
     }
 
     fn act(
@@ -224,8 +294,10 @@ impl Loop<'_> {
                 }
                 Action::Finished { id } => {
                     if let Some(outcome) = outcome {
+                        self.remember(id, outcome);
                         self.log_outcome(id, outcome);
                         self.observer.report(Report::Planned { id, outcome });
+                        self.start_tracking(id, outcome);
                     }
                 }
                 Action::Unchanged { planned } => {
@@ -234,6 +306,66 @@ impl Loop<'_> {
                 Action::Errors { .. } => {}
             }
         }
+    }
+
+    /// Keeps run `id`'s outcome as the prior of the next replan when it holds a solved plan;
+    /// an unsolved run leaves the last solved one in place.
+    fn remember(&mut self, id: u64, outcome: &Result<TaskOutcome, String>) {
+        let Some((_, key)) = self.planning.take().filter(|(r, _)| *r == id) else {
+            return;
+        };
+        if let Ok(o) = outcome
+            && o.plan.as_ref().is_some_and(|p| p.solved)
+        {
+            self.prior = Some((key, Arc::new(o.clone())));
+        }
+    }
+
+    /// Tracks a solved plan of run `id` on its own thread (when asked to), so file events and
+    /// replans are not held up; its result arrives as an event.
+    fn start_tracking(&mut self, id: u64, outcome: &Result<TaskOutcome, String>) {
+        if !self.track {
+            return;
+        }
+        let Some(plan) = outcome.as_ref().ok().and_then(|o| o.plan.clone()) else {
+            return;
+        };
+        if !plan.solved {
+            return;
+        }
+        let Some(l) = self.log.as_ref().filter(|l| l.id == id) else {
+            return;
+        };
+        // The IR's model (the URDF text alone): what the planner planned for.
+        let model = l.ir.robot_model().clone();
+        let objects = crate::commands::track::plan_objects(&plan, &l.ir);
+        let tx = self.tx.clone();
+        std::thread::spawn(move || {
+            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                let options = TrackOptions {
+                    objects: objects?,
+                    ..TrackOptions::default()
+                };
+                track(&plan, &model, &options).map_err(|e| e.to_string())
+            }))
+            .unwrap_or_else(|_| Err("the tracker panicked".into()));
+            let _ = tx.send(Event::Tracked(id, Box::new(result)));
+        });
+    }
+
+    /// A tracking run of plan `id` returned: logged in that plan's recording (still the one
+    /// shown, or an older one the viewer keeps), reported either way.
+    fn tracked(&mut self, id: u64, result: &Result<TrackingLog, String>) {
+        self.observer.report(Report::Tracked { id, result });
+        let Some(l) = self.log.as_ref().filter(|l| l.id == id) else {
+            return;
+        };
+        let r = match result {
+            Ok(log) => tracking::log_tracking(&l.rec, &l.model, log).map(|_| ()),
+            Err(e) => log_message(&l.rec, Level::Error, &format!("cannot track: {e}")),
+        };
+        self.viewer_result(r);
+        self.flush();
     }
 
     fn log_outcome(&mut self, id: u64, outcome: &Result<TaskOutcome, String>) {
@@ -303,6 +435,7 @@ fn spawn_planner(
     options: PlanOptions,
     tx: Sender<Event>,
     token: CancelToken,
+    prior: Option<Arc<TaskOutcome>>,
 ) {
     std::thread::spawn(move || {
         let ptx = tx.clone();
@@ -313,7 +446,11 @@ fn spawn_planner(
                     // A gone receiver means the session ended.
                     let _ = ptx.send(Event::Progress(id, p.clone()));
                 });
-            plan_task(&ir, &options, control).map_err(|e| e.to_string())
+            match &prior {
+                Some(p) => replan_task(&ir, &options, control, p),
+                None => plan_task(&ir, &options, control),
+            }
+            .map_err(|e| e.to_string())
         }))
         .unwrap_or_else(|_| Err("the planner panicked".into()));
         let _ = tx.send(Event::Planned(id, Box::new(result)));
@@ -366,8 +503,13 @@ pub fn run_steered(
         log: None,
         errors_rec: None,
         last: None,
+        planning: None,
+        prior: None,
+        display: None,
+        track: opts.track,
     };
     let mut session: Session<ProblemIr> = Session::new(opts.debounce);
+    let mut compiler = Incremental::new();
     let mut dependencies: BTreeSet<PathBuf> = BTreeSet::new();
     let mut compile_now = true;
     let mut variant = opts.variant.clone();
@@ -394,7 +536,7 @@ pub fn run_steered(
         if compile_now {
             compile_now = false;
             let overlay = steering.as_deref_mut().and_then(|s| s.overlay(&file));
-            let c = compile_overlaid(&file, variant.as_deref(), overlay.as_deref());
+            let c = compiler.compile(&file, variant.as_deref(), overlay.as_deref());
             if c.dependencies != dependencies || watcher.watched().is_empty() {
                 dependencies = c.dependencies.clone();
                 for p in watcher.update(&dependencies) {
@@ -443,6 +585,7 @@ pub fn run_steered(
                 let actions = session.finished(id);
                 lp.act(actions, Some(&outcome));
             }
+            Ok(Event::Tracked(id, result)) => lp.tracked(id, &result),
             Err(RecvTimeoutError::Timeout) => {}
             Err(RecvTimeoutError::Disconnected) => return Ok(()),
         }

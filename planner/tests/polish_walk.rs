@@ -1,0 +1,166 @@
+//! Long-horizon polishing of a walk plan found by the search over the real OCP: the long OCP
+//! spans the whole schedule (one phase per contact across segment boundaries), its solve
+//! converges, the cost does not increase, the polished trajectory passes the physical
+//! checks of the OCP issue (re-integrated defects, Newton–Euler by an independent evaluation,
+//! cones, still stance feet on the ground, zero swing force, joint limits), and the plan is
+//! assembled from it.
+
+#[path = "ocp_common/mod.rs"]
+mod ocp_common;
+#[path = "task_common/mod.rs"]
+mod task_common;
+
+use std::sync::OnceLock;
+
+use locoman_compiler::ir::ProblemIr;
+use locoman_planner::ocp::PhaseKind;
+use locoman_planner::search::SearchControl;
+use locoman_planner::task::{OcpModeSolver, PlanOptions, TaskOutcome, plan_task};
+
+const WALK: &str = r#"
+use "robots/locobot.loco"
+
+task {
+  start {
+    base {
+      x = 0 m
+      y = 0 m
+      yaw = 0 deg
+    }
+  }
+  goal {
+    base {
+      x = around(2 m, 0.1 m)
+      y = -0.1 m..0.1 m
+    }
+  }
+  gait = trot
+  planner {
+    seed = 7
+    horizon = 1.4 s
+    time_step = 0.05 s
+    time_budget = 120 s
+  }
+}
+"#;
+
+fn planned() -> &'static (ProblemIr, TaskOutcome) {
+    static WALK_PLAN: OnceLock<(ProblemIr, TaskOutcome)> = OnceLock::new();
+    WALK_PLAN.get_or_init(|| {
+        let ir = task_common::compile_text("walk.loco", WALK.as_bytes(), None);
+        let options = PlanOptions {
+            task: "walk.loco".into(),
+            ..PlanOptions::default()
+        };
+        let out = plan_task(&ir, &options, SearchControl::new()).expect("the task sets up");
+        (ir, out)
+    })
+}
+
+#[test]
+fn a_walk_plan_is_polished_without_raising_its_cost() {
+    let (_, out) = planned();
+    let plan = out
+        .plan
+        .as_ref()
+        .unwrap_or_else(|| panic!("{:?}", out.failure));
+    let report = out.polish.as_ref().expect("polishing ran");
+    assert!(
+        report.kept.is_none(),
+        "polishing kept the search's path: {report:?}"
+    );
+    let (before, after) = (report.cost_before.unwrap(), report.cost_after.unwrap());
+    assert!(after <= before, "cost {before} → {after}");
+    assert_eq!(plan.stats.cost_before_polish, before);
+    assert_eq!(plan.stats.cost_after_polish, after);
+    assert!(plan.solved);
+    assert!(
+        plan.segments.len() >= 3,
+        "a 2 m walk takes at least three segments, so boundaries are joined"
+    );
+}
+
+#[test]
+fn the_polished_trajectory_is_physically_consistent() {
+    let (ir, out) = planned();
+    let report = out.polish.as_ref().expect("polishing ran");
+    let long = report.solve.as_ref().expect("the long OCP was solved");
+    let solver = OcpModeSolver::new(ir, Default::default()).unwrap();
+    let model = solver.model_for(long.object);
+    let p = ocp_common::check_physics(model, &long.structure, &long.result);
+    ocp_common::assert_physical(model, long.structure.dt, &p);
+    ocp_common::assert_grounded(&p);
+    // The feet carry the robot: the mean vertical force balances the weight.
+    let tr = &long.result.trajectory;
+    let lay = model.layout();
+    let fz: f64 =
+        tr.u.iter()
+            .map(|u| (0..lay.n_ee()).map(|e| u[lay.wrench(e) + 2]).sum::<f64>())
+            .sum::<f64>()
+            / tr.u.len() as f64;
+    let weight = model.mass() * 9.81;
+    assert!(
+        (fz - weight).abs() < 0.05 * weight,
+        "mean Σf_z {fz} vs weight {weight}"
+    );
+}
+
+#[test]
+fn the_long_schedule_is_the_searched_one_joined() {
+    let (_, out) = planned();
+    let plan = out.plan.as_ref().unwrap();
+    let long = out.polish.as_ref().unwrap().solve.as_ref().unwrap();
+    let end = plan.segments.last().unwrap().t1 - plan.segments[0].t0;
+    assert!((long.structure.horizon - end).abs() < 1e-9);
+    assert_eq!(long.result.trajectory.u.len(), long.structure.intervals());
+    for phases in &long.structure.contacts {
+        // Tiled without gaps, and no two neighbours are the same phase continued.
+        for w in phases.windows(2) {
+            assert!((w[0].t1 - w[1].t0).abs() < 1e-9);
+            assert_ne!(w[0].kind, w[1].kind, "{phases:?}");
+        }
+        // A trot alternates stance and swing on every foot (the arm is free throughout).
+        let foot = phases
+            .iter()
+            .any(|p| matches!(p.kind, PhaseKind::Stance { .. }));
+        if foot {
+            assert!(
+                phases
+                    .iter()
+                    .any(|p| matches!(p.kind, PhaseKind::Swing { .. }))
+            );
+        } else {
+            assert_eq!(phases.len(), 1, "{phases:?}");
+        }
+    }
+    // The plan's samples are the polished trajectory's nodes.
+    let tr = &long.result.trajectory;
+    assert_eq!(plan.samples.len(), tr.x.len());
+    for (s, x) in plan.samples.iter().zip(&tr.x) {
+        assert!((s.base_position[0] - x[6]).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn skipping_polish_keeps_the_searched_trajectory() {
+    let (ir, out) = planned();
+    let options = PlanOptions {
+        task: "walk.loco".into(),
+        skip_polish: true,
+        ..PlanOptions::default()
+    };
+    let raw = plan_task(ir, &options, SearchControl::new()).unwrap();
+    assert!(raw.polish.is_none());
+    let (a, b) = (raw.plan.unwrap(), out.plan.clone().unwrap());
+    assert_eq!(
+        a.segments, b.segments,
+        "polishing keeps the contact schedule"
+    );
+    assert_eq!(a.stats.cost_before_polish, a.stats.cost_after_polish);
+    let moved = a
+        .samples
+        .iter()
+        .zip(&b.samples)
+        .any(|(p, q)| p.joint_positions != q.joint_positions);
+    assert!(moved, "the polished plan differs from the searched one");
+}
