@@ -17,37 +17,11 @@ use locoman_planner::ocp::PhaseKind;
 use locoman_planner::search::SearchControl;
 use locoman_planner::task::{OcpModeSolver, PlanOptions, TaskOutcome, plan_task};
 
-const WALK: &str = r#"
-use "robots/locobot.loco"
-
-task {
-  start {
-    base {
-      x = 0 m
-      y = 0 m
-      yaw = 0 deg
-    }
-  }
-  goal {
-    base {
-      x = around(2 m, 0.1 m)
-      y = -0.1 m..0.1 m
-    }
-  }
-  gait = trot
-  planner {
-    seed = 7
-    horizon = 1.4 s
-    time_step = 0.05 s
-    time_budget = 120 s
-  }
-}
-"#;
-
 fn planned() -> &'static (ProblemIr, TaskOutcome) {
     static WALK_PLAN: OnceLock<(ProblemIr, TaskOutcome)> = OnceLock::new();
     WALK_PLAN.get_or_init(|| {
-        let ir = task_common::compile_text("walk.loco", WALK.as_bytes(), None);
+        let ir =
+            task_common::compile_text("walk.loco", task_common::walk_task(2.0).as_bytes(), None);
         let options = PlanOptions {
             task: "walk.loco".into(),
             ..PlanOptions::default()

@@ -17,33 +17,6 @@ use locoman_planner::plan::Plan;
 use locoman_planner::search::SearchControl;
 use locoman_planner::task::{OcpModeSolver, PlanOptions, TaskOutcome, plan_task};
 
-const WALK: &str = r#"
-use "robots/locobot.loco"
-
-task {
-  start {
-    base {
-      x = 0 m
-      y = 0 m
-      yaw = 0 deg
-    }
-  }
-  goal {
-    base {
-      x = around(1 m, 0.1 m)
-      y = -0.1 m..0.1 m
-    }
-  }
-  gait = trot
-  planner {
-    seed = 7
-    horizon = 1.4 s
-    time_step = 0.05 s
-    time_budget = 120 s
-  }
-}
-"#;
-
 /// Starts facing backwards (170°) and must end south-west of the start facing −150°..−120°:
 /// the base turns across ±180°.
 const TURN: &str = r#"
@@ -72,7 +45,7 @@ task {
 "#;
 
 fn compile() -> ProblemIr {
-    compile_text(WALK)
+    compile_text(&task_common::walk_task(1.0))
 }
 
 fn compile_text(task: &str) -> ProblemIr {

@@ -35,6 +35,39 @@ pub fn loader_with(name: &str, task: &[u8]) -> MemoryLoader {
         )
 }
 
+/// A locomotion-only task on locobot: walk forward from the origin to `x = goal_x ± 0.1 m`,
+/// `|y| ≤ 0.1 m`, trotting, seed 7, T = 1.4 s on a 0.05 s grid.
+pub fn walk_task(goal_x_m: f64) -> String {
+    format!(
+        r#"
+use "robots/locobot.loco"
+
+task {{
+  start {{
+    base {{
+      x = 0 m
+      y = 0 m
+      yaw = 0 deg
+    }}
+  }}
+  goal {{
+    base {{
+      x = around({goal_x_m} m, 0.1 m)
+      y = -0.1 m..0.1 m
+    }}
+  }}
+  gait = trot
+  planner {{
+    seed = 7
+    horizon = 1.4 s
+    time_step = 0.05 s
+    time_budget = 120 s
+  }}
+}}
+"#
+    )
+}
+
 /// The IR of one variant of a task text named `name`; panics with the diagnostics on errors.
 pub fn compile_text(name: &str, task: &[u8], variant: Option<&str>) -> ProblemIr {
     let loader = loader_with(name, task);
