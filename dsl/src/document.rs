@@ -7,7 +7,6 @@
 
 use crate::ast::Problem;
 use crate::diagnostic::{Code, Diagnostic, dedup};
-use crate::parser;
 use crate::source::{SourceLoader, SourceMap};
 use crate::span::{FileId, Span, Spanned};
 use crate::syntax::{Entry, SyntaxFile};
@@ -66,7 +65,7 @@ impl Document {
         doc
     }
 
-    fn add_file(&mut self, path: String, bytes: Vec<u8>) -> FileId {
+    fn add_file(&mut self, path: String, bytes: Vec<u8>, loader: &dyn SourceLoader) -> FileId {
         let (text, bad_at) = match String::from_utf8(bytes) {
             Ok(t) => (t, None),
             Err(e) => {
@@ -74,7 +73,7 @@ impl Document {
                 (String::from_utf8_lossy(e.as_bytes()).into_owned(), Some(at))
             }
         };
-        let id = self.sources.add(path, text);
+        let id = self.sources.add(path.clone(), text);
         // The lossy copy shows the bad bytes as U+FFFD (3 bytes) at the same offset.
         let bad_end = bad_at.map(|at| at + '\u{FFFD}'.len_utf8());
         let (file, diags) = match bad_at {
@@ -90,7 +89,7 @@ impl Document {
                     .with_help("save the file as UTF-8"),
                 ],
             ),
-            None => parser::parse(id, &self.sources.get(id).text),
+            None => loader.parse(&path, id, &self.sources.get(id).text),
         };
         if bad_at.is_none() && file.entries.is_empty() && diags.is_empty() {
             self.diagnostics.push(Diagnostic::error(Code::EmptyFile, Span::new(id, 0, 0), "this file contains no entries").with_help(
@@ -109,7 +108,7 @@ impl Document {
         loader: &dyn SourceLoader,
         stack: &mut Vec<(String, Span)>,
     ) -> FileId {
-        let id = self.add_file(path.clone(), bytes);
+        let id = self.add_file(path.clone(), bytes, loader);
         stack.push((path.clone(), Span::new(id, 0, 0)));
         let uses: Vec<Spanned<String>> = self.syntax[id.0 as usize]
             .entries

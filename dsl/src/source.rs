@@ -3,7 +3,9 @@
 //! ([`MemoryLoader`]). Paths are plain `/`-separated strings; [`join_relative`] resolves a path
 //! written in a file against that file's directory.
 
+use crate::diagnostic::Diagnostic;
 use crate::span::{FileId, Span};
+use crate::syntax::SyntaxFile;
 use std::collections::HashMap;
 
 /// Provides file contents by path. `resolve` maps a path written in file `from` (a `use` target
@@ -15,6 +17,14 @@ pub trait SourceLoader {
     /// Resolve `target`, as written in the file `from`, to a path `load` accepts.
     fn resolve(&self, from: &str, target: &str) -> String {
         join_relative(from, target)
+    }
+
+    /// Parse `text`, the contents of `path`, as file `id`. The default parses; a loader that
+    /// keeps earlier parses (studio's watch loop, keyed by path, content and id) may return
+    /// one, so that an edit of one file does not re-parse every file it `use`s.
+    fn parse(&self, path: &str, id: FileId, text: &str) -> (SyntaxFile, Vec<Diagnostic>) {
+        let _ = path;
+        crate::parser::parse(id, text)
     }
 }
 

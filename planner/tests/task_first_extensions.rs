@@ -52,7 +52,7 @@ fn the_doors_first_extensions_converge_in_few_iterations() {
 /// primal infeasible at the first QP. The gripper's three contacts — the grasp of the handle
 /// (whose restoration under the 12 N·m stiction needs growing steps,
 /// `locoman_planner::ocp::progress::RESTORATION_GROWTH`) and the pushes on either face —
-/// converge.
+/// converge; no mode runs into the iteration limit.
 #[test]
 fn the_dishwashers_first_extensions_pass_the_first_qp() {
     let ir = task_common::example("dishwasher.loco", None);
@@ -79,6 +79,16 @@ fn the_dishwashers_first_extensions_pass_the_first_qp() {
             .chain(&r.trajectory.u)
             .all(|v| v.iter().all(|a| a.is_finite()));
         assert!(finite, "{label}: non-finite trajectory");
+        // The front feet on the door's faces are nearly infeasible: their projection QPs go
+        // unsolved, and the solve ends `Infeasible` after a few abandoned restorations
+        // (`locoman_planner::ocp::progress::UNTRUSTED_RESTORATIONS`) instead of spending the
+        // 30-iteration limit on steps of 0.03–0.25.
+        assert_ne!(
+            r.status,
+            SqpStatus::IterationLimit,
+            "{label}: {:?}",
+            r.message
+        );
         if label.contains(" (5,") {
             gripper += 1;
             assert_eq!(r.status, SqpStatus::Converged, "{label}: {:?}", r.message);

@@ -1,13 +1,14 @@
 //! The watch loop's incremental compilation (`locoman_studio::watch::Incremental`) on a copy of
 //! the door example: an edit of the task that leaves the robot unchanged does not rebuild the
 //! robot model; an edit of the URDF does; an unchanged save returns the last result; switching
-//! the variant lowers only that variant; and every result equals what a fresh
-//! `compile_document` gives for the variant.
+//! the variant lowers only that variant; an edit of the task re-parses the task file alone,
+//! not the robot file it `use`s, while an edit of that file re-parses it; and every result
+//! equals what a fresh `compile_document` gives for the variant.
 
 use locoman_compiler::ir::{IrData, compile_document};
 use locoman_dsl::Document;
 use locoman_studio::commands::check::FsLoader;
-use locoman_studio::watch::{Compilation, Incremental, Reuse};
+use locoman_studio::watch::{Compilation, Incremental, ParseCount, Reuse};
 use std::path::{Path, PathBuf};
 
 fn copy_dir(from: &Path, to: &Path) {
@@ -145,5 +146,88 @@ fn an_overlay_stands_for_the_task_file_and_is_part_of_the_key() {
     assert!((mass(&disk) - 20.0).abs() < 1e-12);
     assert!((mass(&overlaid) - 31.0).abs() < 1e-12);
     assert_eq!(inc.robot_builds(), 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Parses and reuses of the file whose path ends with `tail`.
+fn count(inc: &Incremental, tail: &str) -> ParseCount {
+    let found: Vec<_> = inc
+        .parse_counts()
+        .iter()
+        .filter(|(p, _)| p.ends_with(tail))
+        .collect();
+    assert_eq!(found.len(), 1, "one file ends with {tail}: {found:?}");
+    *found[0].1
+}
+
+#[test]
+fn an_edit_of_the_task_reparses_the_task_alone_and_an_edit_of_a_used_file_reparses_it() {
+    let dir = door_copy("parses");
+    let task = dir.join("door.loco");
+    let robot = dir.join("robots/locobot.loco");
+    let text = std::fs::read_to_string(&task).unwrap();
+    let mut inc = Incremental::new();
+    let variant = Some("push_no_recoil");
+    assert!(inc.compile(&task, variant, None).ir.is_some());
+    let once = ParseCount {
+        parsed: 1,
+        reused: 0,
+    };
+    assert_eq!(count(&inc, "/door.loco"), once);
+    assert_eq!(count(&inc, "/robots/locobot.loco"), once);
+
+    // An edit of the task: the task parsed again, the robot file's tree reused.
+    std::fs::write(
+        &task,
+        text.replace("let door_mass = 20 kg", "let door_mass = 24 kg"),
+    )
+    .unwrap();
+    let edited = inc.compile(&task, variant, None);
+    assert_eq!(edited.reuse, Reuse::RobotModel);
+    assert_eq!(count(&inc, "/door.loco").parsed, 2);
+    assert_eq!(
+        count(&inc, "/robots/locobot.loco"),
+        ParseCount {
+            parsed: 1,
+            reused: 1
+        },
+        "the unchanged robot file is not parsed again"
+    );
+    assert_same_problem(&edited, &fresh(&task, "push_no_recoil"));
+
+    // An edit of the robot file (its foot force): parsed again, and the change is in the IR.
+    let robot_text = std::fs::read_to_string(&robot).unwrap();
+    assert!(robot_text.contains("let foot_force = 1000 N"));
+    std::fs::write(
+        &robot,
+        robot_text.replace("let foot_force = 1000 N", "let foot_force = 900 N"),
+    )
+    .unwrap();
+    let robot_edited = inc.compile(&task, variant, None);
+    assert_eq!(
+        count(&inc, "/robots/locobot.loco"),
+        ParseCount {
+            parsed: 2,
+            reused: 1
+        },
+        "the changed robot file is parsed again"
+    );
+    assert_eq!(
+        count(&inc, "/door.loco").reused,
+        1,
+        "the task did not change"
+    );
+    let want = fresh(&task, "push_no_recoil");
+    assert_same_problem(&robot_edited, &want);
+
+    // A syntax error in the robot file is reported (its tree is parsed, not taken from the
+    // cache), and restoring the text parses it again into the original problem.
+    std::fs::write(&robot, format!("{robot_text}\nrobot {{{{ =\n")).unwrap();
+    let broken = inc.compile(&task, variant, None);
+    assert!(broken.ir.is_none() && broken.errors() > 0);
+    std::fs::write(&robot, &robot_text).unwrap();
+    let fixed = inc.compile(&task, variant, None);
+    assert_same_problem(&fixed, &fresh(&task, "push_no_recoil"));
+    assert_eq!(count(&inc, "/robots/locobot.loco").parsed, 4);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -14,6 +14,7 @@ use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use locoman_model::{LoadOptions, load_urdf};
 use locoman_planner::plan::Plan;
 use locoman_tracker::hqp::QpSolver;
+use locoman_tracker::mpc::{MpcConfig, MpcSolver};
 use locoman_tracker::playback::{TrackOptions, track};
 use locoman_tracker::task_objects::task_objects;
 use std::path::PathBuf;
@@ -44,6 +45,31 @@ fn bench(c: &mut Criterion) {
             ..TrackOptions::default()
         };
         options.hqp.solver = solver;
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                black_box(
+                    track(&plan, &model, &options)
+                        .unwrap()
+                        .errors
+                        .base_position_rms,
+                )
+            })
+        });
+    }
+    // With the MPC layer at 100 Hz: the specialised solver (default) and, side by side, the
+    // planner's generic IPM it replaced.
+    for (name, solver) in [
+        ("walk_2s_dense_mpc", MpcSolver::Specialised),
+        ("walk_2s_dense_mpc_generic", MpcSolver::Generic),
+    ] {
+        let options = TrackOptions {
+            until: Some(2.0),
+            mpc: Some(MpcConfig {
+                solver,
+                ..MpcConfig::default()
+            }),
+            ..TrackOptions::default()
+        };
         group.bench_function(name, |b| {
             b.iter(|| {
                 black_box(

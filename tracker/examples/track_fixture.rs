@@ -58,6 +58,14 @@ fn run() -> Result<bool, String> {
             "--plan" => plan_path = Some(value()?),
             "--log" => log_path = Some(value()?),
             "--mpc" => options.mpc = Some(MpcConfig::default()),
+            // The MPC with the planner's generic Riccati IPM (the earlier default), for
+            // side-by-side timing.
+            "--mpc-generic" => {
+                options.mpc = Some(MpcConfig {
+                    solver: locoman_tracker::mpc::MpcSolver::Generic,
+                    ..MpcConfig::default()
+                })
+            }
             "--mpc-tol" => {
                 let tol: f64 = value()?.parse().map_err(|e| format!("--mpc-tol: {e}"))?;
                 let mut config = MpcConfig::default();

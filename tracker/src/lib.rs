@@ -14,6 +14,7 @@ pub mod dense_qp;
 pub mod hqp;
 pub mod log;
 pub mod mpc;
+pub mod mpc_ipm;
 pub mod objects;
 pub mod plant;
 pub mod playback;

@@ -53,6 +53,7 @@ use crate::wbc::{Contact, FrameReference, WbcConfig, WbcReference, WholeBodyCont
 use locoman_model::nalgebra::{DVector, Matrix3, Quaternion, UnitQuaternion, Vector3};
 use locoman_model::{KinematicsData, RobotModel};
 use locoman_planner::plan::Plan;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// How to run a plan.
 #[derive(Debug, Clone)]
@@ -174,6 +175,9 @@ pub enum TrackError {
     Objects(String),
     #[error("invalid tracking option: {0}")]
     Option(String),
+    /// [`track_cancellable`]'s flag was set: the caller no longer wants the run.
+    #[error("the tracking run was cancelled")]
+    Cancelled,
 }
 
 fn arr3(v: &Vector3<f64>) -> [f64; 3] {
@@ -336,6 +340,18 @@ pub fn track(
     model: &RobotModel,
     options: &TrackOptions,
 ) -> Result<TrackingLog, TrackError> {
+    track_cancellable(plan, model, options, &AtomicBool::new(false))
+}
+
+/// [`track`], stopped with [`TrackError::Cancelled`] once `cancel` is set (checked every
+/// controller step): a caller whose plan went out of date (the watch loop after an edit) gets
+/// its thread back within one step instead of after the whole run.
+pub fn track_cancellable(
+    plan: &Plan,
+    model: &RobotModel,
+    options: &TrackOptions,
+    cancel: &AtomicBool,
+) -> Result<TrackingLog, TrackError> {
     if !plan.object_coordinates.is_empty() && options.objects.is_empty() {
         return Err(TrackError::Objects(plan.object_coordinates.join(", ")));
     }
@@ -450,6 +466,9 @@ pub fn track(
         }
     }
     for k in 0..=steps {
+        if cancel.load(Ordering::Relaxed) {
+            return Err(TrackError::Cancelled);
+        }
         let t = k as f64 * dt;
         t_end = t;
         // Read the state the controller will act on (the loop reads it again, identically).

@@ -14,7 +14,7 @@ use locoman_planner::task::{PlanOptions, plan_task};
 use locoman_tracker::log::TrackingLog;
 use locoman_tracker::mpc::MpcConfig;
 use locoman_tracker::plant::Push;
-use locoman_tracker::playback::{TrackOptions, track};
+use locoman_tracker::playback::{FootholdFeedback, TrackOptions, track};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
@@ -185,6 +185,39 @@ fn walk_plan_survives_a_15_newton_lateral_push() {
     let log = track(plan, ir.robot_model(), &options).expect("the plan runs");
     report("walk + 15 N lateral push", &log);
     check_figures(&log);
+}
+
+/// The 50 N × 0.2 s lateral push within the figures: the MPC layer plus foothold
+/// feedback with gains (k_p 0.5, k_v 0.1 s) that move the footholds enough to catch the push
+/// and little enough to keep the feet near the plan's. Measured 2026-12-18 on this test's
+/// plan: +50 N base RMS 29.2 mm, EE RMS 18.3 mm (a thin margin: neighbouring gains land at
+/// 20.3–21 mm EE RMS); −50 N 17.2 / 12.3 mm. The same gains without the MPC give 68 / 43 mm
+/// and the default foothold gains with the MPC 24 / 32 mm (docs/tracker.md, "Pushes").
+#[test]
+fn walk_plan_survives_a_50_newton_lateral_push_with_mpc_and_footholds() {
+    let (ir, plan) = walk();
+    for fy in [50.0, -50.0] {
+        let options = TrackOptions {
+            pushes: vec![Push {
+                force: Vector3::new(0.0, fy, 0.0),
+                start: 1.0,
+                duration: 0.2,
+            }],
+            mpc: Some(MpcConfig::default()),
+            footholds: Some(FootholdFeedback {
+                position_gain: 0.5,
+                velocity_gain: 0.1,
+                ..FootholdFeedback::default()
+            }),
+            ..whole()
+        };
+        let log = track(plan, ir.robot_model(), &options).expect("the plan runs");
+        report(
+            &format!("walk + {fy} N lateral push, MPC + footholds"),
+            &log,
+        );
+        check_figures(&log);
+    }
 }
 
 /// The two-layer controller: the centroidal MPC (1 s horizon, 0.015 s stages, friction cones,

@@ -65,7 +65,7 @@ pub use integrator::{Scheme, Shooting};
 pub use layout::{ContactKind, Layout};
 pub use result::{IterationLog, SegmentResult, SqpStatus, TimeSplit, Trajectory};
 pub use settings::SqpSettings;
-pub use sqp::SegmentSolver;
+pub use sqp::{Iterate, SegmentSolver};
 pub use structure::{OcpStructure, Phase, PhaseKind, Se2, Weights};
 pub use terms::TermKind;
 pub use terms::collision::CollisionTerms;

@@ -31,6 +31,14 @@ pub const RESTORATION_ITERATIONS: usize = 4;
 /// lowered the violation by only 12 % in four iterations, were declared infeasible, and
 /// converged in 17 iterations when allowed to go on.
 pub const RESTORATION_GROWTH: usize = 8;
+/// Restorations abandoned because their projection QP stopped unsolved (at its iteration
+/// limit, or with a broken-down Newton direction) after which, with the violation not
+/// halved since the first of them, the mode counts as locally infeasible. Seen on the
+/// dishwasher's front-foot modes (`examples/dishwasher.loco`, the first extensions of
+/// `planner/tests/task_common/extensions.rs`): every projection QP is nearly infeasible and
+/// unsolved, the solve alternated Gauss–Newton steps of 0.03–0.25 and abandoned
+/// restorations until the 30-iteration limit, with the violation going from 0.1 to 0.05.
+pub const UNTRUSTED_RESTORATIONS: usize = 3;
 
 /// What the next SQP iteration does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -57,6 +65,9 @@ pub struct Progress {
     /// A feasible iterate was seen: the mode is not infeasible, whatever a later
     /// restoration does.
     feasible_seen: bool,
+    /// Restorations abandoned for an unsolved QP, and the violation at the first of them.
+    untrusted: usize,
+    untrusted_g: f64,
 }
 
 impl Progress {
@@ -71,6 +82,8 @@ impl Progress {
             restore_alpha: f64::INFINITY,
             restore_grown: 0,
             feasible_seen: false,
+            untrusted: 0,
+            untrusted_g: g,
         }
     }
 
@@ -97,7 +110,17 @@ impl Progress {
         if self.restoring {
             if !trusted && g > RESTORATION_DECREASE * self.restore_g {
                 // The projection QP is not being solved: back to Gauss–Newton steps, which
-                // may still make progress; a later stall restores again.
+                // may still make progress; a later stall restores again — a few times.
+                if self.untrusted == 0 {
+                    self.untrusted_g = self.restore_g;
+                }
+                self.untrusted += 1;
+                if self.untrusted >= UNTRUSTED_RESTORATIONS
+                    && g > RESTORATION_DECREASE * self.untrusted_g
+                    && !self.feasible_seen
+                {
+                    return Next::Infeasible;
+                }
                 self.restoring = false;
                 self.best_g = g;
                 self.since_best = 0;
@@ -172,6 +195,35 @@ mod tests {
             assert_eq!(p.accepted(0.9, 1.0, false, true, true), Next::Project);
         }
         assert_eq!(p.accepted(0.9, 1.0, false, true, true), Next::Infeasible);
+    }
+
+    #[test]
+    fn restorations_abandoned_for_unsolved_qps_end_infeasible_after_a_few() {
+        let mut p = Progress::new(1.0);
+        assert_eq!(p.rejected(1.0), Next::Project);
+        for round in 1..=UNTRUSTED_RESTORATIONS {
+            // The projection QP stopped unsolved and the violation barely moved.
+            let next = p.accepted(0.9, 0.1, false, true, false);
+            if round == UNTRUSTED_RESTORATIONS {
+                assert_eq!(next, Next::Infeasible);
+                break;
+            }
+            assert_eq!(next, Next::Optimise);
+            // Gauss–Newton steps stall again and projection restarts.
+            for _ in 0..STALL_ITERATIONS - 1 {
+                assert_eq!(p.accepted(0.9, 0.1, false, true, true), Next::Optimise);
+            }
+            assert_eq!(p.accepted(0.9, 0.1, false, true, true), Next::Project);
+        }
+        // With the violation going down overall, unsolved projection QPs are no stall.
+        let mut p = Progress::new(1.0);
+        assert_eq!(p.rejected(1.0), Next::Project);
+        let mut g = 1.0;
+        for _ in 0..2 * UNTRUSTED_RESTORATIONS {
+            g *= 0.6;
+            assert_eq!(p.accepted(g, 0.1, false, true, false), Next::Optimise);
+            assert_eq!(p.rejected(g), Next::Project);
+        }
     }
 
     #[test]

@@ -113,6 +113,19 @@ fn kind_index(k: TermKind) -> usize {
         .expect("every kind is listed")
 }
 
+/// An accepted iterate, as [`SegmentSolver::solve_observed`] shows it.
+#[derive(Clone, Copy, Debug)]
+pub struct Iterate<'a> {
+    /// SQP iteration that produced it (1-based).
+    pub iteration: usize,
+    /// The iterate.
+    pub trajectory: &'a Trajectory,
+    /// Its cost.
+    pub cost: f64,
+    /// Its largest constraint violation (∞-norm over every kind).
+    pub max_violation: f64,
+}
+
 /// The segment solver for one OCP structure (a mode): build once, solve many times.
 pub struct SegmentSolver<'m> {
     model: &'m CentroidalModel,
@@ -569,6 +582,18 @@ impl<'m> SegmentSolver<'m> {
         x_init: &DVector<f64>,
         guess: Option<&Trajectory>,
     ) -> Result<SegmentResult, OcpError> {
+        self.solve_observed(x_init, guess, &mut |_| true)
+    }
+
+    /// [`Self::solve`], showing every accepted iterate to `observe`; when it returns false the
+    /// solve stops there with [`SqpStatus::IterationLimit`] (an anytime caller, such as
+    /// long-horizon polishing, bounds its cost and keeps the best iterate it saw).
+    pub fn solve_observed(
+        &mut self,
+        x_init: &DVector<f64>,
+        guess: Option<&Trajectory>,
+        observe: &mut dyn FnMut(&Iterate<'_>) -> bool,
+    ) -> Result<SegmentResult, OcpError> {
         let t_start = Instant::now();
         let lay = self.model.layout().clone();
         let (nx, nu, n) = (lay.nx(), lay.nu(), self.n);
@@ -828,6 +853,18 @@ impl<'m> SegmentSolver<'m> {
             if feasible {
                 progress.feasible();
             }
+            let seen = Iterate {
+                iteration: iterations,
+                trajectory: &traj,
+                cost: current.cost,
+                max_violation: current.max_violation(),
+            };
+            if !observe(&seen) {
+                message = Some(format!(
+                    "stopped by the caller after iteration {iterations}"
+                ));
+                break;
+            }
             if !feasible
                 && progress.accepted(
                     current.g,
@@ -839,14 +876,14 @@ impl<'m> SegmentSolver<'m> {
             {
                 status = SqpStatus::Infeasible;
                 message = Some(format!(
-                    "locally infeasible: projection steps stalled at violation {:.2e} (iteration {iterations})",
+                    "locally infeasible: the restoration stalled (projection steps without progress, or their QPs unsolved) at violation {:.2e} (iteration {iterations})",
                     current.g
                 ));
                 break;
             }
         }
         time.total = t_start.elapsed();
-        if status == SqpStatus::IterationLimit {
+        if status == SqpStatus::IterationLimit && message.is_none() {
             message = Some(format!(
                 "{} SQP iterations without convergence",
                 self.settings.max_iter

@@ -8,7 +8,7 @@
 
 use locoman_model::nalgebra::DVector;
 
-use crate::ocp::{Layout, SegmentResult, Trajectory};
+use crate::ocp::{Layout, SegmentResult, SqpStatus, Trajectory};
 use crate::task::TaskSegment;
 
 /// The long state of node `x` of `seg`: robot rows, then the carried object's rows.
@@ -73,7 +73,10 @@ pub fn join(
 /// The polished `result` cut back into the path's segments: each keeps its structure, start
 /// step and mode; its trajectory is its slice of the long one (states carrying the long
 /// OCP's object), its start object coordinates are the long trajectory's there, and its
-/// status and violation are the long solve's (the long solve is what made it consistent).
+/// violation is the polished candidate's. Its status is `Converged`: polishing cuts only an
+/// accepted candidate, which is feasible within the tolerance a converged segment
+/// guarantees, even when an anytime budget stopped the long solve before it converged
+/// (how it ended is [`PolishReport::stopped`](super::PolishReport::stopped)).
 pub fn split(
     segs: &[&TaskSegment],
     object: Option<usize>,
@@ -98,7 +101,8 @@ pub fn split(
                 x: tr.x[at..=at + n].to_vec(),
                 u: tr.u[at..at + n].to_vec(),
             };
-            r.status = result.status;
+            r.status = SqpStatus::Converged;
+            r.message = None;
             r.violation = result.violation.clone();
             r.violation_norm = result.violation_norm;
             at += n;

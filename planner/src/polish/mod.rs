@@ -12,8 +12,16 @@
 //! that did not carry it, that object starts at rest where they left it); a path whose
 //! segments carry different objects is not polished, because the OCP state holds one object.
 //!
-//! Acceptance: the polished trajectory replaces the searched one only when the solve
-//! converged within the feasibility tolerance, its cost is not above the warm start's cost in
+//! Polishing is anytime ([`settings`]): the warm start is already feasible, so the long solve
+//! may stop at any iteration — at its SQP iteration budget, at its optional time budget
+//! relative to the search's time, or once a feasible iterate stops lowering the cost — and its
+//! best feasible iterate (lowest cost among those within the feasibility tolerance) is the
+//! polished candidate. The solver's iterates are watched through
+//! [`SegmentSolver::solve_observed`]; only the best one is copied (one trajectory), never the
+//! long problem.
+//!
+//! Acceptance: the polished candidate replaces the searched trajectory only when it is
+//! feasible within the feasibility tolerance, its cost is not above the warm start's cost in
 //! the same long OCP, it does not penetrate the scene (the final guard every segment passes),
 //! and it still ends in the goal region. Otherwise the searched plan is kept and
 //! [`PolishReport::kept`] says why. The costs are those of the long OCP (its reference is the
@@ -21,6 +29,9 @@
 
 pub mod guess;
 pub mod schedule;
+pub mod settings;
+
+pub use settings::PolishSettings;
 
 use std::time::{Duration, Instant};
 
@@ -28,7 +39,10 @@ use locoman_compiler::ir::ProblemIr;
 use locoman_model::KinematicsData;
 use locoman_model::nalgebra::DVector;
 
-use crate::ocp::{OcpStructure, SegmentResult, SegmentSolver, SqpSettings, SqpStatus};
+use crate::ocp::{
+    Iterate, OcpStructure, SegmentResult, SegmentSolver, SqpSettings, SqpStatus, TermKind,
+    Trajectory,
+};
 use crate::search::{Edge, GoalRegion, ModeSolver};
 use crate::task::avoidance::Avoidance;
 use crate::task::collision::SceneCheck;
@@ -55,8 +69,12 @@ pub struct PolishReport {
     pub violation_before: Option<f64>,
     /// Cost of the polished trajectory (`None` without a solve).
     pub cost_after: Option<f64>,
-    /// The long solve, when it ran.
+    /// The long solve, when it ran: its result is the best feasible iterate when there was
+    /// one (the polished candidate), else the solve's last iterate.
     pub solve: Option<LongSolve>,
+    /// How the long solve ended (converged, a budget, a small cost decrease, or the
+    /// solver's status); `None` when it did not run.
+    pub stopped: Option<String>,
     /// The polished path's segments, cut from the long trajectory, when polishing was kept.
     pub segments: Option<Vec<TaskSegment>>,
     /// Why the searched path was kept instead (`None` when the polished one is used).
@@ -72,6 +90,7 @@ impl PolishReport {
             violation_before: None,
             cost_after: None,
             solve: None,
+            stopped: None,
             segments: None,
             kept: Some(why),
             time: started.elapsed(),
@@ -147,19 +166,91 @@ fn touching(ir: &ProblemIr, path: &[&Edge<TaskSegment>], object: Option<usize>) 
         .collect()
 }
 
-/// Polishes `path` (root first) of a search over `solver`'s OCP toward `goal`; never fails:
-/// a path that cannot be polished is kept, with the reason in the report.
+/// Polishes `path` (root first) of a search over `solver`'s OCP toward `goal`, within the
+/// budget of `settings` (`search_time`, the search's wall time, scales its optional time
+/// budget); never fails: a path that cannot be polished is kept, with the reason in the
+/// report.
 pub fn polish_path(
     ir: &ProblemIr,
     solver: &OcpModeSolver,
     path: &[&Edge<TaskSegment>],
     goal: &GoalRegion,
     sqp: &SqpSettings,
+    settings: &PolishSettings,
+    search_time: Duration,
 ) -> PolishReport {
     let started = Instant::now();
-    match polish(ir, solver, path, goal, sqp, started) {
+    let deadline = settings
+        .time_budget(search_time)
+        .and_then(|b| started.checked_add(b));
+    let run = Run {
+        sqp,
+        settings,
+        deadline,
+        started,
+    };
+    match polish(ir, solver, path, goal, &run) {
         Ok(r) => r,
         Err(why) => PolishReport::unpolished(why, started),
+    }
+}
+
+/// The settings of one polishing run.
+struct Run<'a> {
+    sqp: &'a SqpSettings,
+    settings: &'a PolishSettings,
+    deadline: Option<Instant>,
+    started: Instant,
+}
+
+/// What the observer of the long solve keeps: the best feasible iterate and why it stopped
+/// the solve.
+struct Watch {
+    tol: f64,
+    min_decrease: f64,
+    deadline: Option<Instant>,
+    /// Cost of the last feasible point (the warm start's at first, ∞ when the warm start is
+    /// not feasible).
+    last_feasible: f64,
+    /// The warm start's cost: an iterate costlier than it is never kept (acceptance would
+    /// refuse it).
+    warm_cost: f64,
+    /// The best feasible iterate: (iteration, cost, violation, trajectory).
+    best: Option<(usize, f64, f64, Trajectory)>,
+    stopped: Option<String>,
+}
+
+impl Watch {
+    /// Whether the solve goes on after iterate `it`.
+    fn see(&mut self, it: &Iterate<'_>) -> bool {
+        if it.max_violation <= self.tol && it.cost.is_finite() {
+            let bar = self.best.as_ref().map_or(self.warm_cost, |b| b.1);
+            if it.cost <= bar {
+                self.best = Some((
+                    it.iteration,
+                    it.cost,
+                    it.max_violation,
+                    it.trajectory.clone(),
+                ));
+            }
+            let decrease = self.last_feasible - it.cost;
+            self.last_feasible = it.cost;
+            if decrease < self.min_decrease * (1.0 + it.cost.abs()) {
+                self.stopped = Some(format!(
+                    "the cost fell by {decrease:.3e} at feasible iteration {}, below the minimum decrease",
+                    it.iteration
+                ));
+                return false;
+            }
+        }
+        if self.deadline.is_some_and(|d| Instant::now() >= d) {
+            self.stopped = Some(format!(
+                "the time budget ran out after iteration {}",
+                it.iteration
+            ));
+            return false;
+        }
+        true
     }
 }
 
@@ -168,9 +259,10 @@ fn polish(
     solver: &OcpModeSolver,
     path: &[&Edge<TaskSegment>],
     goal: &GoalRegion,
-    sqp: &SqpSettings,
-    started: Instant,
+    run: &Run<'_>,
 ) -> Result<PolishReport, String> {
+    run.settings.validate()?;
+    let started = run.started;
     if path.is_empty() {
         return Err("the plan has no segment (the start is in the goal)".into());
     }
@@ -198,19 +290,57 @@ fn polish(
     let rows = avoidance
         .terms(model, object, &touching, &start_objects)
         .map_err(|e| format!("collision rows: {e}"))?;
-    let mut long = SegmentSolver::with_collision(model, structure.clone(), sqp.clone(), rows)
+    let sqp = run.sqp;
+    let mut long_sqp = SqpSettings {
+        max_iter: run.settings.max_iterations,
+        qp_tol_infeasible: run.settings.qp_tolerance,
+        ..sqp.clone()
+    };
+    let qp = &mut long_sqp.qp;
+    let tol = run.settings.qp_tolerance;
+    (qp.tol_feas, qp.tol_gap_abs, qp.tol_gap_rel) = (
+        qp.tol_feas.max(tol),
+        qp.tol_gap_abs.max(tol),
+        qp.tol_gap_rel.max(tol),
+    );
+    let mut long = SegmentSolver::with_collision(model, structure.clone(), long_sqp, rows)
         .map_err(|e| format!("the long OCP could not be built: {e}"))?;
     let (cost_before, _, violation_before) = long
         .evaluate(&x0, &warm)
         .map_err(|e| format!("the concatenated segments cannot be evaluated: {e}"))?;
-    let result = long
-        .solve(&x0, Some(&warm))
+    let mut watch = Watch {
+        tol: sqp.tol_feasibility,
+        min_decrease: run.settings.min_decrease,
+        deadline: run.deadline,
+        last_feasible: if violation_before <= sqp.tol_feasibility {
+            cost_before
+        } else {
+            f64::INFINITY
+        },
+        warm_cost: cost_before,
+        best: None,
+        stopped: None,
+    };
+    let last = long
+        .solve_observed(&x0, Some(&warm), &mut |it| watch.see(it))
         .map_err(|e| format!("the long OCP failed: {e}"))?;
+    let stopped = watch.stopped.clone().unwrap_or_else(|| match last.status {
+        SqpStatus::Converged => format!("converged after {} iterations", last.iterations),
+        other => format!(
+            "{other:?}{}",
+            last.message
+                .as_ref()
+                .map_or(String::new(), |m| format!(": {m}"))
+        ),
+    });
+    let tolerances = (sqp.tol_feasibility, sqp.merit_penalty);
+    let result = candidate(&mut long, &x0, tolerances, last, watch.best.take());
     let mut report = PolishReport {
         cost_before: Some(cost_before),
         violation_before: Some(violation_before),
         cost_after: Some(result.cost),
         solve: None,
+        stopped: Some(stopped),
         segments: None,
         kept: None,
         time: Duration::ZERO,
@@ -241,6 +371,37 @@ fn polish(
     Ok(report)
 }
 
+/// The polished candidate: the solve's last iterate when it is feasible (within `tol`) and
+/// not costlier than the best feasible iterate the observer kept (the observer does not see
+/// the converged iterate), else that best iterate (its per-kind violations bounded by its
+/// largest violation, its counters and times the whole solve's), else the last iterate.
+fn candidate(
+    long: &mut SegmentSolver<'_>,
+    x0: &DVector<f64>,
+    (tol, merit_penalty): (f64, f64),
+    last: SegmentResult,
+    best: Option<(usize, f64, f64, Trajectory)>,
+) -> SegmentResult {
+    let Some((_, cost, violation, trajectory)) = best else {
+        return last;
+    };
+    if last.max_violation() <= tol && last.cost <= cost {
+        return last;
+    }
+    let g = long
+        .evaluate(x0, &trajectory)
+        .map_or(f64::INFINITY, |(_, g, _)| g);
+    SegmentResult {
+        status: SqpStatus::IterationLimit,
+        cost,
+        merit: cost + merit_penalty * g,
+        violation_norm: g,
+        violation: TermKind::ALL.iter().map(|k| (*k, violation)).collect(),
+        trajectory,
+        ..last
+    }
+}
+
 /// Whether the polished `result` may replace the path (see the module docs).
 #[allow(clippy::too_many_arguments)]
 fn accept(
@@ -254,19 +415,14 @@ fn accept(
     cost_before: f64,
     result: &SegmentResult,
 ) -> Result<(), String> {
-    if result.status != SqpStatus::Converged {
+    if result.max_violation() > sqp.tol_feasibility {
         return Err(format!(
-            "the long OCP did not converge ({:?}{})",
+            "no feasible iterate of the long OCP ({:?}{}; the last violates a constraint by {:.2e})",
             result.status,
             result
                 .message
                 .as_ref()
-                .map_or(String::new(), |m| format!(": {m}"))
-        ));
-    }
-    if result.max_violation() > sqp.tol_feasibility {
-        return Err(format!(
-            "the polished trajectory violates a constraint by {:.2e}",
+                .map_or(String::new(), |m| format!(": {m}")),
             result.max_violation()
         ));
     }
@@ -348,5 +504,91 @@ fn terminal_state(
         step: first.start_step + steps,
         objects,
         object_velocities: velocities,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trajectory(v: f64) -> Trajectory {
+        Trajectory {
+            t: vec![0.0, 0.1],
+            x: vec![DVector::from_element(1, v); 2],
+            u: vec![DVector::zeros(1)],
+        }
+    }
+
+    fn watch(min_decrease: f64, deadline: Option<Instant>) -> Watch {
+        Watch {
+            tol: 1e-6,
+            min_decrease,
+            deadline,
+            last_feasible: 10.0,
+            warm_cost: 10.0,
+            best: None,
+            stopped: None,
+        }
+    }
+
+    fn see(w: &mut Watch, iteration: usize, cost: f64, max_violation: f64) -> bool {
+        let t = trajectory(cost);
+        w.see(&Iterate {
+            iteration,
+            trajectory: &t,
+            cost,
+            max_violation,
+        })
+    }
+
+    #[test]
+    fn only_feasible_iterates_cheaper_than_the_warm_start_are_kept() {
+        let mut w = watch(1e-3, None);
+        assert!(see(&mut w, 1, 5.0, 0.3), "an infeasible iterate goes on");
+        assert!(w.best.is_none(), "an infeasible iterate is never kept");
+        assert!(see(&mut w, 2, 8.0, 1e-7));
+        assert_eq!(w.best.as_ref().map(|b| (b.0, b.1)), Some((2, 8.0)));
+        assert!(see(&mut w, 3, 7.0, 2e-2), "infeasible again");
+        assert!(
+            !see(&mut w, 4, 9.0, 1e-8),
+            "a feasible iterate costlier than the previous one ends the solve"
+        );
+        assert_eq!(
+            w.best.as_ref().map(|b| (b.0, b.1, b.3.x[0][0])),
+            Some((2, 8.0, 8.0)),
+            "the costlier feasible iterate does not replace the best"
+        );
+    }
+
+    #[test]
+    fn a_small_decrease_of_a_feasible_iterate_stops_the_solve() {
+        let mut w = watch(1e-3, None);
+        assert!(see(&mut w, 1, 6.0, 1e-7), "a 40 % decrease goes on");
+        // 6 → 5.999: 1e-3 < 1e-3 · (1 + 5.999), so the next iteration is not worth it.
+        assert!(!see(&mut w, 2, 5.999, 1e-7));
+        assert!(w.stopped.as_deref().unwrap().contains("minimum decrease"));
+        assert_eq!(w.best.as_ref().map(|b| b.0), Some(2));
+    }
+
+    #[test]
+    fn a_passed_deadline_stops_after_the_iteration() {
+        let mut w = watch(0.0, Some(Instant::now()));
+        assert!(!see(&mut w, 1, 5.0, 0.3));
+        assert!(w.stopped.as_deref().unwrap().contains("time budget"));
+        assert!(w.best.is_none());
+    }
+
+    #[test]
+    fn an_iterate_costlier_than_the_warm_start_is_never_kept() {
+        // An infeasible warm start: the first feasible iterate is a decrease from ∞, so the
+        // solve goes on, but acceptance would refuse a cost above the warm start's.
+        let mut w = Watch {
+            last_feasible: f64::INFINITY,
+            ..watch(1e-3, None)
+        };
+        assert!(see(&mut w, 1, 50.0, 1e-7));
+        assert!(w.best.is_none());
+        assert!(see(&mut w, 2, 9.0, 1e-7));
+        assert_eq!(w.best.as_ref().map(|b| b.1), Some(9.0));
     }
 }

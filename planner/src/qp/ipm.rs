@@ -43,6 +43,11 @@ const FACTOR_RETRIES: usize = 3;
 /// Growth of the static regularisation per retry (1e-8 → 1e-5 → 1e-2 → 10 by default).
 const FACTOR_REG_GROWTH: f64 = 1e3;
 
+/// Relative residual of a refined Newton solve above which the direction is garbage and the
+/// iterations stop ([`IpmSolver`]'s `iterate`). Healthy solves end near 1e-10, stalling ones
+/// near 1e-4; broken ones at 1e20 and above.
+const BROKEN_NEWTON_RESIDUAL: f64 = 1.0;
+
 /// Per-stage data and iterate of the IPM.
 struct Ws {
     nx: usize,
@@ -957,7 +962,10 @@ impl IpmSolver {
     /// `dir` and the slack/multiplier steps, with iterative refinement on the *full* system:
     /// refining the reduced system alone leaves an error `(λ/s)·ε·|TΔz|` in `Δλ`, which
     /// dominates the dual residual once `λ/s` is large.
-    fn solve_newton(&mut self, qp: &OcpQp, inexact: f64) {
+    /// Solves the Newton system; returns its relative residual after refinement,
+    /// `‖residual‖∞ / max(1, ‖rhs‖∞)`, or 0 when the residual was not evaluated (an inexact
+    /// step).
+    fn solve_newton(&mut self, qp: &OcpQp, inexact: f64) -> f64 {
         self.primary_q();
         let qnorm = self.err.amax().max(
             self.ws
@@ -979,7 +987,7 @@ impl IpmSolver {
         // when the iterate's own residuals are far above that, do not spend a residual
         // evaluation on checking it (an inexact Newton step, corrected by later iterations).
         if inexact >= 1e-6 * qnorm {
-            return;
+            return 0.0;
         }
         let mut enorm = self.full_residual(qp);
         for _ in 0..self.settings.refine_max_iter {
@@ -1005,6 +1013,7 @@ impl IpmSolver {
         if self.settings.verbose {
             eprintln!("    newton |q| {qnorm:.2e} residual -> {enorm:.2e}");
         }
+        enorm / qnorm.max(1.0)
     }
 
     /// Largest step in `[0, cap]` keeping `s + αΔs` and `λ + αΔλ` in their cones.
@@ -1340,6 +1349,7 @@ impl IpmSolver {
             // factorisation breakdown is (see `assemble_and_factor`).
             let mut boost = 1.0;
             let mut ok = false;
+            let mut newton_residual = 0.0;
             while let Some(used) = self.factor_from(false, boost) {
                 // Predictor.
                 for w in self.ws.iter_mut() {
@@ -1352,7 +1362,7 @@ impl IpmSolver {
                 // Newton-system accuracy needed: well below the current residuals.
                 let inexact = 1e-3 * r.primal.min(r.dual).min(r.gap);
                 // The predictor only sets the centring and the second-order term: no refinement.
-                self.solve_newton(qp, f64::INFINITY);
+                let _ = self.solve_newton(qp, f64::INFINITY);
                 let alpha_aff = self.max_step(1.0);
                 let mu = if degree > 0.0 { r.gap / degree } else { 0.0 };
                 let sigma = (1.0 - alpha_aff).clamp(0.0, 1.0).powi(3);
@@ -1398,7 +1408,7 @@ impl IpmSolver {
                         );
                     }
                 }
-                self.solve_newton(qp, inexact);
+                newton_residual = self.solve_newton(qp, inexact);
                 if self.direction_finite() {
                     ok = true;
                     break;
@@ -1407,6 +1417,19 @@ impl IpmSolver {
             }
             if !ok {
                 status = QpStatus::NumericalError;
+                break;
+            }
+            if newton_residual > BROKEN_NEWTON_RESIDUAL {
+                // The direction does not solve its Newton system at all (the scaling has
+                // blown up: seen with duals of 1e9 on nearly infeasible QPs, the residual
+                // then 1e30 times the right-hand side). Every later iteration repeats it
+                // with a larger scaling and leaves the iterate where it is, so stop: the
+                // best iterate is returned, as after the iteration limit.
+                if set.verbose {
+                    eprintln!(
+                        "ipm: Newton direction broke down (relative residual {newton_residual:.1e})"
+                    );
+                }
                 break;
             }
             if self.unbounded_direction(qp, r.scale_d) {

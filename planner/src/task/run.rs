@@ -20,7 +20,7 @@ use super::solver::{OcpModeSolver, TaskSegment};
 use super::space::{goal_region, reference_space};
 use crate::ocp::{SqpSettings, SqpStatus};
 use crate::plan::{Plan, PlanStats};
-use crate::polish::{PolishReport, polish_path};
+use crate::polish::{PolishReport, PolishSettings, polish_path};
 use crate::search::{
     Edge, ModeSolver, Planner, SearchControl, SearchProblem, SearchStats, SeedStep, StopReason,
 };
@@ -40,6 +40,8 @@ pub struct PlanOptions {
     pub sqp: SqpSettings,
     /// Assemble the searched path without long-horizon polishing.
     pub skip_polish: bool,
+    /// Budget and stopping rules of long-horizon polishing ([`PolishSettings`]).
+    pub polish: PolishSettings,
     /// Replaces the search's [`extension_batch`](crate::search::SearchSettings::extension_batch).
     pub extension_batch: Option<usize>,
 }
@@ -136,8 +138,10 @@ fn plan_seeded(
     let mut polish = None;
     let mut assembled = Vec::new();
     let plan = result.best().map(|best| {
-        let report =
-            (!options.skip_polish).then(|| polish_path(ir, &solver, &path, &goal, &options.sqp));
+        let report = (!options.skip_polish).then(|| {
+            let (sqp, polish) = (&options.sqp, &options.polish);
+            polish_path(ir, &solver, &path, &goal, sqp, polish, result.stats.elapsed)
+        });
         let polished = report.as_ref().map(|r| r.edges(&path));
         let path: Vec<_> = match &polished {
             Some(edges) => edges.iter().collect(),

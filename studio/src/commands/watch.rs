@@ -16,7 +16,7 @@ use super::plan::fail;
 use crate::panel::{Panel, PanelHandle, Tee};
 use crate::viz::{Target, Viewer, tracking};
 use crate::watch::run::run_steered;
-use crate::watch::{Observer, Report, Reuse, WatchOptions, run};
+use crate::watch::{Observer, Report, Reuse, TrackingStage, WatchOptions, run};
 
 #[derive(Debug, Args)]
 #[command(
@@ -157,6 +157,13 @@ impl Observer for Terminal {
             Report::Tracked { id, result } => match result {
                 Ok(log) => eprintln!("watch: tracked #{id}: {}", tracking::summary(log)),
                 Err(e) => eprintln!("watch: tracked #{id}: cannot track: {e}"),
+            },
+            Report::Tracking { id, stage } => match stage {
+                TrackingStage::Started => eprintln!("watch: tracking #{id}"),
+                TrackingStage::Cancelling => {
+                    eprintln!("watch: cancelling the tracking of #{id} (the task changed)")
+                }
+                TrackingStage::Stopped => eprintln!("watch: tracking of #{id} stopped"),
             },
             Report::Problem(p) => eprintln!("watch: warning: {p}"),
         }

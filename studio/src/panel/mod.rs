@@ -402,6 +402,11 @@ impl Observer for Panel {
                 ),
                 Err(e) => self.notice(Level::Error, format!("plan #{id}: cannot track: {e}")),
             },
+            Report::Tracking { id, stage } => {
+                if stage == crate::watch::TrackingStage::Stopped {
+                    self.notice(Level::Info, format!("plan #{id}: tracking cancelled"))
+                }
+            }
             Report::Problem(p) => self.notice(Level::Warning, p),
         }
     }

@@ -1,6 +1,6 @@
 //! Recompiling the watched task after an edit without redoing what did not change.
 //!
-//! Three reuses, from the cheapest to the deepest:
+//! Four reuses, from the cheapest to the deepest:
 //! - unchanged inputs: every file the last compilation depended on (the task, its `use`s, the
 //!   URDF, SRDF candidates, files that did not exist) is hashed (SHA-256, with "missing" as a
 //!   state of its own); when all hash as before — an editor's save without a change, a `touch`,
@@ -9,20 +9,21 @@
 //!   `locoman compile` must check); the watch loop plans one, so only that one is lowered;
 //! - the robot model: the compiler's [`RobotCache`] lives as long as the session, so an edit of
 //!   the task that leaves the URDF and SRDF texts unchanged does not rebuild the robot model
-//!   (keyed by the texts, so any change of them rebuilds it).
-//!
-//! The `use`d files are still parsed on every change (the dsl parses a document as a whole; its
-//! share of a recompilation is measured by `cargo bench -p locoman-studio --bench
-//! watch_latency`).
+//!   (keyed by the texts, so any change of them rebuilds it);
+//! - the syntax trees: every file is still read (its hash decides), but parsed only when its
+//!   text changed ([`ParseCache`]), so an edit of the task file re-parses the task file alone,
+//!   not the robot file it `use`s.
 
 use locoman_compiler::ir::{RobotCache, lower_with_cache};
 use locoman_dsl::diagnostic::dedup;
 use locoman_dsl::{Diagnostic, Document};
 use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::loader::{Compilation, RecordingLoader, Reuse};
+use super::parses::{ParseCache, ParseCount};
 
 /// A dependency's state when it was read: its content hash, or `None` when it did not exist
 /// (or could not be read).
@@ -41,6 +42,7 @@ struct Memo {
 #[derive(Default)]
 pub struct Incremental {
     robots: RobotCache,
+    parses: ParseCache,
     last: Option<Memo>,
 }
 
@@ -67,6 +69,12 @@ impl Incremental {
     /// Robot models built from a URDF so far (the cache's misses).
     pub fn robot_builds(&self) -> usize {
         self.robots.builds()
+    }
+
+    /// Parses and reuses of earlier parses so far, by file path (as the task file names it,
+    /// resolved).
+    pub fn parse_counts(&self) -> &BTreeMap<String, ParseCount> {
+        self.parses.counts()
     }
 
     /// Reads, checks and compiles `file` (absolute) for `variant`, with `overlay` standing for
@@ -116,12 +124,24 @@ impl Incremental {
         variant: Option<&str>,
         overlay: Option<&str>,
     ) -> Compilation {
-        let loader = RecordingLoader::default();
+        let loader = RecordingLoader::with_parses(std::mem::take(&mut self.parses));
+        let c = self.compile_with(&loader, file, variant, overlay);
+        self.parses = loader.into_parses();
+        c
+    }
+
+    fn compile_with(
+        &mut self,
+        loader: &RecordingLoader,
+        file: &Path,
+        variant: Option<&str>,
+        overlay: Option<&str>,
+    ) -> Compilation {
         let path = file.to_string_lossy().into_owned();
         let mut c = Compilation::empty();
         let doc = match overlay {
-            Some(text) => Document::from_text(&path, text, &loader),
-            None => match Document::load(&path, &loader) {
+            Some(text) => Document::from_text(&path, text, loader),
+            None => match Document::load(&path, loader) {
                 Ok(doc) => doc,
                 Err(why) => {
                     c.failure = Some(format!("cannot read `{path}`: {why}"));
@@ -145,10 +165,10 @@ impl Incremental {
                 ));
             }
             _ => {
-                let lowered = doc.lower(variant, &loader);
+                let lowered = doc.lower(variant, loader);
                 diagnostics.extend(lowered.diagnostics);
                 if !diagnostics.iter().any(Diagnostic::is_error) {
-                    let l = lower_with_cache(&lowered.problem, &loader, &mut self.robots);
+                    let l = lower_with_cache(&lowered.problem, loader, &mut self.robots);
                     diagnostics.extend(l.diagnostics);
                     c.ir = l.ir;
                 }

@@ -5,24 +5,44 @@
 //! [`super::incremental::Incremental`], which reuses what an edit did not change.
 
 use locoman_compiler::ir::ProblemIr;
-use locoman_dsl::{Diagnostic, Severity, SourceLoader, SourceMap};
+use locoman_dsl::syntax::SyntaxFile;
+use locoman_dsl::{Diagnostic, FileId, Severity, SourceLoader, SourceMap};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Duration;
 
+use super::parses::ParseCache;
 use crate::commands::check::FsLoader;
 
-/// A filesystem loader that remembers what it was asked to read.
+/// A filesystem loader that remembers what it was asked to read, and parses through a
+/// [`ParseCache`] lent to it for one compilation.
 #[derive(Default)]
 pub struct RecordingLoader {
     asked: Mutex<BTreeSet<PathBuf>>,
+    parses: Mutex<ParseCache>,
 }
 
 impl RecordingLoader {
+    /// A loader parsing through `parses` (take it back with [`Self::into_parses`]).
+    pub fn with_parses(parses: ParseCache) -> Self {
+        RecordingLoader {
+            asked: Mutex::default(),
+            parses: Mutex::new(parses),
+        }
+    }
+
     /// Every path asked for so far.
     pub fn paths(&self) -> BTreeSet<PathBuf> {
         self.asked.lock().map(|a| a.clone()).unwrap_or_default()
+    }
+
+    /// The parse cache, with the entries this compilation did not use dropped.
+    pub fn into_parses(self) -> ParseCache {
+        // A poisoned lock (a panic mid-parse) loses the cache, never the session.
+        let mut p = self.parses.into_inner().unwrap_or_default();
+        p.retain_used();
+        p
     }
 }
 
@@ -32,6 +52,13 @@ impl SourceLoader for RecordingLoader {
             a.insert(PathBuf::from(path));
         }
         FsLoader.load(path)
+    }
+
+    fn parse(&self, path: &str, id: FileId, text: &str) -> (SyntaxFile, Vec<Diagnostic>) {
+        match self.parses.lock() {
+            Ok(mut p) => p.parse(path, id, text),
+            Err(_) => locoman_dsl::parser::parse(id, text),
+        }
     }
 }
 

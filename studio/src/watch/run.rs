@@ -2,13 +2,17 @@
 //! [`WatchOptions::track`]) tracking runs arrive on one channel; the [`Session`] decides; this
 //! module does the IO (compiling, starting and cancelling the planner thread, tracking each
 //! new plan on its own thread, logging to the viewer) and tells an [`Observer`].
+//!
+//! A tracking run belongs to the plan it tracks: an edit that gives a new problem (a replan
+//! starts or is queued) cancels it, through the tracker's cancellation flag checked every
+//! controller step, so an outdated run never holds a core while the new plan is searched.
 
 use locoman_compiler::ir::ProblemIr;
 use locoman_model::RobotModel;
 use locoman_planner::search::{CancelToken, Progress, SearchControl};
 use locoman_planner::task::{PlanOptions, TaskOutcome, plan_task, replan_task};
 use locoman_tracker::log::TrackingLog;
-use locoman_tracker::playback::{TrackOptions, track};
+use locoman_tracker::playback::{TrackError, TrackOptions, track_cancellable};
 use rerun::RecordingStream;
 use std::collections::BTreeSet;
 use std::path::PathBuf;
@@ -80,8 +84,21 @@ pub enum Report<'a> {
         id: u64,
         result: &'a Result<TrackingLog, String>,
     },
+    /// The tracking run of plan `id` started, was asked to stop, or stopped early.
+    Tracking { id: u64, stage: TrackingStage },
     /// A problem of the session itself (watching, viewer); never fatal.
     Problem(&'a str),
+}
+
+/// Where a tracking run is (see [`Report::Tracking`]); a run that completes is
+/// [`Report::Tracked`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrackingStage {
+    Started,
+    /// Asked to stop: the task changed, so the plan it tracks is out of date.
+    Cancelling,
+    /// Returned early after being asked to stop; it leaves no log.
+    Stopped,
 }
 
 /// Receives every [`Report`].
@@ -93,7 +110,13 @@ enum Event {
     Fs(notify::Result<notify::Event>),
     Progress(u64, Progress),
     Planned(u64, Box<Result<TaskOutcome, String>>),
-    Tracked(u64, Box<Result<TrackingLog, String>>),
+    Tracked(u64, Box<TrackEnd>),
+}
+
+/// How a tracking thread returned.
+enum TrackEnd {
+    Done(Result<TrackingLog, String>),
+    Cancelled,
 }
 
 /// The recording of one planning run.
@@ -122,6 +145,11 @@ struct Loop<'a> {
     display: Option<(String, String, RobotModel)>,
     /// Track each new plan (see [`WatchOptions::track`]).
     track: bool,
+    /// The tracking run in progress: the plan it tracks and its cancellation flag.
+    tracking: Option<(u64, Arc<AtomicBool>)>,
+    /// The problem of the run being planned, for its tracking run: kept apart from the viewer's
+    /// [`RunLog`] so that `--track` also works without a viewer.
+    planned_ir: Option<(u64, ProblemIr)>,
     /// The run being planned and what it plans for (see [`PriorKey`]).
     planning: Option<(u64, PriorKey)>,
     /// The last solved plan, replayed by the next replan of the same robot and variant.
@@ -231,6 +259,9 @@ impl Loop<'_> {
 
     fn start(&mut self, id: u64, ir: ProblemIr) {
         self.observer.report(Report::Planning { id });
+        if self.track {
+            self.planned_ir = Some((id, ir.clone()));
+        }
         if let Some(v) = self.viewer.as_mut() {
             match v.recording(&format!("{} #{id}", self.options.task)) {
                 Ok(rec) => {
@@ -276,8 +307,12 @@ impl Loop<'_> {
     ) {
         for a in actions {
             match a {
-                Action::Plan { id, problem } => self.start(id, problem),
+                Action::Plan { id, problem } => {
+                    self.cancel_tracking();
+                    self.start(id, problem)
+                }
                 Action::Cancel(id) => {
+                    self.cancel_tracking();
                     if let Some((r, t)) = &self.cancel
                         && *r == id
                     {
@@ -321,6 +356,17 @@ impl Loop<'_> {
         }
     }
 
+    /// Asks the tracking run in progress, if any, to stop (see the module docs).
+    fn cancel_tracking(&mut self) {
+        if let Some((id, flag)) = self.tracking.take() {
+            flag.store(true, Ordering::Relaxed);
+            self.observer.report(Report::Tracking {
+                id,
+                stage: TrackingStage::Cancelling,
+            });
+        }
+    }
+
     /// Tracks a solved plan of run `id` on its own thread (when asked to), so file events and
     /// replans are not held up; its result arrives as an event.
     fn start_tracking(&mut self, id: u64, outcome: &Result<TaskOutcome, String>) {
@@ -333,29 +379,62 @@ impl Loop<'_> {
         if !plan.solved {
             return;
         }
-        let Some(l) = self.log.as_ref().filter(|l| l.id == id) else {
+        let Some((_, ir)) = self.planned_ir.as_ref().filter(|(i, _)| *i == id) else {
             return;
         };
         // The IR's model (the URDF text alone): what the planner planned for.
-        let model = l.ir.robot_model().clone();
-        let objects = crate::commands::track::plan_objects(&plan, &l.ir);
+        let model = ir.robot_model().clone();
+        let objects = crate::commands::track::plan_objects(&plan, ir);
         let tx = self.tx.clone();
+        self.cancel_tracking();
+        let flag = Arc::new(AtomicBool::new(false));
+        self.tracking = Some((id, Arc::clone(&flag)));
+        self.observer.report(Report::Tracking {
+            id,
+            stage: TrackingStage::Started,
+        });
         std::thread::spawn(move || {
-            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let end = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                let objects = match objects {
+                    Ok(o) => o,
+                    Err(e) => return TrackEnd::Done(Err(e)),
+                };
                 let options = TrackOptions {
-                    objects: objects?,
+                    objects,
                     ..TrackOptions::default()
                 };
-                track(&plan, &model, &options).map_err(|e| e.to_string())
+                match track_cancellable(&plan, &model, &options, &flag) {
+                    Err(TrackError::Cancelled) => TrackEnd::Cancelled,
+                    r => TrackEnd::Done(r.map_err(|e| e.to_string())),
+                }
             }))
-            .unwrap_or_else(|_| Err("the tracker panicked".into()));
-            let _ = tx.send(Event::Tracked(id, Box::new(result)));
+            .unwrap_or_else(|_| TrackEnd::Done(Err("the tracker panicked".into())));
+            let _ = tx.send(Event::Tracked(id, Box::new(end)));
         });
     }
 
     /// A tracking run of plan `id` returned: logged in that plan's recording (still the one
     /// shown, or an older one the viewer keeps), reported either way.
-    fn tracked(&mut self, id: u64, result: &Result<TrackingLog, String>) {
+    fn tracked(&mut self, id: u64, end: &TrackEnd) {
+        if self.tracking.as_ref().is_some_and(|(t, _)| *t == id) {
+            self.tracking = None;
+        }
+        let result = match end {
+            TrackEnd::Done(r) => r,
+            TrackEnd::Cancelled => {
+                self.observer.report(Report::Tracking {
+                    id,
+                    stage: TrackingStage::Stopped,
+                });
+                if let Some(l) = self.log.as_ref().filter(|l| l.id == id) {
+                    let r =
+                        log_message(&l.rec, Level::Warn, "tracking cancelled: the task changed");
+                    self.viewer_result(r);
+                    self.flush();
+                }
+                return;
+            }
+        };
         self.observer.report(Report::Tracked { id, result });
         let Some(l) = self.log.as_ref().filter(|l| l.id == id) else {
             return;
@@ -507,6 +586,8 @@ pub fn run_steered(
         prior: None,
         display: None,
         track: opts.track,
+        tracking: None,
+        planned_ir: None,
     };
     let mut session: Session<ProblemIr> = Session::new(opts.debounce);
     let mut compiler = Incremental::new();
@@ -585,7 +666,7 @@ pub fn run_steered(
                 let actions = session.finished(id);
                 lp.act(actions, Some(&outcome));
             }
-            Ok(Event::Tracked(id, result)) => lp.tracked(id, &result),
+            Ok(Event::Tracked(id, end)) => lp.tracked(id, &end),
             Err(RecvTimeoutError::Timeout) => {}
             Err(RecvTimeoutError::Disconnected) => return Ok(()),
         }
@@ -595,6 +676,9 @@ pub fn run_steered(
     }
     if let Some((_, t)) = &lp.cancel {
         t.cancel();
+    }
+    if let Some((_, flag)) = &lp.tracking {
+        flag.store(true, Ordering::Relaxed);
     }
     Ok(())
 }
