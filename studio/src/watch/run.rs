@@ -113,7 +113,9 @@ enum Event {
     Tracked(u64, Box<TrackEnd>),
 }
 
-/// How a tracking thread returned.
+/// How a tracking thread returned. Sent boxed ([`Event::Tracked`]), so the size difference of
+/// its variants costs nothing on the channel.
+#[allow(clippy::large_enum_variant)]
 enum TrackEnd {
     Done(Result<TrackingLog, String>),
     Cancelled,
