@@ -69,8 +69,9 @@ fn main() {
                         .collect();
                     let t = &r.time;
                     println!(
-                        "{label}: {:?}, {} SQP / {} QP its, {ms:.0} ms (model {:.0} / QP {:.0} / line search {:.0} ms)\n    {}",
+                        "{label}: {:?}, cost {:.6e}, {} SQP / {} QP its, {ms:.0} ms (model {:.0} / QP {:.0} / line search {:.0} ms)\n    {}",
                         r.status,
+                        r.cost,
                         r.iterations,
                         r.qp_iterations,
                         t.model.as_secs_f64() * 1e3,

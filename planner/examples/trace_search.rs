@@ -69,10 +69,11 @@ impl ModeSolver for Tracing<'_> {
                 .map(|h| format!("{}:{:.0e}@{}", h.qp_iterations, h.violation, h.alpha))
                 .collect();
             println!(
-                "    ({},{}) {:?}: {}",
+                "    ({},{}) {:?}, cost {:.6e}: {}",
                 action.0,
                 action.1,
                 r.status,
+                r.cost,
                 its.join(" ")
             );
         }

@@ -12,10 +12,20 @@
 //! interior-point method's restoration phase does) instead of running into the iteration
 //! limit.
 
-/// Iterations without a [`PROGRESS`] decrease of the best violation that count as a stall.
-/// 3 with halving: the door's first extensions took 7–10 SQP iterations; 5 with a 10 %
-/// decrease, 16–23 (docs/benchmarks.md, "Segment solve").
-pub const STALL_ITERATIONS: usize = 3;
+/// Iterations without a [`PROGRESS`] decrease of the best violation (and without a
+/// [`COST_PROGRESS`] decrease of the cost) that count as a stall. 2: on the examples' first
+/// extensions 183 → 164 SQP and 3163 → 2636 QP iterations against 3, every status the same
+/// and the converged costs within 2 %; 1 lost two converged modes (docs/benchmarks.md,
+/// "Earlier projection, unsolved starts"). 3 with halving: the door's first extensions took
+/// 7–10 SQP iterations; 5 with a 10 % decrease, 16–23 ("Segment solve").
+pub const STALL_ITERATIONS: usize = 2;
+/// A Gauss–Newton step that lowers the cost by more than this fraction is progress even when
+/// the violation does not halve: the step is doing what the optimisation is for, and a
+/// projection from that point would settle for a feasible point far above the optimum. Seen
+/// on a valve keep segment (`examples/valve.loco`): a step that raised the violation from 0.2
+/// to 0.8 took the cost from 35 to 5; counting it as a stall ended the solve, by projection,
+/// at cost 35.1 instead of 4.9, and the search needed longer plans.
+pub const COST_PROGRESS: f64 = 0.1;
 /// A decrease of the violation to this fraction of the best so far is progress.
 pub const PROGRESS: f64 = 0.5;
 /// Projection steps must reduce the violation to this fraction within
@@ -39,6 +49,14 @@ pub const RESTORATION_GROWTH: usize = 8;
 /// unsolved, the solve alternated Gauss–Newton steps of 0.03–0.25 and abandoned
 /// restorations until the 30-iteration limit, with the violation going from 0.1 to 0.05.
 pub const UNTRUSTED_RESTORATIONS: usize = 3;
+
+/// QPs stopped unsolved (at their iteration limit or with a broken-down Newton direction)
+/// at the start of a solve, before any QP was solved, after which the mode counts as
+/// locally infeasible: the linearisations around the guess have no point the QP solver can
+/// find. Seen in the door's search (`examples/door.loco`, `push_no_recoil`): modes whose
+/// every QP ran into the 50-iteration limit went on for 5–26 SQP iterations (at ≈ 0.25 s
+/// each) before failing; no mode that converged had its first three QPs unsolved.
+pub const UNSOLVED_START: usize = 3;
 
 /// What the next SQP iteration does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -68,6 +86,9 @@ pub struct Progress {
     /// Restorations abandoned for an unsolved QP, and the violation at the first of them.
     untrusted: usize,
     untrusted_g: f64,
+    /// Whether a QP was solved in this solve, and how many stopped unsolved before it.
+    qp_solved: bool,
+    unsolved_start: usize,
 }
 
 impl Progress {
@@ -84,7 +105,23 @@ impl Progress {
             feasible_seen: false,
             untrusted: 0,
             untrusted_g: g,
+            qp_solved: false,
+            unsolved_start: 0,
         }
+    }
+
+    /// Record how an iteration's QP ended (`solved`: to its tolerances); [`Next::Infeasible`]
+    /// once [`UNSOLVED_START`] QPs stopped unsolved before any was solved.
+    pub fn qp(&mut self, solved: bool) -> Next {
+        if solved {
+            self.qp_solved = true;
+        } else if !self.qp_solved {
+            self.unsolved_start += 1;
+            if self.unsolved_start >= UNSOLVED_START {
+                return Next::Infeasible;
+            }
+        }
+        Next::Optimise
     }
 
     /// Whether projection steps are being taken.
@@ -98,7 +135,8 @@ impl Progress {
     /// `restorable` that `g` is small enough for projection steps (below the filter's `g_max`)
     /// and `trusted` that the step's QP was solved (a QP stopped at its iteration limit is no
     /// evidence that the constraints cannot be met: an unsolved projection QP without progress
-    /// returns to Gauss–Newton steps instead of counting towards a stalled restoration).
+    /// returns to Gauss–Newton steps instead of counting towards a stalled restoration);
+    /// `cost_fell` that the step lowered the cost by more than [`COST_PROGRESS`].
     pub fn accepted(
         &mut self,
         g: f64,
@@ -106,6 +144,7 @@ impl Progress {
         settled: bool,
         restorable: bool,
         trusted: bool,
+        cost_fell: bool,
     ) -> Next {
         if self.restoring {
             if !trusted && g > RESTORATION_DECREASE * self.restore_g {
@@ -147,7 +186,9 @@ impl Progress {
             self.best_g = g;
             self.since_best = 0;
         } else {
-            self.since_best += 1;
+            if !cost_fell {
+                self.since_best += 1;
+            }
         }
         if restorable && (settled || self.since_best >= STALL_ITERATIONS) {
             self.start_restoration(g);
@@ -188,13 +229,25 @@ mod tests {
     fn a_stalled_violation_starts_projection_and_a_stalled_projection_is_infeasible() {
         let mut p = Progress::new(1.0);
         for _ in 0..STALL_ITERATIONS - 1 {
-            assert_eq!(p.accepted(0.95, 1.0, false, true, true), Next::Optimise);
+            assert_eq!(
+                p.accepted(0.95, 1.0, false, true, true, false),
+                Next::Optimise
+            );
         }
-        assert_eq!(p.accepted(0.95, 1.0, false, true, true), Next::Project);
+        assert_eq!(
+            p.accepted(0.95, 1.0, false, true, true, false),
+            Next::Project
+        );
         for _ in 0..RESTORATION_ITERATIONS - 1 {
-            assert_eq!(p.accepted(0.9, 1.0, false, true, true), Next::Project);
+            assert_eq!(
+                p.accepted(0.9, 1.0, false, true, true, false),
+                Next::Project
+            );
         }
-        assert_eq!(p.accepted(0.9, 1.0, false, true, true), Next::Infeasible);
+        assert_eq!(
+            p.accepted(0.9, 1.0, false, true, true, false),
+            Next::Infeasible
+        );
     }
 
     #[test]
@@ -203,7 +256,7 @@ mod tests {
         assert_eq!(p.rejected(1.0), Next::Project);
         for round in 1..=UNTRUSTED_RESTORATIONS {
             // The projection QP stopped unsolved and the violation barely moved.
-            let next = p.accepted(0.9, 0.1, false, true, false);
+            let next = p.accepted(0.9, 0.1, false, true, false, false);
             if round == UNTRUSTED_RESTORATIONS {
                 assert_eq!(next, Next::Infeasible);
                 break;
@@ -211,9 +264,15 @@ mod tests {
             assert_eq!(next, Next::Optimise);
             // Gauss–Newton steps stall again and projection restarts.
             for _ in 0..STALL_ITERATIONS - 1 {
-                assert_eq!(p.accepted(0.9, 0.1, false, true, true), Next::Optimise);
+                assert_eq!(
+                    p.accepted(0.9, 0.1, false, true, true, false),
+                    Next::Optimise
+                );
             }
-            assert_eq!(p.accepted(0.9, 0.1, false, true, true), Next::Project);
+            assert_eq!(
+                p.accepted(0.9, 0.1, false, true, true, false),
+                Next::Project
+            );
         }
         // With the violation going down overall, unsolved projection QPs are no stall.
         let mut p = Progress::new(1.0);
@@ -221,8 +280,47 @@ mod tests {
         let mut g = 1.0;
         for _ in 0..2 * UNTRUSTED_RESTORATIONS {
             g *= 0.6;
-            assert_eq!(p.accepted(g, 0.1, false, true, false), Next::Optimise);
+            assert_eq!(
+                p.accepted(g, 0.1, false, true, false, false),
+                Next::Optimise
+            );
             assert_eq!(p.rejected(g), Next::Project);
+        }
+    }
+
+    #[test]
+    fn steps_that_lower_the_cost_much_are_no_stall() {
+        let mut p = Progress::new(1.0);
+        for _ in 0..3 * STALL_ITERATIONS {
+            assert_eq!(
+                p.accepted(0.95, 1.0, false, true, true, true),
+                Next::Optimise
+            );
+        }
+        for _ in 0..STALL_ITERATIONS - 1 {
+            assert_eq!(
+                p.accepted(0.95, 1.0, false, true, true, false),
+                Next::Optimise
+            );
+        }
+        assert_eq!(
+            p.accepted(0.95, 1.0, false, true, true, false),
+            Next::Project
+        );
+    }
+
+    #[test]
+    fn unsolved_qps_end_a_solve_only_before_any_qp_was_solved() {
+        let mut p = Progress::new(1.0);
+        for _ in 0..UNSOLVED_START - 1 {
+            assert_eq!(p.qp(false), Next::Optimise);
+        }
+        assert_eq!(p.qp(false), Next::Infeasible);
+        let mut q = Progress::new(1.0);
+        assert_eq!(q.qp(false), Next::Optimise);
+        assert_eq!(q.qp(true), Next::Optimise);
+        for _ in 0..2 * UNSOLVED_START {
+            assert_eq!(q.qp(false), Next::Optimise, "a QP was solved before");
         }
     }
 
@@ -234,14 +332,17 @@ mod tests {
         for i in 0..RESTORATION_GROWTH {
             g *= 0.99;
             let alpha = 0.5f64.powi((RESTORATION_GROWTH - i) as i32);
-            assert_eq!(p.accepted(g, alpha, false, true, true), Next::Project);
+            assert_eq!(
+                p.accepted(g, alpha, false, true, true, false),
+                Next::Project
+            );
         }
         for _ in 0..RESTORATION_ITERATIONS - 1 {
             g *= 0.99;
-            assert_eq!(p.accepted(g, 1.0, false, true, true), Next::Project);
+            assert_eq!(p.accepted(g, 1.0, false, true, true, false), Next::Project);
         }
         assert_eq!(
-            p.accepted(g * 0.99, 1.0, false, true, true),
+            p.accepted(g * 0.99, 1.0, false, true, true, false),
             Next::Infeasible
         );
     }
@@ -251,29 +352,41 @@ mod tests {
         let mut p = Progress::new(1.0);
         for i in 1..20 {
             assert_eq!(
-                p.accepted(0.5f64.powi(i), 1.0, false, true, true),
+                p.accepted(0.5f64.powi(i), 1.0, false, true, true, false),
                 Next::Optimise
             );
         }
-        assert_eq!(p.accepted(1e-6, 1.0, true, true, true), Next::Project);
+        assert_eq!(
+            p.accepted(1e-6, 1.0, true, true, true, false),
+            Next::Project
+        );
         for i in 1..10 {
             assert_eq!(
-                p.accepted(1e-6 * 0.1f64.powi(i), 1.0, false, true, true),
+                p.accepted(1e-6 * 0.1f64.powi(i), 1.0, false, true, true, false),
                 Next::Project
             );
         }
         let mut r = Progress::new(1.0);
         assert_eq!(r.rejected(1.0), Next::Project);
-        assert_eq!(r.accepted(0.9, 1.0, false, true, false), Next::Optimise);
+        assert_eq!(
+            r.accepted(0.9, 1.0, false, true, false, false),
+            Next::Optimise
+        );
         assert!(!r.restoring());
         let mut s = Progress::new(1.0);
         s.feasible();
         for _ in 0..STALL_ITERATIONS + RESTORATION_ITERATIONS + 1 {
-            assert_ne!(s.accepted(0.99, 1.0, false, true, true), Next::Infeasible);
+            assert_ne!(
+                s.accepted(0.99, 1.0, false, true, true, false),
+                Next::Infeasible
+            );
         }
         assert_eq!(s.rejected(0.99), Next::Project, "a feasible point was seen");
         let mut q = Progress::new(10.0);
-        assert_eq!(q.accepted(10.0, 1.0, true, false, true), Next::Optimise);
+        assert_eq!(
+            q.accepted(10.0, 1.0, true, false, true, false),
+            Next::Optimise
+        );
         assert_eq!(q.rejected(10.0), Next::Project);
         assert_eq!(q.rejected(10.0), Next::Infeasible);
     }

@@ -34,7 +34,7 @@ use super::cost::{
 };
 use super::integrator::Shooting;
 use super::layout::Layout;
-use super::progress::{Next, Progress};
+use super::progress::{COST_PROGRESS, Next, Progress};
 use super::result::{IterationLog, SegmentResult, SqpStatus, TimeSplit, Trajectory};
 use super::settings::SqpSettings;
 use super::structure::{OcpStructure, PhaseKind, Se2};
@@ -747,6 +747,14 @@ impl<'m> SegmentSolver<'m> {
                 ));
                 break;
             }
+            let qp_solved = matches!(sol.status, QpStatus::Solved | QpStatus::AlmostSolved);
+            if progress.qp(qp_solved) == Next::Infeasible {
+                status = SqpStatus::Infeasible;
+                message = Some(format!(
+                    "locally infeasible: the QPs of the first {iterations} iterations stopped unsolved (nearly infeasible linearisations)"
+                ));
+                break;
+            }
             let dx: Vec<DVector<f64>> = sol.x.clone();
             let mut du: Vec<DVector<f64>> = vec![DVector::zeros(nu); n];
             for (k, d) in du.iter_mut().enumerate() {
@@ -872,6 +880,7 @@ impl<'m> SegmentSolver<'m> {
                     settled,
                     current.g < self.settings.g_max,
                     matches!(qp_status, QpStatus::Solved | QpStatus::AlmostSolved),
+                    prev_cost - current.cost > COST_PROGRESS * prev_cost.abs(),
                 ) == Next::Infeasible
             {
                 status = SqpStatus::Infeasible;
