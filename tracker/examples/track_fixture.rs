@@ -5,7 +5,8 @@
 //! Run: `cargo run --release -p locoman-tracker --example track_fixture -- TASK.loco
 //! [--plan PLAN.json] [--mpc] [--mpc-tol TOL] [--push T:FX,FY,FZ:DUR]... [--until S]
 //! [--foothold KP,KV] [--contact-hz HZ] [--contact-gain K] [--no-limits] [--plan-torques]
-//! [--log OUT.json]`.
+//! [--log OUT.json] [--variant V] [--seed N] [--skip-polish]`. The task's objects are
+//! simulated (built from the compiled task).
 //! With `--plan`, the plan is read from that file when it exists, else planned and written there.
 
 use locoman_compiler::ir::compile_document;
@@ -51,11 +52,17 @@ fn run() -> Result<bool, String> {
     let mut plan_path = None;
     let mut log_path = None;
     let mut plan_torques = false;
+    let mut variant = None;
+    let mut seed = None;
+    let mut skip_polish = false;
     let mut options = TrackOptions::default();
     while let Some(a) = args.next() {
         let mut value = || args.next().ok_or(format!("{a} needs a value"));
         match a.as_str() {
             "--plan" => plan_path = Some(value()?),
+            "--variant" => variant = Some(value()?),
+            "--seed" => seed = Some(value()?.parse().map_err(|e| format!("--seed: {e}"))?),
+            "--skip-polish" => skip_polish = true,
             "--log" => log_path = Some(value()?),
             "--mpc" => options.mpc = Some(MpcConfig::default()),
             // The MPC with the planner's generic Riccati IPM (the earlier default), for
@@ -81,6 +88,12 @@ fn run() -> Result<bool, String> {
                 options.wbc.contact_velocity_gain = value()?.parse().map_err(|e| format!("{e}"))?
             }
             "--no-footholds" => options.footholds = None,
+            "--no-object-ff" => options.object_force_feedforward = false,
+            "--contact-ball" => {
+                options.plant.object_contact_radius = value()?
+                    .parse()
+                    .map_err(|e| format!("--contact-ball: {e}"))?
+            }
             "--plan-torques" => plan_torques = true,
             "--foothold" => {
                 let v = value()?;
@@ -117,9 +130,12 @@ fn run() -> Result<bool, String> {
         return Err(format!("{:#?}", compiled.diagnostics));
     }
     let ir = compiled
-        .variant(None)
+        .variant(variant.as_deref())
         .and_then(|v| v.ir.clone())
-        .ok_or("no IR")?;
+        .ok_or("no IR for that variant")?;
+    // The task's objects in the plant (the plan names their coordinates, the task models them).
+    options.objects =
+        locoman_tracker::task_objects::task_objects(ir.data()).map_err(|e| e.to_string())?;
     let cached = plan_path
         .as_ref()
         .and_then(|p| std::fs::read_to_string(p).ok());
@@ -130,6 +146,8 @@ fn run() -> Result<bool, String> {
                 &ir,
                 &PlanOptions {
                     task: task.clone(),
+                    seed,
+                    skip_polish,
                     ..PlanOptions::default()
                 },
                 SearchControl::new(),
@@ -173,6 +191,17 @@ fn run() -> Result<bool, String> {
         log.duration,
         log.duration / wall
     );
+    if let Some(last) = log.samples.last() {
+        println!(
+            "objects {:?}: at the plan's end {:?} from the plan, RMS {:?}, after the hold {:?} \
+             (plan {:?})",
+            log.object_coordinates,
+            e.plan_end_object_errors,
+            e.object_rms,
+            last.object_positions,
+            last.object_positions_ref
+        );
+    }
     if let Some(p) = log_path {
         write_atomically(&p, &log.to_json())?;
     }

@@ -43,21 +43,32 @@ pub struct HingedDoor {
     pub spec: HingedDoorSpec,
     frame: RigidBodyHandle,
     panel: RigidBodyHandle,
+    /// The angle at the last engine step, unwrapped (see [`Self::coordinate`]).
+    angle: f64,
 }
 
 impl HingedDoor {
     /// Door angle and rate: rotation of the panel about the hinge z axis relative to the frame.
+    /// The angle is continuous, not wrapped to (−π, π]: a valve turned twice reads 4π. The
+    /// relative rotation gives it modulo 2π; the turn count comes from the angle of the
+    /// previous engine step, which is exact as long as the object turns less than π per
+    /// engine step (1.25 ms at the default rates: 2500 rad/s).
     fn coordinate(&self, bodies: &RigidBodySet) -> (f64, f64) {
         let f = &bodies[self.frame];
         let p = &bodies[self.panel];
         let rel = f.position().rotation.inverse() * p.position().rotation;
         let x = rel * Vector3::x();
         let axis = f.position().rotation * Vector3::z();
-        (x.y.atan2(x.x), axis.dot(&(p.angvel() - f.angvel())))
+        let wrapped = x.y.atan2(x.x);
+        let tau = std::f64::consts::TAU;
+        let angle = wrapped + tau * ((self.angle - wrapped) / tau).round();
+        (angle, axis.dot(&(p.angvel() - f.angvel())))
     }
 
-    pub(crate) fn apply_spring(&self, bodies: &mut RigidBodySet) {
+    /// Spring and damping for the coming engine step; also advances the unwrapped angle.
+    pub(crate) fn apply_spring(&mut self, bodies: &mut RigidBodySet) {
         let (angle, rate) = self.coordinate(bodies);
+        self.angle = angle;
         let torque =
             -self.spec.stiffness * (angle - self.spec.rest_angle) - self.spec.damping * rate;
         let axis = bodies[self.frame].position().rotation * Vector3::z();
@@ -194,8 +205,8 @@ impl RobotPlant {
                 .can_sleep(false)
                 .build(),
         );
-        // The box touches the robot and the ground (group 3 meets groups 1 and 2).
-        let groups = InteractionGroups::new(Group::GROUP_3, Group::GROUP_1 | Group::GROUP_2);
+        // The box touches the robot and the ground.
+        let groups = crate::plant::groups::planar();
         self.colliders.insert_with_parent(
             ColliderBuilder::cuboid(hx, hy, hz)
                 .mass(spec.mass)
@@ -236,7 +247,7 @@ impl RobotPlant {
                 .can_sleep(false)
                 .build(),
         );
-        let groups = InteractionGroups::new(Group::GROUP_3, Group::GROUP_1 | Group::GROUP_2);
+        let groups = crate::plant::groups::planar();
         self.colliders.insert_with_parent(
             collider
                 .friction(friction)
@@ -333,7 +344,7 @@ impl RobotPlant {
                 .can_sleep(false)
                 .build(),
         );
-        let groups = InteractionGroups::new(Group::GROUP_2, Group::GROUP_1);
+        let groups = crate::plant::groups::articulated();
         self.colliders.insert_with_parent(
             collider.collision_groups(groups).build(),
             panel,
@@ -371,8 +382,19 @@ impl RobotPlant {
         }
         let axis = spec.hinge.rotation * Vector3::z();
         self.bodies[panel].set_angvel(axis * initial_rate, true);
-        self.objects.push(HingedDoor { spec, frame, panel });
+        let angle = spec.initial_angle;
+        self.objects.push(HingedDoor {
+            spec,
+            frame,
+            panel,
+            angle,
+        });
         Ok(ObjectId(self.objects.len() - 1))
+    }
+
+    /// The rigid body of a revolute object (door panel, valve wheel).
+    pub(crate) fn revolute_body(&self, id: ObjectId) -> RigidBodyHandle {
+        self.objects[id.0].panel
     }
 
     /// The door's angle (rad) and rate (rad/s).

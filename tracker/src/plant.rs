@@ -8,10 +8,12 @@
 //! Construction: one dynamic rigid body per body of the merged [`RobotModel`] tree (frame = the
 //! body frame; mass, CoM and inertia set from the model, colliders massless), one multibody joint
 //! per actuated joint (free axis = the URDF axis; the base is the free root). Every URDF collision
-//! shape becomes a collider that collides with the environment only (collision groups: 1 robot,
-//! 2 ground and fixtures, 3 movable objects; robot self-collision is off:
-//! the planner keeps the robot collision-free, and adjacent links overlap by design). Contact
-//! frames (the feet) get a ball of the configured radius unless their link already has a sphere.
+//! shape becomes a collider that collides with the environment only (collision groups,
+//! [`groups`]; robot self-collision is off: the planner keeps the robot collision-free, and
+//! adjacent links overlap by design). Contact frames (the feet) get a ball of the configured
+//! radius unless their link already has a sphere. Object contact frames (a gripper that
+//! pushes objects) get a ball at the frame that alone touches objects
+//! ([`PlantConfig::object_contact_frames`]).
 //!
 //! Actuation: a joint torque τ is applied as a pure couple τ·axis on the child body and −τ·axis
 //! on the parent (a force pair at the joint origin for prismatic joints), which maps to exactly τ
@@ -57,6 +59,55 @@ pub struct PlantConfig {
     /// the contact, the less a loaded foot sinks into the ground (at 30 Hz a trotting locobot's
     /// stance feet sink 0.5–2.5 cm, which delays the load transfer at touchdown).
     pub contact_frequency: f64,
+    /// Frames that make the plan's object contacts (a gripper pushing a valve's spoke). The
+    /// planner models such a contact as the frame's point on the affordance, so each gets a
+    /// ball of `object_contact_radius` centred at the frame, and that ball, not the link's own
+    /// shapes, is what touches objects: the gripper's 6 × 8 × 4 cm URDF box reaches up to 4 cm
+    /// past the frame sideways, and pushing a spoke with it put the wheel 0.3 rad ahead of the
+    /// plan. Objects' contact surfaces sit that radius inside the affordance
+    /// ([`crate::task_objects`]), so the ball touches when the frame is where the plan puts it.
+    /// Frames that are also ground contact frames keep their ground ball and are not changed.
+    pub object_contact_frames: Vec<String>,
+    /// Radius of the object contact balls, m (default 0.01).
+    pub object_contact_radius: f64,
+}
+
+/// Collision groups of the plant's colliders (memberships; what meets what is in each
+/// builder): why they are split is that articulated objects must not touch the ground they
+/// stand on, planar ones must, and an object contact frame's link meets objects only through
+/// its contact ball.
+pub(crate) mod groups {
+    use rapier3d_f64::prelude::{Group, InteractionGroups};
+    pub const ROBOT: Group = Group::GROUP_1;
+    pub const GROUND: Group = Group::GROUP_2;
+    pub const PLANAR: Group = Group::GROUP_3;
+    pub const ARTICULATED: Group = Group::GROUP_4;
+    pub const CONTACT_BALL: Group = Group::GROUP_5;
+
+    /// Robot links: the ground and every object.
+    pub fn robot() -> InteractionGroups {
+        InteractionGroups::new(ROBOT, GROUND.union(PLANAR).union(ARTICULATED))
+    }
+    /// The link of an object contact frame: the ground only (objects meet its ball).
+    pub fn object_contact_link() -> InteractionGroups {
+        InteractionGroups::new(ROBOT, GROUND)
+    }
+    /// An object contact ball: objects only.
+    pub fn contact_ball() -> InteractionGroups {
+        InteractionGroups::new(CONTACT_BALL, PLANAR.union(ARTICULATED))
+    }
+    /// The ground: the robot and the planar objects resting on it.
+    pub fn ground() -> InteractionGroups {
+        InteractionGroups::new(GROUND, ROBOT.union(PLANAR))
+    }
+    /// A planar object: the robot, its contact balls and the ground.
+    pub fn planar() -> InteractionGroups {
+        InteractionGroups::new(PLANAR, ROBOT.union(GROUND).union(CONTACT_BALL))
+    }
+    /// An articulated object (door, valve): the robot and its contact balls.
+    pub fn articulated() -> InteractionGroups {
+        InteractionGroups::new(ARTICULATED, ROBOT.union(CONTACT_BALL))
+    }
 }
 
 impl Default for PlantConfig {
@@ -74,6 +125,8 @@ impl Default for PlantConfig {
             effort_scale: 1.0,
             solver_iterations: 4,
             contact_frequency: 100.0,
+            object_contact_frames: Vec::new(),
+            object_contact_radius: 0.01,
         }
     }
 }
@@ -145,9 +198,86 @@ pub struct RobotPlant {
     last_q: Vec<f64>,
     time: f64,
     pub(crate) objects: Vec<crate::objects::HingedDoor>,
+    /// Per object contact frame (config order): its ball (`None` for a ground contact frame).
+    object_contact_balls: Vec<Option<ColliderHandle>>,
+    /// Object colliders with contact pads: the pads are one-sided and touch only while
+    /// enabled ([`OneSidedPads`]).
+    pub(crate) pads: Vec<PadSet>,
     pub(crate) boxes: Vec<RigidBodyHandle>,
     /// Collision shapes that could not be represented (meshes), as (link, kind).
     pub skipped_shapes: Vec<(String, &'static str)>,
+}
+
+/// The contact pads of one object collider: every sub-shape from `first` on is a pad, named
+/// by its affordance (`names[k]` is sub-shape `first + k`), touching only while `enabled[k]`.
+#[derive(Debug, Clone)]
+pub(crate) struct PadSet {
+    pub collider: ColliderHandle,
+    pub first: u32,
+    pub names: Vec<String>,
+    pub enabled: Vec<bool>,
+}
+
+/// Contact pads touch only while enabled ([`RobotPlant::set_contact_surfaces`]: in playback,
+/// while the plan is in contact with that affordance), and are one-sided, like a one-way
+/// platform: a pad pushes only along its outward
+/// normal (the pad's local +z). Why: a pad is the stand-in for an affordance the planner
+/// models as a point with a normal and nothing behind it, and its plans reach the point from
+/// any side — on the valve, the gripper comes down onto a spoke whose face looks down through
+/// where the spoke's body would be. A contact whose normal is more than 60° off the pad's is
+/// dropped and, as for rapier's one-way platforms, stays dropped until the bodies separate,
+/// so an end effector that entered from behind passes through.
+struct OneSidedPads<'a>(&'a [PadSet]);
+
+impl PhysicsHooks for OneSidedPads<'_> {
+    fn modify_solver_contacts(&self, ctx: &mut ContactModificationContext) {
+        const UNKNOWN: u32 = 0;
+        const ALLOWED: u32 = 1;
+        const FORBIDDEN: u32 = 2;
+        // Whether (collider, sub-shape) is a pad, and if so whether it is enabled.
+        let pad_of = |c: ColliderHandle, sub: u32| {
+            self.0
+                .iter()
+                .find(|p| p.collider == c && sub >= p.first)
+                .map(|p| p.enabled.get((sub - p.first) as usize) == Some(&true))
+        };
+        // The contact normal out of the pad, in the pad's own frame.
+        let (normal, enabled) = if let Some(on) = pad_of(ctx.collider1, ctx.manifold.subshape1) {
+            (ctx.manifold.local_n1, on)
+        } else if let Some(on) = pad_of(ctx.collider2, ctx.manifold.subshape2) {
+            (ctx.manifold.local_n2, on)
+        } else {
+            return;
+        };
+        if !enabled {
+            ctx.solver_contacts.clear();
+            *ctx.user_data = UNKNOWN;
+            return;
+        }
+        let ok = normal.z >= 0.5;
+        match *ctx.user_data {
+            UNKNOWN if ok => *ctx.user_data = ALLOWED,
+            UNKNOWN => {
+                ctx.solver_contacts.clear();
+                // A zero normal (touching at a point) says nothing yet.
+                if normal.norm_squared() > 0.1 {
+                    *ctx.user_data = FORBIDDEN;
+                }
+            }
+            FORBIDDEN => {
+                if ok && ctx.solver_contacts.iter().all(|c| c.dist > 0.0) {
+                    *ctx.user_data = ALLOWED;
+                } else {
+                    ctx.solver_contacts.clear();
+                }
+            }
+            _ => {
+                if ctx.solver_contacts.is_empty() {
+                    *ctx.user_data = UNKNOWN;
+                }
+            }
+        }
+    }
 }
 
 /// A ground contact point: (robot collider, manifold index, point index).
@@ -213,10 +343,13 @@ impl RobotPlant {
         }
         let scale_ok = config.effort_scale >= 0.0 && config.effort_scale.is_finite();
         let frequency_ok = config.contact_frequency > 0.0 && config.contact_frequency.is_finite();
-        if !scale_ok || !frequency_ok {
+        let radius_ok =
+            config.object_contact_radius > 0.0 && config.object_contact_radius.is_finite();
+        if !scale_ok || !frequency_ok || !radius_ok {
             return Err(PlantError::Setting(format!(
-                "effort scale {} must be non-negative and contact frequency {} Hz positive",
-                config.effort_scale, config.contact_frequency
+                "effort scale {} must be non-negative, contact frequency {} Hz and object \
+                 contact radius {} m positive",
+                config.effort_scale, config.contact_frequency, config.object_contact_radius
             )));
         }
         if q0.len() != model.nq() {
@@ -229,8 +362,18 @@ impl RobotPlant {
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
         let mut multibody_joints = MultibodyJointSet::new();
-        let robot_groups = InteractionGroups::new(Group::GROUP_1, Group::GROUP_2 | Group::GROUP_3);
-        let env_groups = InteractionGroups::new(Group::GROUP_2, Group::GROUP_1 | Group::GROUP_3);
+        let robot_groups = groups::robot();
+        let env_groups = groups::ground();
+        // Links of object contact frames (not also ground contacts): their ball touches objects.
+        let mut object_contact_links = Vec::new();
+        for name in &config.object_contact_frames {
+            let f = model
+                .frame_id(name)
+                .ok_or_else(|| PlantError::UnknownFrame(name.clone()))?;
+            if !config.contact_frames.contains(name) {
+                object_contact_links.push(model.frames[f].body);
+            }
+        }
 
         // Bodies start where rapier's joint coordinates (all zero) put them: q0's base pose with
         // every joint at 0; `set_state(q0)` below then moves the joints.
@@ -279,11 +422,16 @@ impl RobotPlant {
                     continue;
                 };
                 let pose = frame.placement * geom.origin * fix;
+                let groups = if object_contact_links.contains(&frame.body) {
+                    groups::object_contact_link()
+                } else {
+                    robot_groups
+                };
                 let c = builder
                     .position(pose)
                     .density(0.0)
                     .friction(config.link_friction)
-                    .collision_groups(robot_groups)
+                    .collision_groups(groups)
                     .build();
                 let h = colliders.insert_with_parent(c, handles[frame.body], &mut bodies);
                 let is_sphere = matches!(geom.shape, Shape::Sphere { .. });
@@ -321,6 +469,28 @@ impl RobotPlant {
                 colliders[*h].set_friction_combine_rule(CoefficientCombineRule::Min);
             }
             contact_colliders.push(handles_here);
+        }
+
+        let mut object_contact_balls = Vec::with_capacity(config.object_contact_frames.len());
+        for name in &config.object_contact_frames {
+            if config.contact_frames.contains(name) {
+                object_contact_balls.push(None);
+                continue;
+            }
+            let frame = &model.frames[model.frame_id(name).expect("checked above")];
+            // Friction combined by the minimum: the object's surface friction governs.
+            let c = ColliderBuilder::ball(config.object_contact_radius)
+                .position(frame.placement)
+                .density(0.0)
+                .friction(1.0)
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .collision_groups(groups::contact_ball())
+                .build();
+            object_contact_balls.push(Some(colliders.insert_with_parent(
+                c,
+                handles[frame.body],
+                &mut bodies,
+            )));
         }
 
         // The ground: a fixed half-space z ≤ 0.
@@ -403,6 +573,8 @@ impl RobotPlant {
             last_q: q0.to_vec(),
             time: 0.0,
             objects: Vec::new(),
+            object_contact_balls,
+            pads: Vec::new(),
             boxes: Vec::new(),
             skipped_shapes,
             config,
@@ -574,7 +746,7 @@ impl RobotPlant {
                 }
             }
         }
-        for door in &self.objects {
+        for door in &mut self.objects {
             door.apply_spring(&mut self.bodies);
         }
         let base = self.handles[0];
@@ -618,7 +790,7 @@ impl RobotPlant {
                 &mut self.impulse_joints,
                 &mut self.multibody_joints,
                 &mut self.ccd,
-                &(),
+                &OneSidedPads(&self.pads),
                 &(),
             );
             self.time += h;
@@ -666,6 +838,32 @@ impl RobotPlant {
             Vector3::new(v[0], v[1], v[2]),
             Vector3::new(v[3], v[4], v[5]),
         ))
+    }
+
+    /// Whether object contact frame `i` (in [`PlantConfig::object_contact_frames`] order)
+    /// touches an object after the last step: its ball has an active contact. A frame that is
+    /// also a ground contact frame has no ball and reads false.
+    pub fn object_contact(&self, i: usize) -> bool {
+        let Some(Some(ball)) = self.object_contact_balls.get(i) else {
+            return false;
+        };
+        // Solver contacts, not `has_any_active_contact`: that is set before the contact
+        // hooks, which may have dropped them (a pad touched from behind).
+        self.narrow_phase.contact_pairs_with(*ball).any(|pair| {
+            pair.manifolds
+                .iter()
+                .any(|m| !m.data.solver_contacts.is_empty())
+        })
+    }
+
+    /// Enables the contact pads of the affordances `active` names (catalog names, as a plan's
+    /// `object_contacts`) and disables every other pad.
+    pub fn set_contact_surfaces(&mut self, active: &[&str]) {
+        for set in &mut self.pads {
+            for (name, on) in set.names.iter().zip(set.enabled.iter_mut()) {
+                *on = active.contains(&name.as_str());
+            }
+        }
     }
 
     /// Records the warm-start impulses the next engine step will start its contacts from.

@@ -11,9 +11,12 @@
 //! ([`TrackOptions::objects`], built from the compiled task by
 //! [`crate::task_objects::task_objects`], with [`TrackOptions::mismatch`] applied); without
 //! them it is refused ([`TrackError::Objects`]). An end effector in an object contact tracks
-//! the plan's motion and, as a known force on the robot ([`WholeBodyController::set_external_forces`]),
-//! the plan's contact force, so the arm exerts it; the object moves only by what the plant's
-//! contacts transmit. Object coordinates and their references are logged per sample.
+//! the plan's motion and, once its contact ball touches the object, the plan's contact force
+//! as a known force on the robot ([`WholeBodyController::set_external_forces`]), so the arm
+//! exerts it; the object moves only by what the plant's contacts transmit. The objects'
+//! contact pads touch only while the plan is in contact with their affordance
+//! ([`RobotPlant::set_contact_surfaces`]). Object coordinates and their references are logged
+//! per sample.
 //! With [`TrackOptions::mpc`] set, the centroidal MPC ([`crate::mpc`]) runs every
 //! `rate / mpc_rate` controller steps (synchronously in simulated time, so runs are
 //! reproducible) and its forces replace the plan's as the WBC's force references; without it
@@ -384,6 +387,24 @@ pub fn track_cancellable(
             });
         }
     }
+    // Object contacts are made by a ball at the frame, where the plan puts the contact point
+    // (only when objects are simulated).
+    let object_contact_frames = if options.objects.is_empty() {
+        Vec::new()
+    } else {
+        (0..ne)
+            .filter(|&e| plan_ref.touches_objects(e))
+            .map(|e| plan_ref.ee_names[e].clone())
+            .collect()
+    };
+    // End effector → index among the object contact frames.
+    let object_contact_of: Vec<Option<usize>> = (0..ne)
+        .map(|e| {
+            object_contact_frames
+                .iter()
+                .position(|n| *n == plan_ref.ee_names[e])
+        })
+        .collect();
     let q0 = plan_ref.initial_configuration();
     let plant = RobotPlant::new(
         model,
@@ -391,6 +412,7 @@ pub fn track_cancellable(
         PlantConfig {
             dt,
             contact_frames,
+            object_contact_frames,
             ..options.plant.clone()
         },
     )?;
@@ -605,9 +627,23 @@ pub fn track_cancellable(
                 }
             }
         }
+        // The affordances' pads touch while the plan is in contact with them.
+        let active: Vec<&str> = r
+            .contacts
+            .iter()
+            .filter_map(|c| match c {
+                ContactKind::Object(i) => plan.object_contacts.get(*i).map(String::as_str),
+                _ => None,
+            })
+            .collect();
+        sim.plant.set_contact_surfaces(&active);
         if options.object_force_feedforward {
-            sim.controller
-                .set_external_forces(&object_contact_forces(&r, &plan_ref));
+            sim.controller.set_external_forces(&object_contact_forces(
+                &r,
+                &plan_ref,
+                &object_contact_of,
+                &sim.plant,
+            ));
         }
         if let Err(e) = sim.step(&wref) {
             failure = Some(format!("controller failed at t = {t:.3} s: {e}"));
@@ -736,15 +772,24 @@ fn add_objects(
 }
 
 /// The plan's forces on the robot at end effectors in object contacts (known external forces
-/// for the controller).
+/// for the controller), for those whose contact the plant has made: fed forward before the
+/// end effector touches, the planned force drives the arm through the air (on the valve the
+/// gripper ran 5 cm past the spoke before it reached it); until then it is position-tracked
+/// onto the contact point. An end effector without an object contact ball (also a ground
+/// contact frame) gets the force whenever the plan is in contact.
 fn object_contact_forces(
     r: &ReferencePoint,
     plan_ref: &PlanReference,
+    object_contact_of: &[Option<usize>],
+    plant: &RobotPlant,
 ) -> Vec<(usize, Vector3<f64>)> {
     r.contacts
         .iter()
         .enumerate()
-        .filter(|(_, c)| matches!(c, ContactKind::Object(_)))
+        .filter(|(e, c)| {
+            matches!(c, ContactKind::Object(_))
+                && object_contact_of[*e].is_none_or(|i| plant.object_contact(i))
+        })
         .map(|(e, _)| (plan_ref.ee_frames[e], r.ee_forces[e]))
         .collect()
 }

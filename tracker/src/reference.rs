@@ -250,6 +250,13 @@ impl PlanReference {
         self.contacts.iter().any(|c| c[e] == ContactKind::Ground)
     }
 
+    /// Whether end effector `e` is ever in an object contact.
+    pub fn touches_objects(&self, e: usize) -> bool {
+        self.contacts
+            .iter()
+            .any(|c| matches!(c[e], ContactKind::Object(_)))
+    }
+
     /// The interval index `k` with `t_k ≤ t < t_{k+1}` (clamped to the plan).
     fn interval(&self, t: f64) -> usize {
         let n = self.times.len();
@@ -266,7 +273,11 @@ impl PlanReference {
         (self.values[b][i] - self.values[a][i]) / (self.times[b] - self.times[a])
     }
 
-    /// The reference at time `t` (held at the ends outside the plan, with zero rates).
+    /// The reference at time `t` (held at the ends outside the plan, with zero rates and zero
+    /// centroidal momentum: a held pose is at rest. The plan's own final momentum need not be
+    /// zero — the walk plan ends moving at 0.42 m/s — and held as a reference it had the MPC
+    /// push the robot on through the hold while the WBC held the base: the walk ended 22 mm
+    /// from its final pose with the MPC, 0.1 mm without).
     pub fn at(&self, t: f64) -> ReferencePoint {
         let k = self.interval(t);
         let (t0, t1) = (self.times[k], self.times[k + 1]);
@@ -347,8 +358,16 @@ impl PlanReference {
             contacts: self.contacts[label].clone(),
             object_positions: val[object..].to_vec(),
             com: v3(&val, com),
-            linear_momentum: v3(&val, com + 3),
-            angular_momentum: v3(&val, com + 6),
+            linear_momentum: if outside {
+                Vector3::zeros()
+            } else {
+                v3(&val, com + 3)
+            },
+            angular_momentum: if outside {
+                Vector3::zeros()
+            } else {
+                v3(&val, com + 6)
+            },
         }
     }
 

@@ -11,11 +11,21 @@
 //! body that slides and yaws on the ground. Shapes the engine cannot represent (meshes) are
 //! left out; an object with no shape left, or on a prismatic joint (not simulated yet), is
 //! refused with a clear error.
+//!
+//! Contact surfaces: a task's nonprehensile affordance is a surface the planner pushes on
+//! (a point with its outward normal, or a rectangle), which the object's shapes need not
+//! contain — the valve's spoke is an affordance 1.5 cm in front of a plain wheel. Each becomes
+//! a thin pad on the object ([`ContactSurface`]) whose face lies the plant's object contact
+//! radius inside the affordance, so the robot's contact ball, centred at the end-effector
+//! frame ([`crate::plant::PlantConfig::object_contact_frames`]), touches it where the plan
+//! puts the frame.
 
 use crate::objects::{HingedDoorSpec, ObjectId, ObjectMismatch};
 use crate::plant::{PlantError, RobotPlant};
-use locoman_compiler::ir::{GeometryIr, IrData, ObjectIr, ObjectKindIr, ShapeIr};
-use locoman_model::nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use locoman_compiler::ir::{AffordanceKindIr, GeometryIr, IrData, ObjectIr, ObjectKindIr, ShapeIr};
+use locoman_model::nalgebra::{
+    Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
+};
 use rapier3d_f64::prelude::*;
 
 /// How a task object moves in the plant.
@@ -34,6 +44,25 @@ pub enum TaskObjectKind {
     Planar { ground_friction: f64 },
 }
 
+/// A nonprehensile affordance as a contact surface, in the body frame (revolute: the hinge
+/// frame): a rectangle centred at `centre` with outward unit `normal`, unit `first_side`
+/// (orthogonal to it) and half extents along the first and second side.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactSurface {
+    /// The affordance's catalog name (a plan's `object_contacts` entry).
+    pub affordance: String,
+    pub centre: Vector3<f64>,
+    pub normal: Vector3<f64>,
+    pub first_side: Vector3<f64>,
+    pub half_extents: [f64; 2],
+}
+
+/// Half extent of the pad of a point affordance along each side, m: room for the contact to
+/// roll a few cm on it as the object turns under a tracked end effector.
+const POINT_PAD_HALF_EXTENT: f64 = 0.05;
+/// Thickness of a contact pad behind its face, m.
+const PAD_DEPTH: f64 = 0.02;
+
 /// One task object ready for the plant.
 #[derive(Debug, Clone)]
 pub struct TaskObject {
@@ -48,6 +77,8 @@ pub struct TaskObject {
     pub com: Vector3<f64>,
     /// Friction of the object's surfaces against the robot (mean of its affordances').
     pub surface_friction: f64,
+    /// The nonprehensile affordances, as pads added to the shapes in the plant.
+    pub contact_surfaces: Vec<ContactSurface>,
 }
 
 /// A task object in a plant: the plant's index of its body.
@@ -106,7 +137,54 @@ fn shape(s: &ShapeIr) -> Option<(Isometry3<f64>, SharedShape)> {
     }
 }
 
+/// The object's nonprehensile affordances as contact surfaces, in its IR body frame.
+fn contact_surfaces(o: &ObjectIr) -> Vec<ContactSurface> {
+    o.affordances
+        .iter()
+        .filter_map(|a| {
+            let (centre, normal, first_side, half_extents) = match &a.kind {
+                AffordanceKindIr::NonprehensilePoint { position, normal } => {
+                    let n = Vector3::from(*normal).try_normalize(1e-9)?;
+                    // Any side orthogonal to the normal: a point's pad is square.
+                    let helper = if n.x.abs() < 0.9 {
+                        Vector3::x()
+                    } else {
+                        Vector3::y()
+                    };
+                    let side = n.cross(&helper).normalize();
+                    (
+                        Vector3::from(*position),
+                        n,
+                        side,
+                        [POINT_PAD_HALF_EXTENT; 2],
+                    )
+                }
+                AffordanceKindIr::NonprehensileSurface {
+                    centre,
+                    normal,
+                    first_side,
+                    half_extents,
+                } => {
+                    let n = Vector3::from(*normal).try_normalize(1e-9)?;
+                    let side = Vector3::from(*first_side);
+                    let side = (side - n * n.dot(&side)).try_normalize(1e-9)?;
+                    (Vector3::from(*centre), n, side, *half_extents)
+                }
+                AffordanceKindIr::PrehensilePoint { .. } => return None,
+            };
+            Some(ContactSurface {
+                affordance: a.catalog_name.clone(),
+                centre,
+                normal,
+                first_side,
+                half_extents,
+            })
+        })
+        .collect()
+}
+
 fn task_object(o: &ObjectIr) -> Result<TaskObject, TaskObjectError> {
+    let mut contact_surfaces = contact_surfaces(o);
     let mut shapes: Vec<_> = o.shapes.iter().filter_map(shape).collect();
     if shapes.is_empty() {
         return Err(TaskObjectError::NoShape(o.name.clone()));
@@ -135,6 +213,11 @@ fn task_object(o: &ObjectIr) -> Result<TaskObject, TaskObjectError> {
             let to_hinge = Isometry3::from_parts(Translation3::identity(), rot.inverse());
             for (pose, _) in &mut shapes {
                 *pose = to_hinge * *pose;
+            }
+            for c in &mut contact_surfaces {
+                c.centre = rot.inverse() * c.centre;
+                c.normal = rot.inverse() * c.normal;
+                c.first_side = rot.inverse() * c.first_side;
             }
             let hinge = Isometry3::from_parts(Translation3::from(Vector3::from(*anchor)), rot);
             (
@@ -165,6 +248,7 @@ fn task_object(o: &ObjectIr) -> Result<TaskObject, TaskObjectError> {
         inertia: o.inertia,
         com,
         surface_friction,
+        contact_surfaces,
     })
 }
 
@@ -245,7 +329,23 @@ impl RobotPlant {
                 object.name, object.mass, object.inertia
             )));
         }
-        let collider = ColliderBuilder::compound(object.shapes.clone())
+        let mut shapes = object.shapes.clone();
+        let first_pad = shapes.len() as u32;
+        let r = self.config().object_contact_radius;
+        for c in &object.contact_surfaces {
+            // The pad's face r inside the affordance, its body behind the face.
+            let second = c.normal.cross(&c.first_side);
+            let axes = Matrix3::from_columns(&[c.first_side, second, c.normal]);
+            let rotation =
+                UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(axes));
+            let centre = c.centre - c.normal * (r + PAD_DEPTH / 2.0);
+            shapes.push((
+                Isometry3::from_parts(Translation3::from(centre), rotation),
+                SharedShape::cuboid(c.half_extents[0], c.half_extents[1], PAD_DEPTH / 2.0),
+            ));
+        }
+        let collider = ColliderBuilder::compound(shapes)
+            .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
             .mass_properties(object.mass_properties())
             .friction(object.surface_friction);
         match object.kind {
@@ -275,13 +375,39 @@ impl RobotPlant {
                         object.name
                     )));
                 }
-                Ok(TaskObjectId::Revolute(
-                    self.add_revolute(spec, collider, 0.0)?,
-                ))
+                let id = self.add_revolute(spec, collider, 0.0)?;
+                let body = self.revolute_body(id);
+                self.register_pads(body, first_pad, object);
+                Ok(TaskObjectId::Revolute(id))
             }
-            TaskObjectKind::Planar { ground_friction } => Ok(TaskObjectId::Planar(
-                self.add_planar_body(collider, initial, ground_friction)?,
-            )),
+            TaskObjectKind::Planar { ground_friction } => {
+                let id = self.add_planar_body(collider, initial, ground_friction)?;
+                let body = self.boxes[id.0];
+                self.register_pads(body, first_pad, object);
+                Ok(TaskObjectId::Planar(id))
+            }
+        }
+    }
+
+    /// Makes the object's pads one-sided (the plant's contact hook).
+    fn register_pads(&mut self, body: RigidBodyHandle, first_pad: u32, object: &TaskObject) {
+        if object.contact_surfaces.is_empty() {
+            return;
+        }
+        if let Some(&collider) = self.bodies[body].colliders().first() {
+            let names: Vec<String> = object
+                .contact_surfaces
+                .iter()
+                .map(|c| c.affordance.clone())
+                .collect();
+            // Enabled until told otherwise (a plant used without playback).
+            let enabled = vec![true; names.len()];
+            self.pads.push(crate::plant::PadSet {
+                collider,
+                first: first_pad,
+                names,
+                enabled,
+            });
         }
     }
 

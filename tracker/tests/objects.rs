@@ -297,6 +297,31 @@ fn valve_spins_down_as_friction_and_damping_say() {
         (w_visc - expected).abs() < 0.02 * expected,
         "{w_visc} vs {expected}"
     );
+    // The viscous valve's angle is continuous: ∫ω dt = ω₀ I/c (1 − e^(−ct/I)) = 3.93 rad
+    // after 1 s, past π, read as such rather than wrapped to (−π, π].
+    let (a_visc, _) = p.door_angle(viscous);
+    let turned = 5.0 * 0.04 / 0.02 * (1.0 - (-0.02f64 / 0.04).exp());
+    eprintln!(
+        "viscous valve turned {:.4} rad (theory {turned:.4})",
+        a_visc - 0.2
+    );
+    assert!(
+        ((a_visc - 0.2) - turned).abs() < 0.02 * turned,
+        "{} rad vs {turned}",
+        a_visc - 0.2
+    );
+    // Started beyond a turn, a valve reads its angle beyond a turn.
+    let wound = p
+        .add_valve(ValveSpec {
+            axis: Isometry3::translation(0.0, -1.0, 0.0) * axis,
+            initial_angle: 7.0,
+            initial_rate: 0.0,
+            ..valve(0.0, 0.0)
+        })
+        .unwrap();
+    assert!((p.door_angle(wound).0 - 7.0).abs() < 1e-9);
+    p.step();
+    assert!((p.door_angle(wound).0 - 7.0).abs() < 1e-6);
     let mut bad = valve(0.0, 0.5);
     bad.radius = -1.0;
     assert!(p.add_valve(bad).is_err());

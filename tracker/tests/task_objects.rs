@@ -141,3 +141,47 @@ fn what_the_plant_cannot_simulate_is_a_clear_error() {
     assert_eq!(e, TaskObjectError::NoShape("door".into()));
     assert!(e.to_string().contains("door"));
 }
+
+/// The valve's spoke affordance (a nonprehensile point 1.5 cm in front of the plain wheel,
+/// facing −y) becomes a contact surface in the hinge frame; the prehensile variant's grasp
+/// points do not; the door's front surface keeps its rectangle.
+#[test]
+fn nonprehensile_affordances_become_contact_surfaces() {
+    let valve = task_objects(example("valve.loco", Some("nonprehensile")).data()).unwrap();
+    let TaskObjectKind::Revolute { hinge, .. } = valve[0].kind else {
+        panic!("a valve is revolute")
+    };
+    let surfaces = &valve[0].contact_surfaces;
+    assert_eq!(surfaces.len(), 1);
+    let spoke = &surfaces[0];
+    assert_eq!(spoke.affordance, "spoke");
+    // Back in world axes (about the anchor): where the task puts it.
+    let centre = hinge.rotation * spoke.centre;
+    assert!(
+        (centre - Vector3::new(-0.03, 0.0, 0.12)).norm() < 1e-12,
+        "{centre}"
+    );
+    let normal = hinge.rotation * spoke.normal;
+    assert!(
+        (normal - Vector3::new(0.0, -1.0, 0.0)).norm() < 1e-12,
+        "{normal}"
+    );
+    assert!(spoke.first_side.dot(&spoke.normal).abs() < 1e-12);
+    assert!(
+        task_objects(example("valve.loco", Some("prehensile_low")).data()).unwrap()[0]
+            .contact_surfaces
+            .is_empty()
+    );
+    let door = task_objects(example("door.loco", Some("push_no_recoil")).data()).unwrap();
+    assert!(
+        door[0]
+            .contact_surfaces
+            .iter()
+            .any(|c| c.affordance == "front")
+    );
+    // The plant takes them (pads on the object's collider).
+    let mut p = plant();
+    let id = p.add_task_object(&valve[0], &[0.0]).unwrap();
+    p.step();
+    assert!(p.task_object_coordinates(id)[0].abs() < 1e-6);
+}

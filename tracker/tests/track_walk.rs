@@ -234,4 +234,12 @@ fn walk_plan_is_tracked_with_the_mpc_layer() {
     report("walk with MPC", &log);
     check_figures(&log);
     assert_eq!(log.mpc_solves, (log.duration * 100.0).round() as usize);
+    // The hold after the plan is at rest for the MPC too: the walk plan ends moving, and
+    // while the held reference kept its final momentum the MPC pushed the robot on, 22 mm
+    // past the final pose (measured 2.0 mm since; 0.1 mm without the MPC).
+    assert!(
+        log.errors.final_base_error < 0.01,
+        "final base error {}",
+        log.errors.final_base_error
+    );
 }
