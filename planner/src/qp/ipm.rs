@@ -10,10 +10,12 @@
 //! equalities exact and keeps the dual residual accurate when the barrier weights `λ/s` are
 //! huge. Predictor steps and early iterations skip refinement (inexact Newton).
 //!
-//! Performance: products with the constraint maps run over their nonzero columns only, the
-//! stage matrices are assembled in the Riccati factor's own storage, and the per-stage vector
-//! passes are compiled for AVX2 when the CPU has it ([`simd`](super::simd); bit-identical to
-//! the baseline build).
+//! Performance: products with the constraint maps run over their nonzero columns only, those
+//! with the dynamics over the nonzeros of `[B A]` ([`riccati`](super::riccati)'s pattern) and
+//! those with a diagonal cost Hessian (the segment OCP's) over its diagonal; each stage matrix
+//! is assembled in the Riccati factor's own storage just before the factorisation reaches it
+//! (so it is still in cache), and the per-stage vector passes are compiled for AVX2 when the
+//! CPU has it ([`simd`](super::simd)).
 //!
 //! Starting point (CVXOPT's): the solution of the QP with the slacks penalised quadratically,
 //! shifted into the cone interior. Termination: relative primal/dual residuals and gap
@@ -54,6 +56,10 @@ struct Ws {
     nu: usize,
     // Problem data in z = [x; u] form.
     h: DMatrix<f64>,
+    /// The diagonal of `h`, and whether `h` is diagonal (the Gauss–Newton cost Hessians of
+    /// the segment OCP are): products with `h` then read `nz` numbers instead of `nz²`.
+    h_diag: DVector<f64>,
+    h_is_diag: bool,
     g: DVector<f64>,
     gmat: DMatrix<f64>,
     ceq: DMatrix<f64>,
@@ -264,6 +270,8 @@ impl IpmSolver {
                 nx,
                 nu,
                 h: DMatrix::zeros(nz, nz),
+                h_diag: v(nz),
+                h_is_diag: false,
                 g: v(nz),
                 gmat: DMatrix::zeros(ni, nz),
                 ceq: DMatrix::zeros(ne, nz),
@@ -395,6 +403,11 @@ impl IpmSolver {
             w.h.view_mut((nx, 0), (nu, nx)).copy_from(&st.s);
             w.h.view_mut((0, nx), (nx, nu)).copy_from(&st.s.transpose());
             w.h.view_mut((nx, nx), (nu, nu)).copy_from(&st.r);
+            w.h_diag.copy_from(&w.h.diagonal());
+            w.h_is_diag =
+                w.h.column_iter()
+                    .enumerate()
+                    .all(|(j, c)| c.iter().enumerate().all(|(i, v)| i == j || *v == 0.0));
             w.g.rows_mut(0, nx).copy_from(&st.qv);
             w.g.rows_mut(nx, nu).copy_from(&st.rv);
             w.gmat.columns_mut(0, nx).copy_from(&st.ineq.gx);
@@ -455,7 +468,7 @@ impl IpmSolver {
             let (nx, nu) = (w.nx, w.nu);
             // Cost gradient and objective.
             w.grad.copy_from(&w.g);
-            w.grad.gemv(1.0, &w.h, &w.z, 1.0);
+            hess_gemv(&w.h, &w.h_diag, w.h_is_diag, 1.0, &w.z, 1.0, &mut w.grad);
             r.objective += 0.5 * (w.grad.dot(&w.z) + w.g.dot(&w.z));
             let mut hz_norm = 0.0_f64;
             for i in 0..nx + nu {
@@ -490,12 +503,15 @@ impl IpmSolver {
             }
             if let Some(next) = tail.first() {
                 let d = qp.stages[k].dynamics.as_ref().expect("validated");
-                w.rd.rows_mut(0, nx).gemv_tr(1.0, &d.a, &next.pi, 1.0);
-                w.rd.rows_mut(nx, nu).gemv_tr(1.0, &d.b, &next.pi, 1.0);
+                let ab = self.riccati.pattern(k);
+                let (rx, ru) = w.rd.as_mut_slice().split_at_mut(nx);
+                ab.gemv_tr(nu, 1.0, next.pi.as_slice(), rx);
+                ab.gemv_tr(0, 1.0, next.pi.as_slice(), ru);
                 let nx1 = next.nx;
                 w.rdyn.copy_from(&d.c);
-                w.rdyn.gemv(1.0, &d.a, &w.z.rows(0, nx), 1.0);
-                w.rdyn.gemv(1.0, &d.b, &w.z.rows(nx, nu), 1.0);
+                let (zx, zu) = w.z.as_slice().split_at(nx);
+                ab.gemv(nu, 1.0, zx, w.rdyn.as_mut_slice());
+                ab.gemv(0, 1.0, zu, w.rdyn.as_mut_slice());
                 w.rdyn -= &next.z.rows(0, nx1);
                 farkas_value += next.pi.dot(&w.rdyn);
                 dual_norm = dual_norm.max(next.pi.amax());
@@ -540,59 +556,6 @@ impl IpmSolver {
             r.farkas_value = farkas_value / dual_norm;
         }
         r
-    }
-
-    /// Stage matrices `H + CᵀC/δ + Tᵀ(WᵀW)⁻¹T` (with `identity`, W = I), written straight
-    /// into the Riccati factor's storage.
-    fn assemble(&mut self, identity: bool) {
-        super::simd::wide(|| self.assemble_body(identity))
-    }
-
-    /// Body of [`Self::assemble`], inlined into its AVX2 copy.
-    #[inline(always)]
-    fn assemble_body(&mut self, identity: bool) {
-        for (k, w) in self.ws.iter_mut().enumerate() {
-            let lay = &self.layout.stages[k];
-            let mut hw = self.riccati.hessian(k);
-            hw.set(&self.hpen[k]);
-            let nb = lay.box_rows.len();
-            for (i, b) in lay.box_rows.iter().enumerate() {
-                let wt = if identity { 1.0 } else { w.lo[i] / w.so[i] };
-                hw.add_sym(b.col, b.col, wt);
-            }
-            if !lay.lin_rows.is_empty() {
-                w.coef.fill(0.0);
-                for (i, l) in lay.lin_rows.iter().enumerate() {
-                    let j = nb + i;
-                    w.coef[l.row] += if identity { 1.0 } else { w.lo[j] / w.so[j] };
-                }
-                for r in 0..w.gmat.nrows() {
-                    let sq = w.coef[r].sqrt();
-                    for &c in &w.g_cols {
-                        w.gsc[(r, c)] = sq * w.gmat[(r, c)];
-                    }
-                }
-                add_gram(&mut hw, &w.gsc, &w.g_cols);
-            }
-            if w.tc.nrows() > 0 {
-                if identity {
-                    w.tsc.copy_from(&w.tc);
-                } else {
-                    for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
-                        let m = lay.cone_offsets[j + 1] - o;
-                        let beta = w.beta[j];
-                        let vj = &w.v.as_slice()[o..o + m];
-                        let nr = w.tc.nrows();
-                        let (tcs, tss) = (w.tc.as_slice(), w.tsc.as_mut_slice());
-                        for &c in &w.tc_cols {
-                            let r = c * nr + o..c * nr + o + m;
-                            cones::apply_winv(beta, vj, &tcs[r.clone()], &mut tss[r]);
-                        }
-                    }
-                }
-                add_gram(&mut hw, &w.tsc, &w.tc_cols);
-            }
-        }
     }
 
     /// NT scaling of the current iterate; false if a cone point left the interior.
@@ -658,7 +621,7 @@ impl IpmSolver {
     /// `err = rhs − K dir` for the exact reduced system of the starting point (`W = I`, so
     /// the stage matrix is `H + TᵀT`, applied factor by factor: the factored matrix
     /// also holds the penalty); returns `‖err‖∞`.
-    fn kkt_residual(&mut self, qp: &OcpQp) -> f64 {
+    fn kkt_residual(&mut self) -> f64 {
         let n = self.n_stages();
         let (d, b, e) = (&self.dir, &self.rhs, &mut self.err);
         for k in 0..n {
@@ -668,7 +631,7 @@ impl IpmSolver {
             let (nx, nu) = (w.nx, w.nu);
             let e1 = &mut e.z[k];
             e1.copy_from(&b.z[k]);
-            e1.gemv(-1.0, &w.h, &d.z[k], 1.0);
+            hess_gemv(&w.h, &w.h_diag, w.h_is_diag, -1.0, &d.z[k], 1.0, e1);
             // TᵀT Δz, with the correction buffers (unused outside the Newton refinement) as
             // scratch.
             apply_t(&tmaps!(w), &mut w.gz, lay, &d.z[k], &mut w.cso, &mut w.csc);
@@ -681,13 +644,15 @@ impl IpmSolver {
                 ex += &d.p[k];
             }
             if k + 1 < n {
-                let dy = qp.stages[k].dynamics.as_ref().expect("validated");
-                e1.rows_mut(0, nx).gemv_tr(-1.0, &dy.a, &d.p[k + 1], 1.0);
-                e1.rows_mut(nx, nu).gemv_tr(-1.0, &dy.b, &d.p[k + 1], 1.0);
+                let ab = self.riccati.pattern(k);
+                let (ex, eu) = e1.as_mut_slice().split_at_mut(nx);
+                ab.gemv_tr(nu, -1.0, d.p[k + 1].as_slice(), ex);
+                ab.gemv_tr(0, -1.0, d.p[k + 1].as_slice(), eu);
                 let e2 = &mut e.p[k];
                 e2.copy_from(&b.p[k]);
-                e2.gemv(-1.0, &dy.a, &d.z[k].rows(0, nx), 1.0);
-                e2.gemv(-1.0, &dy.b, &d.z[k].rows(nx, nu), 1.0);
+                let (zx, zu) = d.z[k].as_slice().split_at(nx);
+                ab.gemv(nu, -1.0, zx, e2.as_mut_slice());
+                ab.gemv(0, -1.0, zu, e2.as_mut_slice());
                 let nx1 = tail[0].nx;
                 *e2 += &d.z[k + 1].rows(0, nx1);
             }
@@ -706,11 +671,11 @@ impl IpmSolver {
     /// `max(abstol + reltol‖b‖, inexact)`: `inexact` lets early iterations, whose own
     /// residuals are large, skip refinement (an inexact Newton step; the error only feeds
     /// into the next iteration's residuals, which refinement then drives down).
-    fn solve_kkt(&mut self, qp: &OcpQp, inexact: f64) {
+    fn solve_kkt(&mut self, inexact: f64) {
         self.solve_reg(false);
         let bnorm = self.rhs.amax();
         let tol = (self.settings.refine_abstol + self.settings.refine_reltol * bnorm).max(inexact);
-        let mut enorm = self.kkt_residual(qp);
+        let mut enorm = self.kkt_residual();
         let e0 = enorm;
         for _ in 0..self.settings.refine_max_iter {
             if enorm.is_nan() || enorm <= tol {
@@ -725,7 +690,7 @@ impl IpmSolver {
             }
             // Tentatively apply the correction; keep it only if it reduces the residual.
             self.dir.add(&self.cor);
-            let new = self.kkt_residual(qp);
+            let new = self.kkt_residual();
             self.refine_steps += 1;
             if new.is_nan() || new >= enorm {
                 // Undo.
@@ -847,13 +812,13 @@ impl IpmSolver {
 
     /// Residual of the full (unreduced) Newton system at the current direction, written as
     /// the new right-hand side `q` into `err`, `e3*`, `e4*`; returns its ∞-norm.
-    fn full_residual(&mut self, qp: &OcpQp) -> f64 {
-        super::simd::wide(|| self.full_residual_body(qp))
+    fn full_residual(&mut self) -> f64 {
+        super::simd::wide(|| self.full_residual_body())
     }
 
     /// Body of [`Self::full_residual`], inlined into its AVX2 copy.
     #[inline(always)]
-    fn full_residual_body(&mut self, qp: &OcpQp) -> f64 {
+    fn full_residual_body(&mut self) -> f64 {
         let n = self.n_stages();
         let mut norm = 0.0_f64;
         for k in 0..n {
@@ -866,7 +831,7 @@ impl IpmSolver {
             let e1 = &mut self.err.z[k];
             e1.copy_from(&w.rd);
             e1.neg_mut();
-            e1.gemv(-1.0, &w.h, &d.z[k], 1.0);
+            hess_gemv(&w.h, &w.h_diag, w.h_is_diag, -1.0, &d.z[k], 1.0, e1);
             if !d.y[k].is_empty() {
                 e1.gemv_tr(-1.0, &w.ceq, &d.y[k], 1.0);
             }
@@ -876,15 +841,17 @@ impl IpmSolver {
                 ex += &d.p[k];
             }
             if let Some(next) = tail.first() {
-                let dy = qp.stages[k].dynamics.as_ref().expect("validated");
-                e1.rows_mut(0, nx).gemv_tr(-1.0, &dy.a, &d.p[k + 1], 1.0);
-                e1.rows_mut(nx, nu).gemv_tr(-1.0, &dy.b, &d.p[k + 1], 1.0);
+                let ab = self.riccati.pattern(k);
+                let (ex, eu) = e1.as_mut_slice().split_at_mut(nx);
+                ab.gemv_tr(nu, -1.0, d.p[k + 1].as_slice(), ex);
+                ab.gemv_tr(0, -1.0, d.p[k + 1].as_slice(), eu);
                 // (2) dynamics rows.
                 let e2 = &mut self.err.p[k];
                 e2.copy_from(&w.rdyn);
                 e2.neg_mut();
-                e2.gemv(-1.0, &dy.a, &d.z[k].rows(0, nx), 1.0);
-                e2.gemv(-1.0, &dy.b, &d.z[k].rows(nx, nu), 1.0);
+                let (zx, zu) = d.z[k].as_slice().split_at(nx);
+                ab.gemv(nu, -1.0, zx, e2.as_mut_slice());
+                ab.gemv(0, -1.0, zu, e2.as_mut_slice());
                 *e2 += &d.z[k + 1].rows(0, next.nx);
                 norm = norm.max(e2.amax());
             }
@@ -965,7 +932,7 @@ impl IpmSolver {
     /// Solves the Newton system; returns its relative residual after refinement,
     /// `‖residual‖∞ / max(1, ‖rhs‖∞)`, or 0 when the residual was not evaluated (an inexact
     /// step).
-    fn solve_newton(&mut self, qp: &OcpQp, inexact: f64) -> f64 {
+    fn solve_newton(&mut self, inexact: f64) -> f64 {
         self.primary_q();
         let qnorm = self.err.amax().max(
             self.ws
@@ -989,7 +956,7 @@ impl IpmSolver {
         if inexact >= 1e-6 * qnorm {
             return 0.0;
         }
-        let mut enorm = self.full_residual(qp);
+        let mut enorm = self.full_residual();
         for _ in 0..self.settings.refine_max_iter {
             if enorm.is_nan() || enorm <= tol {
                 break;
@@ -999,7 +966,7 @@ impl IpmSolver {
             self.expand(true);
             self.add_correction(1.0);
             self.refine_steps += 1;
-            let new = self.full_residual(qp);
+            let new = self.full_residual();
             if new.is_nan() || new >= enorm {
                 self.add_correction(-1.0);
                 break;
@@ -1063,7 +1030,7 @@ impl IpmSolver {
             let (nx, nu) = (w.nx, w.nu);
             let zs = if k == 0 { nx } else { 0 };
             gd += w.g.rows(zs, nx + nu - zs).dot(&dz.rows(zs, nx + nu - zs));
-            w.tmp_z.gemv(1.0, &w.h, dz, 0.0);
+            hess_gemv(&w.h, &w.h_diag, w.h_is_diag, 1.0, dz, 0.0, &mut w.tmp_z);
             hd = hd.max(w.tmp_z.rows(zs, nx + nu - zs).amax());
             if let Some(next) = tail.first() {
                 let d = qp.stages[k].dynamics.as_ref().expect("validated");
@@ -1135,7 +1102,7 @@ impl IpmSolver {
             self.rhs.y[k].copy_from(&w.req);
             self.rhs.y[k].neg_mut();
         }
-        self.solve_kkt(qp, 0.0);
+        self.solve_kkt(0.0);
         for (k, w) in self.ws.iter_mut().enumerate() {
             w.z += &self.dir.z[k];
             w.pi.copy_from(&self.dir.p[k]);
@@ -1197,8 +1164,7 @@ impl IpmSolver {
     /// regularisation); the boost that worked.
     fn factor_from(&mut self, identity: bool, mut boost: f64) -> Option<f64> {
         while boost <= FACTOR_REG_GROWTH.powi(FACTOR_RETRIES as i32) {
-            self.assemble(identity);
-            if self.factor(boost) {
+            if self.factor(identity, boost) {
                 return Some(boost);
             }
             boost *= FACTOR_REG_GROWTH;
@@ -1216,13 +1182,20 @@ impl IpmSolver {
             })
     }
 
-    fn factor(&mut self, boost: f64) -> bool {
+    /// Assemble (see [`assemble_stage`]) and factor the stage matrices.
+    fn factor(&mut self, identity: bool, boost: f64) -> bool {
         let reg = Regularization {
             static_reg: self.settings.static_reg * boost,
             dyn_eps: self.settings.dyn_reg_eps,
             dyn_delta: self.settings.dyn_reg_delta,
         };
-        let rep = self.riccati.factor(reg);
+        let (ws, layout, hpen) = (&mut self.ws, &self.layout, &self.hpen);
+        let ric = &mut self.riccati;
+        let rep = super::simd::wide(|| {
+            ric.factor(reg, |k, hw| {
+                assemble_stage(&mut ws[k], &layout.stages[k], &hpen[k], identity, hw)
+            })
+        });
         self.reg_pivots += rep.regularized_pivots;
         !rep.non_finite
     }
@@ -1362,7 +1335,7 @@ impl IpmSolver {
                 // Newton-system accuracy needed: well below the current residuals.
                 let inexact = 1e-3 * r.primal.min(r.dual).min(r.gap);
                 // The predictor only sets the centring and the second-order term: no refinement.
-                let _ = self.solve_newton(qp, f64::INFINITY);
+                let _ = self.solve_newton(f64::INFINITY);
                 let alpha_aff = self.max_step(1.0);
                 let mu = if degree > 0.0 { r.gap / degree } else { 0.0 };
                 let sigma = (1.0 - alpha_aff).clamp(0.0, 1.0).powi(3);
@@ -1408,7 +1381,7 @@ impl IpmSolver {
                         );
                     }
                 }
-                newton_residual = self.solve_newton(qp, inexact);
+                newton_residual = self.solve_newton(inexact);
                 if self.direction_finite() {
                     ok = true;
                     break;
@@ -1498,6 +1471,58 @@ impl IpmSolver {
     }
 }
 
+/// Stage matrix `k`: `H + CᵀC/δ + Tᵀ(WᵀW)⁻¹T` (with `identity`, W = I), written straight
+/// into the Riccati factor's storage. Called by the factorisation just before it factors the
+/// stage ([`IpmSolver`]'s `factor`), so the stage's storage is still in cache when the factor
+/// reads it.
+#[inline(always)]
+fn assemble_stage(
+    w: &mut Ws,
+    lay: &super::layout::StageLayout,
+    hpen: &DMatrix<f64>,
+    identity: bool,
+    hw: &mut StageHessian,
+) {
+    hw.set(hpen);
+    let nb = lay.box_rows.len();
+    for (i, b) in lay.box_rows.iter().enumerate() {
+        let wt = if identity { 1.0 } else { w.lo[i] / w.so[i] };
+        hw.add_sym(b.col, b.col, wt);
+    }
+    if !lay.lin_rows.is_empty() {
+        w.coef.fill(0.0);
+        for (i, l) in lay.lin_rows.iter().enumerate() {
+            let j = nb + i;
+            w.coef[l.row] += if identity { 1.0 } else { w.lo[j] / w.so[j] };
+        }
+        for r in 0..w.gmat.nrows() {
+            let sq = w.coef[r].sqrt();
+            for &c in &w.g_cols {
+                w.gsc[(r, c)] = sq * w.gmat[(r, c)];
+            }
+        }
+        add_gram(hw, &w.gsc, &w.g_cols);
+    }
+    if w.tc.nrows() > 0 {
+        if identity {
+            w.tsc.copy_from(&w.tc);
+        } else {
+            for (j, &o) in lay.cone_offsets[..lay.cones.len()].iter().enumerate() {
+                let m = lay.cone_offsets[j + 1] - o;
+                let beta = w.beta[j];
+                let vj = &w.v.as_slice()[o..o + m];
+                let nr = w.tc.nrows();
+                let (tcs, tss) = (w.tc.as_slice(), w.tsc.as_mut_slice());
+                for &c in &w.tc_cols {
+                    let r = c * nr + o..c * nr + o + m;
+                    cones::apply_winv(beta, vj, &tcs[r.clone()], &mut tss[r]);
+                }
+            }
+        }
+        add_gram(hw, &w.tsc, &w.tc_cols);
+    }
+}
+
 /// The sparse-by-columns constraint maps of one stage: `gmat` (inequality rows) and `tc`
 /// (stacked cone maps) with the columns where each has a nonzero. Products with `T` and `Tᵀ`
 /// run over those columns only (a friction cone touches 3 of the ~70 stage entries).
@@ -1521,6 +1546,32 @@ macro_rules! tmaps {
     };
 }
 use tmaps;
+
+/// `y ← alpha · h x + beta · y`, over the diagonal only when `h` is diagonal (`is_diag`,
+/// with `diag` its diagonal): the segment OCP's Gauss–Newton cost Hessians are, and the dense
+/// product would read `nz²` entries for `nz` nonzeros.
+#[inline(always)]
+fn hess_gemv(
+    h: &DMatrix<f64>,
+    diag: &DVector<f64>,
+    is_diag: bool,
+    alpha: f64,
+    x: &DVector<f64>,
+    beta: f64,
+    y: &mut DVector<f64>,
+) {
+    if !is_diag {
+        y.gemv(alpha, h, x, beta);
+    } else if beta == 0.0 {
+        for ((yi, d), xi) in y.iter_mut().zip(diag.iter()).zip(x.iter()) {
+            *yi = alpha * d * xi;
+        }
+    } else {
+        for ((yi, d), xi) in y.iter_mut().zip(diag.iter()).zip(x.iter()) {
+            *yi = alpha * d * xi + beta * *yi;
+        }
+    }
+}
 
 /// `out = m z` for `m` zero outside the columns `cols`.
 fn gemv_cols(m: &DMatrix<f64>, cols: &[usize], z: &DVector<f64>, out: &mut DVector<f64>) {
@@ -1631,6 +1682,49 @@ fn add_gram(hw: &mut StageHessian, m: &DMatrix<f64>, cols: &[usize]) {
             let colb = &ms[cb * nr..(cb + 1) * nr];
             let v: f64 = col_a.iter().zip(colb).map(|(x, y)| x * y).sum();
             hw.add_sym(ca, cb, v);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn diagonal_hessian_products_match_the_dense_product() {
+        for n in [11, 0, 1] {
+            let d = DVector::from_fn(n, |i, _| {
+                (i as f64 * 1.7).sin() * 10f64.powi(i as i32 % 7 - 3)
+            });
+            let h = DMatrix::from_diagonal(&d);
+            let x = DVector::from_fn(n, |i, _| (i as f64 * 0.3).cos() * 1e3 - 2.0);
+            for (alpha, beta) in [(1.0, 1.0), (-1.0, 1.0), (1.0, 0.0), (0.5, -1.0)] {
+                let y0 = DVector::from_fn(n, |i, _| i as f64 / 3.0 - 1.0);
+                let mut want = y0.clone();
+                want.gemv(alpha, &h, &x, beta);
+                let mut got = y0.clone();
+                hess_gemv(&h, &d, true, alpha, &x, beta, &mut got);
+                for i in 0..n {
+                    let scale = (alpha * d[i] * x[i]).abs() + (beta * y0[i]).abs();
+                    assert!(
+                        (got[i] - want[i]).abs() <= 1e-15 * scale,
+                        "alpha {alpha}, beta {beta}, entry {i}: {} vs {}",
+                        got[i],
+                        want[i]
+                    );
+                }
+                // Not diagonal: the dense product.
+                let mut full = h.clone();
+                if n > 1 {
+                    full[(0, n - 1)] = 2.5;
+                    full[(n - 1, 0)] = 2.5;
+                }
+                let mut want = y0.clone();
+                want.gemv(alpha, &full, &x, beta);
+                let mut got = y0.clone();
+                hess_gemv(&full, &full.diagonal(), false, alpha, &x, beta, &mut got);
+                assert_eq!(got, want);
+            }
         }
     }
 }

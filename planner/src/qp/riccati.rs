@@ -8,17 +8,26 @@
 //! `Y_kᵀ = Ŝ_kᵀ L_k⁻ᵀ`; the solve runs the vector recursion and the forward rollout, and
 //! returns the costates `Δπ_{k+1} = P_{k+1} Δx_{k+1} + p_{k+1}`.
 //!
-//! Layout, chosen so that each step is three GEMMs and one fused panel Cholesky: the
-//! dynamics are stored as `[B A]` (`ba`, copied by [`Riccati::load`]), so `P[B A]` is one
+//! Layout, chosen so that each step is three matrix products and one fused panel Cholesky:
+//! the dynamics are stored as `[B A]` (`ba`, copied by [`Riccati::load`]), so `P[B A]` is one
 //! product and `[B A]ᵀ (P B)` updates `R̂` and `Ŝᵀ` together; `R̂` and `Ŝᵀ` are stacked into
 //! the panel `hu = [R̂; Ŝᵀ]` (`(nu+nx) × nu`), whose in-place panel Cholesky yields
 //! `[L; Yᵀ]`.
 //!
-//! Cost: `O(Σ_k (nx+nu)³)`; storage per stage is fixed at construction.
-//! Invariant: between [`Riccati::hessian`] and `factor`, `hq`/`hu` hold `Q̂_k` and
-//! `[R̂_k; Ŝ_kᵀ]` of the stage matrix; after `factor`, `P_k` (k ≥ 1) and `[L_k; Y_kᵀ]`.
+//! Sparsity: the segment OCP's `[B A]` is about a quarter nonzeros (identity rows of the
+//! integrators, a few dense rows of the centroidal dynamics), so `load` also records its
+//! nonzeros by column ([`BaPattern`]). When it is mostly zeros the three products run over
+//! those only ([`sparse_products`]), and the solve's and the IPM's products with `A` and `B`
+//! always do (sparse matrix–vector products). `Y Yᵀ` and the Cholesky updates stay dense
+//! GEMMs.
+//!
+//! Cost: `O(Σ_k (nx+nu)³)`; storage per stage is fixed at construction, the products' scratch
+//! is shared by all stages.
+//! Invariant: the stage matrix is written by [`Riccati::factor`]'s `fill` just before the
+//! stage is factored (`hq`/`hu` then hold `Q̂_k` and `[R̂_k; Ŝ_kᵀ]`); after `factor`, `P_k`
+//! (k ≥ 1) and `[L_k; Y_kᵀ]`.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DMatrixViewMut, DVector};
 
 use super::dense::{self, Op};
 use super::problem::OcpQp;
@@ -32,8 +41,9 @@ pub(crate) struct RiccatiStage {
     hu: DMatrix<f64>,
     /// `[B A]` of the dynamics out of this stage.
     ba: DMatrix<f64>,
-    /// `P_{k+1} [B A]`.
-    pba: DMatrix<f64>,
+    /// The nonzeros of `ba` (recomputed by [`Riccati::load`]), for the sparse products of
+    /// [`sparse_products`].
+    pattern: BaPattern,
     p: DVector<f64>,
     yr: DVector<f64>,
     w: DVector<f64>,
@@ -103,6 +113,18 @@ impl StageHessian<'_> {
 /// Per-stage factor storage.
 pub(crate) struct Riccati {
     stages: Vec<RiccatiStage>,
+    /// Buffers of one factor step, shared by all stages (a per-stage copy would only add to
+    /// the solver's footprint, which is far beyond the L2 cache).
+    scratch: Scratch,
+}
+
+/// The transient products of one factor step ([`stage_products`]).
+struct Scratch {
+    /// `P_{k+1} [B A]` (`nx_{k+1} × (nu + nx)`, column-major).
+    pba: Vec<f64>,
+    /// The same by rows, each padded to whole register blocks ([`LANES`]), for
+    /// [`sparse_products`].
+    pbt: Vec<f64>,
 }
 
 /// What the factorisation had to do.
@@ -137,14 +159,30 @@ impl Riccati {
                     hq: DMatrix::zeros(nx, nx),
                     hu: DMatrix::zeros(nu + nx, nu),
                     ba: DMatrix::zeros(nx1, nu + nx),
-                    pba: DMatrix::zeros(nx1, nu + nx),
+                    pattern: BaPattern::with_capacity(nx1, nu + nx),
                     p: DVector::zeros(nx),
                     yr: DVector::zeros(nu),
                     w: DVector::zeros(nx1),
                 }
             })
-            .collect();
-        Riccati { stages }
+            .collect::<Vec<RiccatiStage>>();
+        let size = stages.iter().map(|s| s.ba.len()).max().unwrap_or(0);
+        let padded = stages
+            .iter()
+            .map(|s| s.ba.nrows() * s.ba.ncols().next_multiple_of(LANES))
+            .max()
+            .unwrap_or(0);
+        let mut ric = Riccati {
+            stages,
+            scratch: Scratch {
+                pba: vec![0.0; size],
+                pbt: vec![0.0; padded],
+            },
+        };
+        for st in &mut ric.stages {
+            st.pattern.build(&st.ba);
+        }
+        ric
     }
 
     /// Copy the dynamics of `qp` (same structure as at construction) into `[B A]` form.
@@ -153,11 +191,13 @@ impl Riccati {
             if let Some(d) = &stage.dynamics {
                 st.ba.columns_mut(0, st.nu).copy_from(&d.b);
                 st.ba.columns_mut(st.nu, st.nx).copy_from(&d.a);
+                st.pattern.build(&st.ba);
             }
         }
     }
 
-    /// The stage matrix of stage `k`, to be filled before [`Riccati::factor`].
+    /// The stage matrix of stage `k` (what [`Riccati::factor`] hands to its `fill`).
+    #[cfg(test)]
     pub fn hessian(&mut self, k: usize) -> StageHessian<'_> {
         let st = &mut self.stages[k];
         StageHessian {
@@ -168,16 +208,30 @@ impl Riccati {
         }
     }
 
-    /// Factor with stage matrices `Ĥ_k + static_reg·I`, `Ĥ_k` as filled through
-    /// [`Riccati::hessian`] (every term folded into the stage: cost, scaling, equality
-    /// penalty). Overwrites them with the factor.
-    pub fn factor(&mut self, reg: Regularization) -> FactorReport {
+    /// Factor with stage matrices `Ĥ_k + static_reg·I`, `Ĥ_k` written by `fill(k, ·)` (every
+    /// term folded into the stage: cost, scaling, equality penalty), which is called for
+    /// each stage just before it is factored (k = N first), so that the stage's storage is
+    /// still in cache; the factor overwrites it.
+    pub fn factor(
+        &mut self,
+        reg: Regularization,
+        mut fill: impl FnMut(usize, &mut StageHessian),
+    ) -> FactorReport {
         let n = self.stages.len();
         let mut report = FactorReport::default();
         for k in (0..n).rev() {
             let (head, tail) = self.stages.split_at_mut(k + 1);
             let st = &mut head[k];
             let (nx, nu) = (st.nx, st.nu);
+            fill(
+                k,
+                &mut StageHessian {
+                    nx,
+                    nu,
+                    hq: &mut st.hq,
+                    hu: &mut st.hu,
+                },
+            );
             for j in 0..nx {
                 st.hq[(j, j)] += reg.static_reg;
             }
@@ -185,36 +239,7 @@ impl Riccati {
                 st.hu[(j, j)] += reg.static_reg;
             }
             if let Some(next) = tail.first() {
-                let ba = dense::whole(&st.ba);
-                dense::gemm(
-                    1.0,
-                    dense::whole(&next.hq),
-                    Op::N,
-                    ba,
-                    Op::N,
-                    0.0,
-                    dense::whole_mut(&mut st.pba),
-                );
-                // Q̂ += Aᵀ P A; [R̂; Ŝᵀ] += [B A]ᵀ P B.
-                let a = st.ba.columns(nu, nx);
-                dense::gemm(
-                    1.0,
-                    a,
-                    Op::T,
-                    st.pba.columns(nu, nx),
-                    Op::N,
-                    1.0,
-                    dense::whole_mut(&mut st.hq),
-                );
-                dense::gemm(
-                    1.0,
-                    ba,
-                    Op::T,
-                    st.pba.columns(0, nu),
-                    Op::N,
-                    1.0,
-                    dense::whole_mut(&mut st.hu),
-                );
+                stage_products(st, &next.hq, &mut self.scratch);
             }
             if nu > 0 {
                 let rep = dense::cholesky_panel_in_place(&mut st.hu, reg.dyn_eps, reg.dyn_delta);
@@ -232,6 +257,11 @@ impl Riccati {
         report
     }
 
+    /// The nonzeros of stage `k`'s `[B A]` (as loaded by [`Riccati::load`]).
+    pub fn pattern(&self, k: usize) -> &BaPattern {
+        &self.stages[k].pattern
+    }
+
     /// Solve with linear terms `rho[k]` (length `nz_k`, overwritten) and defects `d[k]`
     /// (length `nx_{k+1}`); writes `dz[k]` and `dpi[k]` (costate of the dynamics into stage k;
     /// `dpi[0]` is set to zero).
@@ -243,6 +273,215 @@ impl Riccati {
         dpi: &mut [DVector<f64>],
     ) {
         solve_stages(&mut self.stages, rho, d, dz, dpi);
+    }
+}
+
+/// `pba = P [B A]`, `Q̂ += Aᵀ (P A)` and `[R̂; Ŝᵀ] += [B A]ᵀ (P B)` of one factor step, with
+/// `p = P_{k+1}`.
+///
+/// When `[B A]` is mostly zeros ([`BaPattern::is_sparse`]; the segment OCP's dynamics are
+/// ≈ 25 % nonzeros: identity rows of the integrators, a few dense centroidal rows) these run
+/// over its nonzeros only ([`sparse_products`]), which saves the three quarters of the dense
+/// GEMMs' work spent on zero terms. Otherwise the dense GEMMs, whose packed, blocked kernels
+/// are the better choice once little work can be skipped.
+fn stage_products(st: &mut RiccatiStage, p: &DMatrix<f64>, scratch: &mut Scratch) {
+    if st.pattern.is_sparse() {
+        sparse_products(st, p, scratch);
+    } else {
+        dense_products(st, p, scratch);
+    }
+}
+
+/// The products of [`stage_products`] as dense GEMMs.
+fn dense_products(st: &mut RiccatiStage, p: &DMatrix<f64>, scratch: &mut Scratch) {
+    let (nx, nu) = (st.nx, st.nu);
+    let (nx1, nz) = st.ba.shape();
+    let mut pba = DMatrixViewMut::from_slice(&mut scratch.pba[..nx1 * nz], nx1, nz);
+    let ba = dense::whole(&st.ba);
+    dense::gemm(
+        1.0,
+        dense::whole(p),
+        Op::N,
+        ba,
+        Op::N,
+        0.0,
+        pba.view_mut((0, 0), (nx1, nz)),
+    );
+    // Q̂ += Aᵀ P A; [R̂; Ŝᵀ] += [B A]ᵀ P B.
+    let a = st.ba.columns(nu, nx);
+    dense::gemm(
+        1.0,
+        a,
+        Op::T,
+        pba.columns(nu, nx),
+        Op::N,
+        1.0,
+        dense::whole_mut(&mut st.hq),
+    );
+    dense::gemm(
+        1.0,
+        ba,
+        Op::T,
+        pba.columns(0, nu),
+        Op::N,
+        1.0,
+        dense::whole_mut(&mut st.hu),
+    );
+}
+
+/// Register block of [`sparse_products`]: the partial sums of [`LANES`] consecutive outputs
+/// advance together over the nonzeros (four AVX2 vectors, eight SSE2 ones), so they stay in
+/// registers instead of making every term a load and a store.
+const LANES: usize = 16;
+
+multiversion! {
+/// The products of [`stage_products`] over the nonzeros of `[B A]` (plain multiply–adds,
+/// vectorised over [`LANES`] contiguous outputs; compiled for AVX2 too, see
+/// [`multiversion!`]). They differ from the dense GEMMs only in rounding (other summation
+/// order, no fused multiply–add).
+fn sparse_products(st: &mut RiccatiStage, p: &DMatrix<f64>, scratch: &mut Scratch) {
+    let (nx, nu) = (st.nx, st.nu);
+    let nz = nx + nu;
+    let nx1 = st.ba.nrows();
+    let pat = &st.pattern;
+    let ps = p.as_slice();
+    // pba[:, j] = Σ_k P[:, k] · BA[k, j] over the nonzeros k of column j, LANES rows at a
+    // time, then the remaining rows.
+    let pba = &mut scratch.pba[..nx1 * nz];
+    let whole = nx1 - nx1 % LANES;
+    for j in 0..nz {
+        let (rows, vals) = pat.column(j);
+        let out = &mut pba[j * nx1..(j + 1) * nx1];
+        for rb in (0..whole).step_by(LANES) {
+            let mut acc = [0.0_f64; LANES];
+            for (&k, &v) in rows.iter().zip(vals) {
+                let pk = &ps[k * nx1 + rb..k * nx1 + rb + LANES];
+                for (a, &pv) in acc.iter_mut().zip(pk) {
+                    *a += pv * v;
+                }
+            }
+            out[rb..rb + LANES].copy_from_slice(&acc);
+        }
+        let rest = &mut out[whole..];
+        rest.fill(0.0);
+        for (&k, &v) in rows.iter().zip(vals) {
+            for (o, &pv) in rest.iter_mut().zip(&ps[k * nx1 + whole..(k + 1) * nx1]) {
+                *o += pv * v;
+            }
+        }
+    }
+    // Rows of P [B A] as contiguous vectors `nzp` apart (a multiple of LANES, so that the
+    // sums below run in whole blocks; the padding lanes are computed but never stored):
+    // pbt[k·nzp + j] = pba[k, j].
+    let nzp = nz.next_multiple_of(LANES);
+    let pbt = &mut scratch.pbt;
+    for (j, col) in pba.chunks_exact(nx1.max(1)).enumerate().take(nz) {
+        for (k, &v) in col.iter().enumerate() {
+            pbt[k * nzp + j] = v;
+        }
+    }
+    // Column i of [B A] meets row i of [R̂; Ŝᵀ] (entries (i, j < nu), against P B) and, for
+    // an A column, row i − nu of Q̂ (against P A): entry (i, j) += Σ_k BA[k, i]·PBA[k, j]
+    // over the nonzeros k of column i, for LANES consecutive j at a time.
+    let (hq, hu) = (st.hq.as_mut_slice(), st.hu.as_mut_slice());
+    for i in 0..nz {
+        let width = if i < nu { nu } else { nz };
+        let (rows, vals) = pat.column(i);
+        for jb in (0..width).step_by(LANES) {
+            let mut acc = [0.0_f64; LANES];
+            for (&k, &v) in rows.iter().zip(vals) {
+                let pk = &pbt[k * nzp + jb..k * nzp + jb + LANES];
+                for (a, &pv) in acc.iter_mut().zip(pk) {
+                    *a += v * pv;
+                }
+            }
+            for (l, &a) in acc.iter().enumerate().take(width - jb) {
+                let j = jb + l;
+                if j < nu {
+                    hu[j * nz + i] += a;
+                } else {
+                    hq[(j - nu) * nx + (i - nu)] += a;
+                }
+            }
+        }
+    }
+}
+}
+
+/// The nonzeros of a stage's `[B A]` (`nx_{k+1} × (nu + nx)`) by column, for the sparse
+/// products of the factor and for matrix–vector products with `A` and `B` (the IPM's
+/// residuals use these too, instead of reading the dense dynamics again). Storage is reserved
+/// for a dense matrix when the stage is built, so rebuilding it never allocates.
+pub(crate) struct BaPattern {
+    rows: usize,
+    col_ptr: Vec<usize>,
+    col_row: Vec<usize>,
+    col_val: Vec<f64>,
+}
+
+impl BaPattern {
+    fn with_capacity(rows: usize, cols: usize) -> Self {
+        BaPattern {
+            rows,
+            col_ptr: Vec::with_capacity(cols + 1),
+            col_row: Vec::with_capacity(rows * cols),
+            col_val: Vec::with_capacity(rows * cols),
+        }
+    }
+
+    fn build(&mut self, ba: &DMatrix<f64>) {
+        self.rows = ba.nrows();
+        self.col_ptr.clear();
+        self.col_row.clear();
+        self.col_val.clear();
+        self.col_ptr.push(0);
+        for col in ba.column_iter() {
+            for (i, &v) in col.iter().enumerate() {
+                if v != 0.0 {
+                    self.col_row.push(i);
+                    self.col_val.push(v);
+                }
+            }
+            self.col_ptr.push(self.col_row.len());
+        }
+    }
+
+    /// Whether at most half of the entries are nonzero: the sparse products then skip at
+    /// least half of the dense GEMMs' terms (a threshold of judgement, not tuned; the segment
+    /// OCP sits at ≈ 25 %).
+    fn is_sparse(&self) -> bool {
+        let cols = self.col_ptr.len().saturating_sub(1);
+        2 * self.col_row.len() <= self.rows * cols
+    }
+
+    /// Row indices and values of the nonzeros of column `j`.
+    #[inline(always)]
+    fn column(&self, j: usize) -> (&[usize], &[f64]) {
+        let (a, b) = (self.col_ptr[j], self.col_ptr[j + 1]);
+        (&self.col_row[a..b], &self.col_val[a..b])
+    }
+
+    /// `y ← y + alpha · M x` with `M` the columns `c0..c0 + x.len()` of `[B A]`.
+    #[inline(always)]
+    pub fn gemv(&self, c0: usize, alpha: f64, x: &[f64], y: &mut [f64]) {
+        for (j, &xj) in x.iter().enumerate() {
+            let (rows, vals) = self.column(c0 + j);
+            let axj = alpha * xj;
+            for (&i, &m) in rows.iter().zip(vals) {
+                y[i] += m * axj;
+            }
+        }
+    }
+
+    /// `y ← y + alpha · Mᵀ x`, `M` as in [`Self::gemv`] (`y.len()` columns, `x.len()` the
+    /// row count): one sparse dot product per column.
+    #[inline(always)]
+    pub fn gemv_tr(&self, c0: usize, alpha: f64, x: &[f64], y: &mut [f64]) {
+        for (j, yj) in y.iter_mut().enumerate() {
+            let (rows, vals) = self.column(c0 + j);
+            let dot: f64 = rows.iter().zip(vals).map(|(&i, &m)| m * x[i]).sum();
+            *yj += alpha * dot;
+        }
     }
 }
 
@@ -265,10 +504,9 @@ fn solve_stages(
         if let Some(next) = tail.first() {
             st.w.copy_from(&next.p);
             st.w.gemv(1.0, &next.hq, &d[k], 1.0);
-            r.rows_mut(0, nx)
-                .gemv_tr(1.0, &st.ba.columns(nu, nx), &st.w, 1.0);
-            r.rows_mut(nx, nu)
-                .gemv_tr(1.0, &st.ba.columns(0, nu), &st.w, 1.0);
+            let (rx, ru) = r.as_mut_slice().split_at_mut(nx);
+            st.pattern.gemv_tr(nu, 1.0, st.w.as_slice(), rx);
+            st.pattern.gemv_tr(0, 1.0, st.w.as_slice(), ru);
         }
         if nu > 0 {
             st.yr.copy_from(&r.rows(nx, nu));
@@ -301,10 +539,11 @@ fn solve_stages(
             let nxt = &mut hi[0];
             let nx1 = nxt.len() - stages[k + 1].nu;
             let st = &stages[k];
-            let mut xn = nxt.rows_mut(0, nx1);
-            xn.copy_from(&d[k]);
-            xn.gemv(1.0, &st.ba.columns(nu, nx), &cur.rows(0, nx), 1.0);
-            xn.gemv(1.0, &st.ba.columns(0, nu), &cur.rows(nx, nu), 1.0);
+            nxt.rows_mut(0, nx1).copy_from(&d[k]);
+            let (cx, cu) = cur.as_slice().split_at(nx);
+            let xn = &mut nxt.as_mut_slice()[..nx1];
+            st.pattern.gemv(nu, 1.0, cx, xn);
+            st.pattern.gemv(0, 1.0, cu, xn);
             let next = &stages[k + 1];
             dpi[k + 1].copy_from(&next.p);
             dpi[k + 1].gemv(1.0, &next.hq, &nxt.rows(0, nx1), 1.0);
@@ -317,6 +556,168 @@ fn solve_stages(
 mod tests {
     use super::*;
     use crate::qp::{OcpQp, StageDims};
+
+    /// A stage with a sparse `[B A]` (identity rows, a few dense rows, zero rows and zero
+    /// columns), shaped like the segment OCP's; `abs` takes the absolute value of every entry
+    /// (for the magnitudes that the rounding errors are measured against).
+    fn sparse_stage(
+        nx: usize,
+        nu: usize,
+        nx1: usize,
+        abs: bool,
+    ) -> (RiccatiStage, DMatrix<f64>, Scratch) {
+        let nz = nx + nu;
+        let f = |v: f64| if abs { v.abs() } else { v };
+        let val = |i: usize, j: usize| f(((i * 31 + j * 17) % 23) as f64 / 7.0 - 1.3);
+        let ba = DMatrix::from_fn(nx1, nz, |i, j| {
+            let kept = i % 4 == 1 || (j >= nu && j - nu == i) || (j < nu && j == i + 2);
+            if kept && j % 5 != 3 { val(i, j) } else { 0.0 }
+        });
+        let mut pattern = BaPattern::with_capacity(nx1, nz);
+        pattern.build(&ba);
+        let st = RiccatiStage {
+            nx,
+            nu,
+            hq: DMatrix::from_fn(nx, nx, |i, j| val(i + 3, j) * 1e3),
+            hu: DMatrix::from_fn(nz, nu, |i, j| val(i, j + 5) * 1e-3),
+            ba,
+            pattern,
+            p: DVector::zeros(nx),
+            yr: DVector::zeros(nu),
+            w: DVector::zeros(nx1),
+        };
+        let p = DMatrix::from_fn(nx1, nx1, |i, j| val(i, j) * 10f64.powi((i % 5) as i32 - 2));
+        let scratch = Scratch {
+            pba: vec![0.0; nx1 * nz],
+            // NaN padding: a padding lane that reached the output would show.
+            pbt: vec![f64::NAN; nx1 * nz.next_multiple_of(LANES)],
+        };
+        (st, p, scratch)
+    }
+
+    /// `|got − want| ≤ 1e-12 · mag` entry by entry, `mag` the same sums over absolute values.
+    fn assert_close(got: &[f64], want: &[f64], mag: &[f64], what: &str) {
+        assert_eq!(
+            (got.len(), want.len()),
+            (mag.len(), mag.len()),
+            "{what}: lengths"
+        );
+        for (n, ((g, w), m)) in got.iter().zip(want).zip(mag).enumerate() {
+            assert!(g.is_finite(), "{what}: entry {n} is {g}");
+            assert!(
+                (g - w).abs() <= 1e-12 * m,
+                "{what}: entry {n}: {g} vs {w} (scale {m})"
+            );
+        }
+    }
+
+    #[test]
+    fn sparse_products_match_the_dense_gemms() {
+        // Sizes off the register block (16) and on it, no inputs, no next state.
+        for (nx, nu, nx1) in [
+            (7, 5, 7),
+            (32, 30, 32),
+            (19, 37, 21),
+            (16, 0, 17),
+            (3, 14, 33),
+            (5, 4, 0),
+        ] {
+            let (mut sparse, p, mut s1) = sparse_stage(nx, nu, nx1, false);
+            let (mut dense, _, mut s2) = sparse_stage(nx, nu, nx1, false);
+            let (mut mag, pabs, mut s3) = sparse_stage(nx, nu, nx1, true);
+            assert!(
+                nx1 == 0 || sparse.pattern.is_sparse(),
+                "test pattern ({nx}, {nu}, {nx1}) is dense"
+            );
+            assert!(
+                (0..nx + nu).any(|j| sparse.pattern.column(j).0.is_empty()),
+                "no zero column"
+            );
+            sparse_products(&mut sparse, &p, &mut s1);
+            dense_products(&mut dense, &p, &mut s2);
+            dense_products(&mut mag, &pabs, &mut s3);
+            let case = format!("({nx}, {nu}, {nx1})");
+            assert_close(
+                sparse.hq.as_slice(),
+                dense.hq.as_slice(),
+                mag.hq.as_slice(),
+                &format!("Q̂ {case}"),
+            );
+            assert_close(
+                sparse.hu.as_slice(),
+                dense.hu.as_slice(),
+                mag.hu.as_slice(),
+                &format!("[R̂; Ŝᵀ] {case}"),
+            );
+            let m = nx1 * (nx + nu);
+            assert_close(
+                &s1.pba[..m],
+                &s2.pba[..m],
+                &s3.pba[..m],
+                &format!("P[B A] {case}"),
+            );
+        }
+    }
+
+    #[test]
+    fn pattern_products_match_nalgebra() {
+        for (nx, nu, nx1) in [(13, 11, 12), (20, 0, 19), (4, 6, 0)] {
+            let (st, _, _) = sparse_stage(nx, nu, nx1, false);
+            let (sa, _, _) = sparse_stage(nx, nu, nx1, true);
+            let x = DVector::from_fn(nx + nu, |i, _| (i as f64 * 0.37).sin() * 1e2);
+            let w = DVector::from_fn(nx1, |i, _| (i as f64 * 0.91).cos() / 3.0);
+            let (xa, wa) = (x.abs(), w.abs());
+            for alpha in [1.0, -1.0] {
+                // y += alpha · [B A] [u; x] as two gemvs.
+                let y0 = DVector::from_fn(nx1, |i, _| i as f64 * 0.25 - 1.0);
+                let mut want = y0.clone();
+                want.gemv(alpha, &st.ba.columns(nu, nx), &x.rows(0, nx), 1.0);
+                want.gemv(alpha, &st.ba.columns(0, nu), &x.rows(nx, nu), 1.0);
+                let mut mag = y0.abs();
+                mag.gemv(1.0, &sa.ba.columns(nu, nx), &xa.rows(0, nx), 1.0);
+                mag.gemv(1.0, &sa.ba.columns(0, nu), &xa.rows(nx, nu), 1.0);
+                let mut got = y0.clone();
+                let (gx, gu) = x.as_slice().split_at(nx);
+                st.pattern.gemv(nu, alpha, gx, got.as_mut_slice());
+                st.pattern.gemv(0, alpha, gu, got.as_mut_slice());
+                assert_close(got.as_slice(), want.as_slice(), mag.as_slice(), "gemv");
+                // r += alpha · [B A]ᵀ w as two gemv_trs.
+                let r0 = DVector::from_fn(nx + nu, |i, _| i as f64 - 4.5);
+                let mut want = r0.clone();
+                want.rows_mut(0, nx)
+                    .gemv_tr(alpha, &st.ba.columns(nu, nx), &w, 1.0);
+                want.rows_mut(nx, nu)
+                    .gemv_tr(alpha, &st.ba.columns(0, nu), &w, 1.0);
+                let mut mag = r0.abs();
+                mag.rows_mut(0, nx)
+                    .gemv_tr(1.0, &sa.ba.columns(nu, nx), &wa, 1.0);
+                mag.rows_mut(nx, nu)
+                    .gemv_tr(1.0, &sa.ba.columns(0, nu), &wa, 1.0);
+                let mut got = r0.clone();
+                let (gx, gu) = got.as_mut_slice().split_at_mut(nx);
+                st.pattern.gemv_tr(nu, alpha, w.as_slice(), gx);
+                st.pattern.gemv_tr(0, alpha, w.as_slice(), gu);
+                assert_close(got.as_slice(), want.as_slice(), mag.as_slice(), "gemv_tr");
+            }
+        }
+    }
+
+    #[test]
+    fn dense_dynamics_take_the_dense_gemms() {
+        let mut pattern = BaPattern::with_capacity(4, 6);
+        pattern.build(&DMatrix::from_fn(
+            4,
+            6,
+            |i, j| if i == j { 0.0 } else { 1.0 },
+        ));
+        assert!(!pattern.is_sparse());
+        pattern.build(&DMatrix::from_fn(
+            4,
+            6,
+            |i, j| if i == j { 1.0 } else { 0.0 },
+        ));
+        assert!(pattern.is_sparse());
+    }
 
     #[test]
     fn stage_hessian_places_every_block_of_z_in_the_factor_storage() {
