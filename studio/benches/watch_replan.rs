@@ -64,7 +64,10 @@ impl Observer for Probe {
                             id,
                             at,
                             solved,
-                            planning: o.stats.elapsed.as_secs_f64(),
+                            // Search and polishing, as `locoman bench` times a plan.
+                            planning: (o.stats.elapsed
+                                + o.polish.as_ref().map_or(Duration::ZERO, |p| p.time))
+                            .as_secs_f64(),
                             why: (!solved).then(|| {
                                 format!(
                                     "{:?}: {}",
@@ -364,8 +367,8 @@ fn bench(s: &Scenario, args: &Args) -> bool {
                 latencies.push(latency);
                 plannings.push(p.planning);
                 println!(
-                    "{name}: edit {k} → plan #{id} solved in {latency:.2} s (planner {:.2} s, \
-                     the rest {:.0} ms: debounce, compilation, start and report)",
+                    "{name}: edit {k} → plan #{id} solved in {latency:.2} s (planner {:.2} s with \
+                     polishing, the rest {:.0} ms: debounce, compilation, start and report)",
                     p.planning,
                     (latency - p.planning) * 1e3
                 );
