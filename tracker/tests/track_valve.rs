@@ -14,6 +14,8 @@
 //! segments chained, which is a complete, consistent plan in the same format; polishing the
 //! 19-segment plan takes another ≈ 40 s of a quiet machine and is not what is under test here.
 
+mod common;
+
 use locoman_compiler::ir::{ProblemIr, compile_document};
 use locoman_dsl::{Document, SourceLoader};
 use locoman_model::nalgebra::Vector3;
@@ -115,17 +117,7 @@ fn report(name: &str, log: &TrackingLog, plan: &Plan) {
 /// Task success and the figures.
 fn check(log: &TrackingLog, plan: &Plan) {
     assert!(log.object_simulated);
-    assert!(log.success, "{:?}", log.failure);
-    assert!(
-        log.errors.base_position_rms <= 0.03,
-        "base RMS {}",
-        log.errors.base_position_rms
-    );
-    assert!(
-        log.errors.ee_position_rms_all <= 0.02,
-        "EE RMS {}",
-        log.errors.ee_position_rms_all
-    );
+    common::assert_success_and_figures(log);
     // Within the door test's tolerance of the plan's final angle when the plan ends (what
     // `success` already requires, with `object_tolerance` at its 0.05 rad default). The goal
     // region is reported, not asserted: the plan itself ends 2.3° inside its edge (712.3°),

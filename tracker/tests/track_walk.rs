@@ -5,6 +5,8 @@
 //! issue's figures (base RMS ≤ 3 cm, end-effector RMS ≤ 2 cm), task success, the log's shape
 //! and its JSON round trip, and that the measured ground reactions carry the robot.
 
+mod common;
+
 use locoman_compiler::ir::{ProblemIr, compile_document};
 use locoman_dsl::{Document, SourceLoader};
 use locoman_model::nalgebra::Vector3;
@@ -83,17 +85,7 @@ fn report(name: &str, log: &TrackingLog) {
 }
 
 fn check_figures(log: &TrackingLog) {
-    assert!(log.success, "{:?}", log.failure);
-    assert!(
-        log.errors.base_position_rms <= 0.03,
-        "base RMS {}",
-        log.errors.base_position_rms
-    );
-    assert!(
-        log.errors.ee_position_rms_all <= 0.02,
-        "EE RMS {}",
-        log.errors.ee_position_rms_all
-    );
+    common::assert_success_and_figures(log);
 }
 
 #[test]

@@ -1,7 +1,9 @@
-//! Shared by the tracker tests: the locobot model and a standing configuration.
+//! Shared by the tracker tests: the locobot model, a standing configuration and the issue's
+//! tracking figures.
 #![allow(dead_code)]
 
 use locoman_model::{KinematicsData, LoadOptions, RobotModel, load_urdf};
+use locoman_tracker::log::TrackingLog;
 use std::path::PathBuf;
 
 pub const FEET: [&str; 4] = ["LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"];
@@ -42,4 +44,20 @@ pub fn standing_q(model: &RobotModel) -> Vec<f64> {
         .fold(f64::INFINITY, f64::min);
     q[2] = FOOT_RADIUS - lowest;
     q
+}
+
+/// Task success and the tracking figures the tracker issue asks of every executed plan: base
+/// position RMS ≤ 3 cm, end-effector position RMS ≤ 2 cm.
+pub fn assert_success_and_figures(log: &TrackingLog) {
+    assert!(log.success, "{:?}", log.failure);
+    assert!(
+        log.errors.base_position_rms <= 0.03,
+        "base RMS {}",
+        log.errors.base_position_rms
+    );
+    assert!(
+        log.errors.ee_position_rms_all <= 0.02,
+        "EE RMS {}",
+        log.errors.ee_position_rms_all
+    );
 }
