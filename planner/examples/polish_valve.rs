@@ -6,10 +6,11 @@
 //! why the searched path was kept (if it was) and the peak resident memory of polishing.
 //!
 //! Run: `cargo run --release -p locoman-planner --example polish_valve -- [seed] [variant…]`
-//! (seed 1 by default). Each variant polishes the same searched path once more, with
+//! (seed 1 by default; another task with `POLISH_TASK=obstacle.loco POLISH_VARIANT=arm`;
+//! `POLISH_PHASES=1` prints the long OCP's contact phases). Each variant polishes the same searched path once more, with
 //! comma-separated `key=value` overrides of the defaults: `budget=N` (SQP iterations),
 //! `ratio=r` (time budget relative to the search), `mindec=x`, `qptol=x` (of
-//! [`PolishSettings`]), `qpfeas=x`, `refine=N`, `qpmax=N` (of the QP solver), `gmax=x`
+//! [`PolishSettings`]), `qpfeas=x`, `refine=N`, `qpmax=N`, `eqreg=x`, `sreg=x` (of the QP solver), `gmax=x`
 //! (the filter's largest violation, [`SqpSettings::g_max`]); an empty variant `""` is the
 //! defaults.
 
@@ -50,9 +51,12 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let ir = task_common::example("valve.loco", Some("nonprehensile"));
+    // Another example: `POLISH_TASK=obstacle.loco POLISH_VARIANT=arm`.
+    let task = std::env::var("POLISH_TASK").unwrap_or_else(|_| "valve.loco".into());
+    let variant_name = std::env::var("POLISH_VARIANT").unwrap_or_else(|_| "nonprehensile".into());
+    let ir = task_common::example(&task, Some(variant_name.as_str()).filter(|v| !v.is_empty()));
     let options = PlanOptions {
-        task: "valve.loco".into(),
+        task: task.clone(),
         seed: Some(seed),
         skip_polish: true,
         // The task's budget is for an idle machine; under load the search may need more.
@@ -63,7 +67,7 @@ fn main() {
     let out = match plan_task(&ir, &options, SearchControl::new()) {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("the valve does not set up: {e}");
+            eprintln!("the task does not set up: {e}");
             std::process::exit(1);
         }
     };
@@ -180,6 +184,8 @@ fn variant(spec: &str, base: &SqpSettings) -> Result<(SqpSettings, PolishSetting
             }
             "refine" => sqp.qp.refine_max_iter = int()?,
             "qpmax" => sqp.qp.max_iter = int()?,
+            "eqreg" => sqp.qp.eq_reg = num()?,
+            "sreg" => sqp.qp.static_reg = num()?,
             "gmax" => sqp.g_max = num()?,
             _ => return Err(format!("unknown key `{k}`")),
         }
@@ -195,6 +201,18 @@ fn print_report(
     peak_reset: bool,
 ) {
     let after_mem = resident();
+    if std::env::var_os("POLISH_PHASES").is_some()
+        && let Some(solve) = &report.solve
+    {
+        for (e, ph) in solve.structure.contacts.iter().enumerate() {
+            for p in ph {
+                println!(
+                    "phase: end effector {e} [{:.2}, {:.2}] {:?}",
+                    p.t0, p.t1, p.kind
+                );
+            }
+        }
+    }
     println!(
         "polish {:.2} s = {:.0} % of the search; cost {:?} → {:?} (violation before {:?}); kept: {:?}; stopped: {:?}",
         report.time.as_secs_f64(),

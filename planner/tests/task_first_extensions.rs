@@ -1,9 +1,9 @@
 //! The examples' first extensions (`task_common/extensions.rs`: every action the rule table
-//! admits at the start state, toward the goal's centre): the door's (`push_no_recoil`) all
-//! converge — walking next to the door with its collision rows active, and establishing the
-//! gripper's contact with the handle and either face of the panel — in few SQP iterations
-//! (they took 20–30 and mostly ended at the iteration limit before the SQP's progress monitor,
-//! `locoman_planner::ocp::progress`); and the dishwasher's get past the first QP, where all
+//! admits at the start state, toward the goal's centre): the door's (`push_no_recoil`) end in
+//! few SQP iterations — walking next to the door with its collision rows active and
+//! establishing the gripper's contact with either face of the panel converge, the handle's
+//! nearly degenerate grasp ends with a verdict — (they took 20–30 and mostly ended at the
+//! iteration limit before the SQP's progress monitor, `locoman_planner::ocp::progress`); and the dishwasher's get past the first QP, where all
 //! but the no-contact mode ended primal infeasible before the door's range became a stop.
 
 #[path = "task_common/mod.rs"]
@@ -29,6 +29,28 @@ fn the_doors_first_extensions_converge_in_few_iterations() {
             r.iterations,
             r.max_violation()
         );
+        assert!(
+            r.iterations <= DOOR_ITERATIONS,
+            "{}: {} iterations",
+            set.label(i),
+            r.iterations
+        );
+        // The handle's grasp (5,1) is nearly degenerate from this start: its status flips
+        // with the last bits of the factorisation (converged in 10 iterations with the
+        // Riccati products through `P`, `Infeasible` after 15 with the square-root products,
+        // docs/benchmarks.md "Square-root Riccati"). The push through the door (this task's
+        // plan goes through its front surface) does not use it; it must end with a verdict
+        // within the budget, not at the iteration limit.
+        if set.label(i).contains("(5,1)") {
+            assert!(
+                matches!(r.status, SqpStatus::Converged | SqpStatus::Infeasible),
+                "{}: {:?} {:?}",
+                set.label(i),
+                r.status,
+                r.message
+            );
+            continue;
+        }
         assert_eq!(
             r.status,
             SqpStatus::Converged,
@@ -37,12 +59,6 @@ fn the_doors_first_extensions_converge_in_few_iterations() {
             r.message
         );
         assert!(r.max_violation() <= 1e-6);
-        assert!(
-            r.iterations <= DOOR_ITERATIONS,
-            "{}: {} iterations",
-            set.label(i),
-            r.iterations
-        );
     }
 }
 

@@ -1196,7 +1196,7 @@ impl IpmSolver {
                 assemble_stage(&mut ws[k], &layout.stages[k], &hpen[k], identity, hw)
             })
         });
-        self.reg_pivots += rep.regularized_pivots;
+        self.reg_pivots += rep.regularized_pivots + rep.regularized_value_pivots;
         !rep.non_finite
     }
 

@@ -8,18 +8,18 @@
 //! `Y_kᵀ = Ŝ_kᵀ L_k⁻ᵀ`; the solve runs the vector recursion and the forward rollout, and
 //! returns the costates `Δπ_{k+1} = P_{k+1} Δx_{k+1} + p_{k+1}`.
 //!
-//! Layout, chosen so that each step is three matrix products and one fused panel Cholesky:
-//! the dynamics are stored as `[B A]` (`ba`, copied by [`Riccati::load`]), so `P[B A]` is one
-//! product and `[B A]ᵀ (P B)` updates `R̂` and `Ŝᵀ` together; `R̂` and `Ŝᵀ` are stacked into
-//! the panel `hu = [R̂; Ŝᵀ]` (`(nu+nx) × nu`), whose in-place panel Cholesky yields
-//! `[L; Yᵀ]`.
+//! Square-root form: each step factors `P_{k+1} = L Lᵀ` and adds `Gᵀ G` with `G = Lᵀ [B A]`
+//! instead of `[B A]ᵀ P [B A]` ([`square_root_products`] says why: products through `P`
+//! itself broke every long recursion down). The dynamics are stored as `[B A]` (`ba`,
+//! copied by [`Riccati::load`]), so `G` is one product and `Gᵀ G_B` updates `R̂` and `Ŝᵀ`
+//! together; `R̂` and `Ŝᵀ` are stacked into the panel `hu = [R̂; Ŝᵀ]` (`(nu+nx) × nu`), whose
+//! in-place panel Cholesky yields `[L; Yᵀ]`.
 //!
 //! Sparsity: the segment OCP's `[B A]` is about a quarter nonzeros (identity rows of the
 //! integrators, a few dense rows of the centroidal dynamics), so `load` also records its
-//! nonzeros by column ([`BaPattern`]). When it is mostly zeros the three products run over
-//! those only ([`sparse_products`]), and the solve's and the IPM's products with `A` and `B`
-//! always do (sparse matrix–vector products). `Y Yᵀ` and the Cholesky updates stay dense
-//! GEMMs.
+//! nonzeros by column ([`BaPattern`]). `G` runs over those when it is mostly zeros, and the
+//! solve's and the IPM's products with `A` and `B` always do (sparse matrix–vector
+//! products). `Gᵀ G`, `Y Yᵀ` and the Cholesky updates are dense GEMMs.
 //!
 //! Cost: `O(Σ_k (nx+nu)³)`; storage per stage is fixed at construction, the products' scratch
 //! is shared by all stages.
@@ -27,7 +27,7 @@
 //! stage is factored (`hq`/`hu` then hold `Q̂_k` and `[R̂_k; Ŝ_kᵀ]`); after `factor`, `P_k`
 //! (k ≥ 1) and `[L_k; Y_kᵀ]`.
 
-use nalgebra::{DMatrix, DMatrixViewMut, DVector};
+use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVector};
 
 use super::dense::{self, Op};
 use super::problem::OcpQp;
@@ -42,7 +42,7 @@ pub(crate) struct RiccatiStage {
     /// `[B A]` of the dynamics out of this stage.
     ba: DMatrix<f64>,
     /// The nonzeros of `ba` (recomputed by [`Riccati::load`]), for the sparse products of
-    /// [`sparse_products`].
+    /// [`square_root_products`].
     pattern: BaPattern,
     p: DVector<f64>,
     yr: DVector<f64>,
@@ -118,19 +118,22 @@ pub(crate) struct Riccati {
     scratch: Scratch,
 }
 
-/// The transient products of one factor step ([`stage_products`]).
+/// The transient products of one factor step ([`square_root_products`]).
 struct Scratch {
-    /// `P_{k+1} [B A]` (`nx_{k+1} × (nu + nx)`, column-major).
+    /// `G = Lᵀ [B A]` (`nx_{k+1} × (nu + nx)`, column-major).
     pba: Vec<f64>,
-    /// The same by rows, each padded to whole register blocks ([`LANES`]), for
-    /// [`sparse_products`].
-    pbt: Vec<f64>,
+    /// The Cholesky factor `L` of `P_{k+1}` ([`factor_value`]) …
+    lp: DMatrix<f64>,
+    /// … and `Lᵀ`.
+    lt: DMatrix<f64>,
 }
 
 /// What the factorisation had to do.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct FactorReport {
     pub regularized_pivots: usize,
+    /// Pivots of the value functions' factors `P = L Lᵀ` that were regularised.
+    pub regularized_value_pivots: usize,
     pub non_finite: bool,
 }
 
@@ -167,16 +170,12 @@ impl Riccati {
             })
             .collect::<Vec<RiccatiStage>>();
         let size = stages.iter().map(|s| s.ba.len()).max().unwrap_or(0);
-        let padded = stages
-            .iter()
-            .map(|s| s.ba.nrows() * s.ba.ncols().next_multiple_of(LANES))
-            .max()
-            .unwrap_or(0);
         let mut ric = Riccati {
             stages,
             scratch: Scratch {
                 pba: vec![0.0; size],
-                pbt: vec![0.0; padded],
+                lp: DMatrix::zeros(0, 0),
+                lt: DMatrix::zeros(0, 0),
             },
         };
         for st in &mut ric.stages {
@@ -239,7 +238,8 @@ impl Riccati {
                 st.hu[(j, j)] += reg.static_reg;
             }
             if let Some(next) = tail.first() {
-                stage_products(st, &next.hq, &mut self.scratch);
+                report.regularized_value_pivots += factor_value(&next.hq, &mut self.scratch, reg);
+                square_root_products(st, &mut self.scratch);
             }
             if nu > 0 {
                 let rep = dense::cholesky_panel_in_place(&mut st.hu, reg.dyn_eps, reg.dyn_delta);
@@ -276,136 +276,91 @@ impl Riccati {
     }
 }
 
-/// `pba = P [B A]`, `Q̂ += Aᵀ (P A)` and `[R̂; Ŝᵀ] += [B A]ᵀ (P B)` of one factor step, with
-/// `p = P_{k+1}`.
-///
-/// When `[B A]` is mostly zeros ([`BaPattern::is_sparse`]; the segment OCP's dynamics are
-/// ≈ 25 % nonzeros: identity rows of the integrators, a few dense centroidal rows) these run
-/// over its nonzeros only ([`sparse_products`]), which saves the three quarters of the dense
-/// GEMMs' work spent on zero terms. Otherwise the dense GEMMs, whose packed, blocked kernels
-/// are the better choice once little work can be skipped.
-fn stage_products(st: &mut RiccatiStage, p: &DMatrix<f64>, scratch: &mut Scratch) {
-    if st.pattern.is_sparse() {
-        sparse_products(st, p, scratch);
-    } else {
-        dense_products(st, p, scratch);
+/// `L Lᵀ = P_{k+1}` into the scratch (`lt` holds `Lᵀ`, column-major, zero below the
+/// diagonal); the pivots that had to be regularised (the dynamic regularisation of `R̂`'s
+/// factor). `P` may be singular (directions the cost-to-go does not weigh, such as an object
+/// no contact touches); measured on the first extensions, dropping such pivots instead
+/// (a semidefinite factor) or flooring them at `1e-14` of the largest diagonal entry lost
+/// two to three converged modes each, this regularisation one (docs/benchmarks.md).
+fn factor_value(p: &DMatrix<f64>, scratch: &mut Scratch, reg: Regularization) -> usize {
+    let n = p.nrows();
+    if scratch.lp.shape() != (n, n) {
+        scratch.lp = DMatrix::zeros(n, n);
+        scratch.lt = DMatrix::zeros(n, n);
     }
+    let l = &mut scratch.lp;
+    l.copy_from(p);
+    let rep = dense::cholesky_panel_in_place(l, reg.dyn_eps, reg.dyn_delta);
+    let lt = &mut scratch.lt;
+    for j in 0..n {
+        for i in 0..n {
+            lt[(i, j)] = if i <= j { l[(j, i)] } else { 0.0 };
+        }
+    }
+    rep.regularized_pivots + usize::from(rep.non_finite)
 }
 
-/// The products of [`stage_products`] as dense GEMMs.
-fn dense_products(st: &mut RiccatiStage, p: &DMatrix<f64>, scratch: &mut Scratch) {
+/// `Q̂ += Aᵀ P A` and `[R̂; Ŝᵀ] += [B A]ᵀ P B` of one factor step in square-root form, with
+/// the factor `P_{k+1} = L Lᵀ` of [`factor_value`]: `G = Lᵀ [B A]`, then `Q̂ += G_Aᵀ G_A`
+/// and `[R̂; Ŝᵀ] += Gᵀ G_B`.
+///
+/// Why not `P [B A]` and `[B A]ᵀ (P [B A])` directly (half the flops): `P` spans eleven
+/// orders of magnitude (O(1) costs against equality penalties `1/δ` and barrier weights near
+/// 1e10), and products through `P` itself lose its small directions to rounding. Over a long
+/// recursion the error accumulates until some `R̂` comes out indefinite and the factor
+/// breaks down: every long-horizon OCP did, 60–120 stages from the end (a standing robot at
+/// 4.2 s; every polishing QP, which then fell back to Clarabel), and some segment QPs needed
+/// regularisation retries. `Gᵀ G` is positive semidefinite by construction, whatever rounding
+/// does (the square-root Riccati form); `G` runs over the nonzeros of `[B A]` ([`BaPattern`]).
+fn square_root_products(st: &mut RiccatiStage, scratch: &mut Scratch) {
     let (nx, nu) = (st.nx, st.nu);
     let (nx1, nz) = st.ba.shape();
-    let mut pba = DMatrixViewMut::from_slice(&mut scratch.pba[..nx1 * nz], nx1, nz);
-    let ba = dense::whole(&st.ba);
+    let g = &mut scratch.pba[..nx1 * nz];
+    let lt = scratch.lt.as_slice();
+    if st.pattern.is_sparse() {
+        // G[:, j] = Σ_k BA[k, j] · Lᵀ[:, k] over the nonzeros k of column j; column k of Lᵀ
+        // is zero below row k.
+        for j in 0..nz {
+            let out = &mut g[j * nx1..(j + 1) * nx1];
+            out.fill(0.0);
+            let (rows, vals) = st.pattern.column(j);
+            for (&k, &v) in rows.iter().zip(vals) {
+                for (o, &l) in out[..=k].iter_mut().zip(&lt[k * nx1..k * nx1 + k + 1]) {
+                    *o += l * v;
+                }
+            }
+        }
+    } else {
+        let gv = DMatrixViewMut::from_slice(g, nx1, nz);
+        dense::gemm(
+            1.0,
+            dense::whole(&scratch.lt),
+            Op::N,
+            dense::whole(&st.ba),
+            Op::N,
+            0.0,
+            gv,
+        );
+    }
+    let g = DMatrixView::from_slice(&scratch.pba[..nx1 * nz], nx1, nz);
     dense::gemm(
         1.0,
-        dense::whole(p),
-        Op::N,
-        ba,
-        Op::N,
-        0.0,
-        pba.view_mut((0, 0), (nx1, nz)),
-    );
-    // Q̂ += Aᵀ P A; [R̂; Ŝᵀ] += [B A]ᵀ P B.
-    let a = st.ba.columns(nu, nx);
-    dense::gemm(
-        1.0,
-        a,
+        g.columns(nu, nx),
         Op::T,
-        pba.columns(nu, nx),
+        g.columns(nu, nx),
         Op::N,
         1.0,
         dense::whole_mut(&mut st.hq),
     );
     dense::gemm(
         1.0,
-        ba,
+        g,
         Op::T,
-        pba.columns(0, nu),
+        g.columns(0, nu),
         Op::N,
         1.0,
         dense::whole_mut(&mut st.hu),
     );
-}
-
-/// Register block of [`sparse_products`]: the partial sums of [`LANES`] consecutive outputs
-/// advance together over the nonzeros (four AVX2 vectors, eight SSE2 ones), so they stay in
-/// registers instead of making every term a load and a store.
-const LANES: usize = 16;
-
-multiversion! {
-/// The products of [`stage_products`] over the nonzeros of `[B A]` (plain multiply–adds,
-/// vectorised over [`LANES`] contiguous outputs; compiled for AVX2 too, see
-/// [`multiversion!`]). They differ from the dense GEMMs only in rounding (other summation
-/// order, no fused multiply–add).
-fn sparse_products(st: &mut RiccatiStage, p: &DMatrix<f64>, scratch: &mut Scratch) {
-    let (nx, nu) = (st.nx, st.nu);
-    let nz = nx + nu;
-    let nx1 = st.ba.nrows();
-    let pat = &st.pattern;
-    let ps = p.as_slice();
-    // pba[:, j] = Σ_k P[:, k] · BA[k, j] over the nonzeros k of column j, LANES rows at a
-    // time, then the remaining rows.
-    let pba = &mut scratch.pba[..nx1 * nz];
-    let whole = nx1 - nx1 % LANES;
-    for j in 0..nz {
-        let (rows, vals) = pat.column(j);
-        let out = &mut pba[j * nx1..(j + 1) * nx1];
-        for rb in (0..whole).step_by(LANES) {
-            let mut acc = [0.0_f64; LANES];
-            for (&k, &v) in rows.iter().zip(vals) {
-                let pk = &ps[k * nx1 + rb..k * nx1 + rb + LANES];
-                for (a, &pv) in acc.iter_mut().zip(pk) {
-                    *a += pv * v;
-                }
-            }
-            out[rb..rb + LANES].copy_from_slice(&acc);
-        }
-        let rest = &mut out[whole..];
-        rest.fill(0.0);
-        for (&k, &v) in rows.iter().zip(vals) {
-            for (o, &pv) in rest.iter_mut().zip(&ps[k * nx1 + whole..(k + 1) * nx1]) {
-                *o += pv * v;
-            }
-        }
-    }
-    // Rows of P [B A] as contiguous vectors `nzp` apart (a multiple of LANES, so that the
-    // sums below run in whole blocks; the padding lanes are computed but never stored):
-    // pbt[k·nzp + j] = pba[k, j].
-    let nzp = nz.next_multiple_of(LANES);
-    let pbt = &mut scratch.pbt;
-    for (j, col) in pba.chunks_exact(nx1.max(1)).enumerate().take(nz) {
-        for (k, &v) in col.iter().enumerate() {
-            pbt[k * nzp + j] = v;
-        }
-    }
-    // Column i of [B A] meets row i of [R̂; Ŝᵀ] (entries (i, j < nu), against P B) and, for
-    // an A column, row i − nu of Q̂ (against P A): entry (i, j) += Σ_k BA[k, i]·PBA[k, j]
-    // over the nonzeros k of column i, for LANES consecutive j at a time.
-    let (hq, hu) = (st.hq.as_mut_slice(), st.hu.as_mut_slice());
-    for i in 0..nz {
-        let width = if i < nu { nu } else { nz };
-        let (rows, vals) = pat.column(i);
-        for jb in (0..width).step_by(LANES) {
-            let mut acc = [0.0_f64; LANES];
-            for (&k, &v) in rows.iter().zip(vals) {
-                let pk = &pbt[k * nzp + jb..k * nzp + jb + LANES];
-                for (a, &pv) in acc.iter_mut().zip(pk) {
-                    *a += v * pv;
-                }
-            }
-            for (l, &a) in acc.iter().enumerate().take(width - jb) {
-                let j = jb + l;
-                if j < nu {
-                    hu[j * nz + i] += a;
-                } else {
-                    hq[(j - nu) * nx + (i - nu)] += a;
-                }
-            }
-        }
-    }
-}
 }
 
 /// The nonzeros of a stage's `[B A]` (`nx_{k+1} × (nu + nx)`) by column, for the sparse
@@ -586,11 +541,14 @@ mod tests {
             yr: DVector::zeros(nu),
             w: DVector::zeros(nx1),
         };
-        let p = DMatrix::from_fn(nx1, nx1, |i, j| val(i, j) * 10f64.powi((i % 5) as i32 - 2));
+        // A positive definite P with entries over four orders of magnitude.
+        let m = DMatrix::from_fn(nx1, nx1, |i, j| val(i, j) * 10f64.powi((i % 5) as i32 - 2));
+        let p = &m * m.transpose() + DMatrix::identity(nx1, nx1);
+        let p = if abs { p.abs() } else { p };
         let scratch = Scratch {
             pba: vec![0.0; nx1 * nz],
-            // NaN padding: a padding lane that reached the output would show.
-            pbt: vec![f64::NAN; nx1 * nz.next_multiple_of(LANES)],
+            lp: DMatrix::zeros(0, 0),
+            lt: DMatrix::zeros(0, 0),
         };
         (st, p, scratch)
     }
@@ -612,49 +570,52 @@ mod tests {
     }
 
     #[test]
-    fn sparse_products_match_the_dense_gemms() {
-        // Sizes off the register block (16) and on it, no inputs, no next state.
-        for (nx, nu, nx1) in [
-            (7, 5, 7),
-            (32, 30, 32),
-            (19, 37, 21),
-            (16, 0, 17),
-            (3, 14, 33),
-            (5, 4, 0),
+    fn square_root_products_match_the_products_through_p() {
+        // Sizes with a sparse and a dense [B A], no inputs, no next state.
+        for (nx, nu, nx1, dense_ba) in [
+            (7, 5, 7, false),
+            (32, 30, 32, false),
+            (19, 37, 21, false),
+            (16, 0, 17, false),
+            (3, 14, 33, false),
+            (5, 4, 0, false),
+            (9, 6, 9, true),
         ] {
-            let (mut sparse, p, mut s1) = sparse_stage(nx, nu, nx1, false);
-            let (mut dense, _, mut s2) = sparse_stage(nx, nu, nx1, false);
-            let (mut mag, pabs, mut s3) = sparse_stage(nx, nu, nx1, true);
-            assert!(
-                nx1 == 0 || sparse.pattern.is_sparse(),
-                "test pattern ({nx}, {nu}, {nx1}) is dense"
-            );
-            assert!(
-                (0..nx + nu).any(|j| sparse.pattern.column(j).0.is_empty()),
-                "no zero column"
-            );
-            sparse_products(&mut sparse, &p, &mut s1);
-            dense_products(&mut dense, &p, &mut s2);
-            dense_products(&mut mag, &pabs, &mut s3);
-            let case = format!("({nx}, {nu}, {nx1})");
+            let (mut st, p, mut scratch) = sparse_stage(nx, nu, nx1, false);
+            let (mag, pabs, _) = sparse_stage(nx, nu, nx1, true);
+            if dense_ba {
+                st.ba = DMatrix::from_fn(nx1, nx + nu, |i, j| ((i * 7 + j * 3) % 11) as f64 - 4.5);
+                st.pattern.build(&st.ba);
+                assert!(!st.pattern.is_sparse());
+            } else {
+                assert!(nx1 == 0 || st.pattern.is_sparse(), "test pattern is dense");
+            }
+            let (b, a) = (st.ba.columns(0, nu), st.ba.columns(nu, nx));
+            let want_q = &st.hq + a.transpose() * &p * a;
+            let want_u = &st.hu + st.ba.transpose() * &p * b;
+            let bam = st.ba.abs();
+            let (bm, am) = (bam.columns(0, nu), bam.columns(nu, nx));
+            let mag_q = mag.hq.abs() + am.transpose() * &pabs * am;
+            let mag_u = mag.hu.abs() + bam.transpose() * &pabs * bm;
+            let reg = Regularization {
+                static_reg: 0.0,
+                dyn_eps: 1e-13,
+                dyn_delta: 2e-7,
+            };
+            assert_eq!(factor_value(&p, &mut scratch, reg), 0);
+            square_root_products(&mut st, &mut scratch);
+            let case = format!("({nx}, {nu}, {nx1}, dense {dense_ba})");
             assert_close(
-                sparse.hq.as_slice(),
-                dense.hq.as_slice(),
-                mag.hq.as_slice(),
+                st.hq.as_slice(),
+                want_q.as_slice(),
+                mag_q.as_slice(),
                 &format!("Q̂ {case}"),
             );
             assert_close(
-                sparse.hu.as_slice(),
-                dense.hu.as_slice(),
-                mag.hu.as_slice(),
+                st.hu.as_slice(),
+                want_u.as_slice(),
+                mag_u.as_slice(),
                 &format!("[R̂; Ŝᵀ] {case}"),
-            );
-            let m = nx1 * (nx + nu);
-            assert_close(
-                &s1.pba[..m],
-                &s2.pba[..m],
-                &s3.pba[..m],
-                &format!("P[B A] {case}"),
             );
         }
     }
