@@ -1,6 +1,6 @@
 //! OCP problem structures as compiler data: hand-checked structures of a few modes (a trotting
 //! stance mode, a gripper establishing a door surface, a grasp held, a grasp broken, a foot
-//! leaving the gait to push), serde round trips, the pack's stored structures against the lazy
+//! leaving the gait to push, and landing after it), serde round trips, the pack's stored structures against the lazy
 //! ones, and determinism.
 
 #[path = "lower_common/mod.rs"]
@@ -175,18 +175,46 @@ fn a_grasp_is_held_then_released() {
 fn a_foot_that_pushes_leaves_the_gait_and_the_others_stand() {
     let ir = ir("examples/door.loco", None);
     let m = mode(&ir, 0, "open", "LF_FOOT=front");
-    assert!(matches!(
-        m.contacts[0][1].kind,
-        PhaseKind::Nonprehensile {
-            affordance: 1,
-            establish: true,
-            ..
-        }
-    ));
+    let pushing = |establish| PhaseKind::Nonprehensile {
+        affordance: 1,
+        mu: 0.5,
+        establish,
+    };
+    // Stands for half the switch time (5 of 11 steps), approaches, pushes from the switch.
+    assert_phases(
+        &m.contacts[0],
+        &[
+            ph(0.0, 0.25, STANCE),
+            ph(0.25, 0.55, PhaseKind::Free),
+            ph(0.55, 1.4, pushing(true)),
+        ],
+        "LF establishing",
+    );
     for e in 1..4 {
         assert_phases(&m.contacts[e], &[ph(0.0, 1.4, STANCE)], "standing foot");
     }
     assert_eq!(m.touching, vec![0]);
+
+    // Breaking: pushes until the switch, releases for a quarter of the 17 steps left (4),
+    // swings free to the middle of them (step 19) and lands: it ends the segment standing.
+    let off = mode(&ir, 0, "LF_FOOT=front", "LF_FOOT=open");
+    assert_phases(
+        &off.contacts[0],
+        &[
+            ph(0.0, 0.55, pushing(false)),
+            ph(
+                0.55,
+                0.75,
+                PhaseKind::Release {
+                    affordance: 1,
+                    clearance: 0.03,
+                },
+            ),
+            ph(0.75, 0.95, PhaseKind::Free),
+            ph(0.95, 1.4, STANCE),
+        ],
+        "LF breaking",
+    );
 }
 
 #[test]

@@ -28,6 +28,7 @@ pub use data::*;
 pub use lower::{
     CompiledDocument, Lowering, VariantLowering, compile_document, lower, lower_with_cache,
 };
+pub use models::object_model;
 pub use robot::RobotCache;
 
 use locoman_model::RobotModel;

@@ -149,8 +149,9 @@ fn v3(a: [f64; 3]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
 }
 
-/// Builds the model crate's object (validating its parameters).
-pub(crate) fn object_model(o: &ObjectIr) -> Result<ObjectModel, ObjectError> {
+/// Builds the model crate's object (validating its parameters): the planner's object
+/// dynamics, and the tracker's plant where it needs the same law.
+pub fn object_model(o: &ObjectIr) -> Result<ObjectModel, ObjectError> {
     let d = &o.dynamics;
     let kind = match &o.kind {
         ObjectKindIr::Articulated {

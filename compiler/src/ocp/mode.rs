@@ -13,6 +13,15 @@
 //! - breaking c: the contact phase until the switch time, then [`PhaseKind::Release`]
 //!   (zero wrench, at least [`RELEASE_CLEARANCE`] off the affordance at the end).
 //!
+//! A foot's open slot is the ground, so a foot switching to or from an object contact starts
+//! or ends the segment standing: establishing stands until half the switch time before it lifts off to
+//! approach the affordance (the base shifts its weight onto the other feet first, instead
+//! of losing a support at t = 0 with the centre of mass on the edge of the remaining
+//! triangle); breaking releases for a quarter of what follows the switch, swings free and
+//! lands at the middle of it, then stands (the planner lands a free foot at the node before a
+//! stance phase), so the next segment's stance starts on the ground and not where the foot
+//! left the object. Grids too short for the intervals fall back to the arm's phases.
+//!
 //! Feet in an object contact leave the gait; a periodic gait needs all its feet, so the
 //! remaining feet then stand for the segment.
 //!
@@ -324,17 +333,24 @@ impl ModeMap {
                 }),
                 LimbCategory::Arm => whole(PhaseKind::Free),
             },
-            (0, c) => split(PhaseKind::Free, self.contact_kind(e, c, true)?),
+            (0, c) => {
+                let contact = self.contact_kind(e, c, true)?;
+                match l.category {
+                    LimbCategory::Foot => self.foot_establish(l, contact),
+                    LimbCategory::Arm => split(PhaseKind::Free, contact),
+                }
+            }
             (c, 0) => {
                 let kind = self.contact_kind(e, c, false)?;
                 let affordance = kind.object_contact().expect("a contact phase");
-                split(
-                    kind,
-                    PhaseKind::Release {
-                        affordance,
-                        clearance: RELEASE_CLEARANCE,
-                    },
-                )
+                let release = PhaseKind::Release {
+                    affordance,
+                    clearance: RELEASE_CLEARANCE,
+                };
+                match l.category {
+                    LimbCategory::Foot => self.foot_break(l, kind, release),
+                    LimbCategory::Arm => split(kind, release),
+                }
             }
             (c, d) if c == d => whole(self.contact_kind(e, c, false)?),
             (c, d) => {
@@ -345,5 +361,64 @@ impl ModeMap {
                 });
             }
         })
+    }
+
+    /// A foot's stance on the ground (its open slot).
+    fn foot_stance(&self, l: &Limb) -> PhaseKind {
+        PhaseKind::Stance {
+            ground_height: l.stance_height,
+            mu: self.ground_mu,
+        }
+    }
+
+    /// Phases over `[0, T]` from `(end node, kind)` pairs in order (the last ends at `N`).
+    fn phases_at(&self, parts: &[(usize, PhaseKind)]) -> Vec<Phase> {
+        let dt = self.grid.dt;
+        let mut start = 0;
+        parts
+            .iter()
+            .map(|&(end, kind)| {
+                let p = Phase {
+                    t0: start as f64 * dt,
+                    t1: end as f64 * dt,
+                    kind,
+                };
+                start = end;
+                p
+            })
+            .collect()
+    }
+
+    /// A foot establishing an object contact: stance until half the switch time, the free
+    /// approach, the contact from the switch node (the arm's phases when the switch node is 1).
+    fn foot_establish(&self, l: &Limb, contact: PhaseKind) -> Vec<Phase> {
+        let (ks, n) = (self.grid.switch_node, self.grid.intervals);
+        let lift = ks / 2;
+        let mut parts = Vec::with_capacity(3);
+        if lift >= 1 {
+            parts.push((lift, self.foot_stance(l)));
+        }
+        parts.extend([(ks, PhaseKind::Free), (n, contact)]);
+        self.phases_at(&parts)
+    }
+
+    /// A foot breaking an object contact: the contact until the switch node, the release for
+    /// a quarter of the rest (at least one interval), free until the middle of the rest, then
+    /// stance on the ground to the horizon. With fewer than three intervals after the switch
+    /// there is no room to land: the arm's phases.
+    fn foot_break(&self, l: &Limb, contact: PhaseKind, release: PhaseKind) -> Vec<Phase> {
+        let (ks, n) = (self.grid.switch_node, self.grid.intervals);
+        let rest = n - ks;
+        if rest < 3 {
+            return self.phases_at(&[(ks, contact), (n, release)]);
+        }
+        let cleared = ks + (rest / 4).max(1);
+        let landed = (ks + rest / 2).max(cleared + 1);
+        self.phases_at(&[
+            (ks, contact),
+            (cleared, release),
+            (landed, PhaseKind::Free),
+            (n, self.foot_stance(l)),
+        ])
     }
 }

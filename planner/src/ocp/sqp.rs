@@ -256,7 +256,12 @@ impl<'m> SegmentSolver<'m> {
                         push_aff(kind, 0, 1, Some(sw));
                         ground = ground.min(liftoff_height.min(touchdown_height));
                     }
-                    PhaseKind::Free => zero.push((lay.wrench(e), lay.contacts[e].dim())),
+                    PhaseKind::Free => {
+                        zero.push((lay.wrench(e), lay.contacts[e].dim()));
+                        if let Some(sw) = landing(&structure, e, k, last_node) {
+                            push_aff(TermKind::Touchdown, 0, 1, Some(sw));
+                        }
+                    }
                     PhaseKind::Release {
                         affordance,
                         clearance,
@@ -265,6 +270,9 @@ impl<'m> SegmentSolver<'m> {
                         if last_node {
                             let rows = vec![(2, clearance, f64::INFINITY)];
                             push_ineq(TermKind::ReleaseClearance, affordance, rows);
+                        }
+                        if let Some(sw) = landing(&structure, e, k, last_node) {
+                            push_aff(TermKind::Touchdown, 0, 1, Some(sw));
                         }
                     }
                     PhaseKind::Prehensile {
@@ -1592,6 +1600,26 @@ fn object_range(model: &CentroidalModel) -> Vec<(f64, f64)> {
             None => vec![(f64::NEG_INFINITY, f64::INFINITY)],
         },
         ObjectKind::Planar(_) => vec![(f64::NEG_INFINITY, f64::INFINITY); 3],
+    }
+}
+
+/// The landing of end effector `e` at node `k`: when `k` is the last node of a zero-force
+/// phase (free or release) followed by a stance, the touchdown row puts the foot at the
+/// stance's ground height at `x_{k+1}` (the stance rows hold the foot where it is, so without
+/// it a foot coming off an object would stand in the air). The swing's times are the phase's.
+fn landing(s: &OcpStructure, e: usize, k: usize, last_node: bool) -> Option<Swing> {
+    if !last_node || k + 1 >= s.intervals() {
+        return None;
+    }
+    let (ph, next) = (s.phase(e, k), s.phase(e, k + 1));
+    match next.kind {
+        PhaseKind::Stance { ground_height, .. } => Some(Swing {
+            start: ph.t0,
+            end: ph.t1,
+            liftoff_height: ground_height,
+            touchdown_height: ground_height,
+        }),
+        _ => None,
     }
 }
 
