@@ -6,33 +6,10 @@
 #[path = "task_common/mod.rs"]
 mod task_common;
 
-use locoman_planner::search::SearchControl;
-use locoman_planner::task::{PlanOptions, plan_task};
-
 #[test]
 fn the_valve_is_turned_through_one_nonprehensile_contact() {
     let ir = task_common::example("valve.loco", Some("nonprehensile"));
-    let options = PlanOptions {
-        task: "valve.loco".into(),
-        seed: Some(1),
-        ..PlanOptions::default()
-    };
-    let out = plan_task(&ir, &options, SearchControl::new()).expect("the task sets up");
-    eprintln!(
-        "stop {:?}: {} extensions, {} solves ({} failed), actions {:?}, {:.1} s",
-        out.stop,
-        out.stats.extensions,
-        out.stats.segment_solves,
-        out.stats.failed_solves,
-        out.actions,
-        out.stats.elapsed.as_secs_f64()
-    );
-    let plan = out
-        .plan
-        .clone()
-        .unwrap_or_else(|| panic!("no plan: {:?}", out.failure));
-    assert!(plan.solved, "the plan ends in the goal and is consistent");
-    plan.validate().expect("the plan validates");
+    let plan = task_common::plan_solved(&ir, "valve.loco", 1, None);
 
     // The gripper touches the spoke at some point and the wheel ends in the goal region.
     let gripper = task_common::end_effector(&ir, "gripper");

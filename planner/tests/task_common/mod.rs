@@ -117,4 +117,39 @@ pub fn affordance(ir: &ProblemIr, name: &str) -> usize {
         .unwrap_or_else(|| panic!("no affordance `{name}`"))
 }
 
+/// Plans example `name` (its IR `ir`) by the whole-task search with `seed` (and `time_budget`
+/// in s, if given), prints the search's statistics and returns the plan, which must end in the
+/// goal, pass the consistency check and validate.
+pub fn plan_solved(
+    ir: &ProblemIr,
+    name: &str,
+    seed: u64,
+    time_budget: Option<f64>,
+) -> locoman_planner::plan::Plan {
+    use locoman_planner::search::SearchControl;
+    use locoman_planner::task::{PlanOptions, plan_task};
+    let options = PlanOptions {
+        task: name.into(),
+        seed: Some(seed),
+        time_budget,
+        ..PlanOptions::default()
+    };
+    let out = plan_task(ir, &options, SearchControl::new()).expect("the task sets up");
+    eprintln!(
+        "stop {:?}: {} extensions, {} solves ({} failed), actions {:?}, {:.1} s",
+        out.stop,
+        out.stats.extensions,
+        out.stats.segment_solves,
+        out.stats.failed_solves,
+        out.actions,
+        out.stats.elapsed.as_secs_f64()
+    );
+    let plan = out
+        .plan
+        .unwrap_or_else(|| panic!("no plan: {:?}", out.failure));
+    assert!(plan.solved, "the plan ends in the goal and is consistent");
+    plan.validate().expect("the plan validates");
+    plan
+}
+
 pub mod extensions;
