@@ -11,7 +11,8 @@
 //! is Coulomb friction). The panel collides with the robot and not with the ground.
 
 use crate::plant::{PlantError, RobotPlant};
-use locoman_model::nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use locoman_model::nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
+use locoman_model::object::SmoothFriction;
 use rapier3d_f64::prelude::*;
 
 /// A hinged door. The hinge frame's z axis is the hinge; the closed panel extends along its +x.
@@ -93,6 +94,53 @@ pub struct ValveSpec {
     pub initial_angle: f64,
     /// Initial turning rate, rad/s.
     pub initial_rate: f64,
+}
+
+/// A planar task object whose ground friction is the task's smooth law
+/// ([`crate::task_objects::PlanarGroundLaw`]) rather than the engine's: the engine's friction
+/// on its ground contacts is zeroed by the plant's contact hook and this force applied instead.
+#[derive(Debug, Clone)]
+pub(crate) struct SmoothGround {
+    pub body: RigidBodyHandle,
+    pub collider: ColliderHandle,
+    /// Ground friction coefficient (mismatch applied).
+    pub mu: f64,
+    pub law: crate::task_objects::PlanarGroundLaw,
+}
+
+impl SmoothGround {
+    /// The friction and damping force for the coming engine step, from the body's current
+    /// velocity (explicit: at the default rates the law's slope μN/ε moves a 2 kg box's
+    /// velocity by 10 % of itself per engine step, well inside stability).
+    pub(crate) fn apply(&self, bodies: &mut RigidBodySet) {
+        let rb = &bodies[self.body];
+        let rot = rb.position().rotation;
+        let com = rb.center_of_mass().coords;
+        let origin = rb.position().translation.vector;
+        let (v, w) = (*rb.linvel(), rb.angvel().z);
+        let mut force = Vector3::zeros();
+        let mut torque = 0.0;
+        for (c, normal) in &self.law.support {
+            let law = SmoothFriction {
+                kinetic: self.mu * normal,
+                stiction: 0.0,
+                epsilon: self.law.smoothing,
+            };
+            // The point on the ground and its sliding velocity (about the centre of mass).
+            let at = origin + rot * Vector3::new(c[0], c[1], 0.0);
+            let r = at - com;
+            let u = Vector2::new(v.x - w * r.y, v.y + w * r.x);
+            let (f, _) = law.planar(&u);
+            force += Vector3::new(f.x, f.y, 0.0);
+            torque += r.x * f.y - r.y * f.x;
+        }
+        force -= Vector3::new(v.x, v.y, 0.0) * self.law.damping;
+        let rb = &mut bodies[self.body];
+        rb.reset_forces(true);
+        rb.reset_torques(true);
+        rb.add_force(force, true);
+        rb.add_torque(Vector3::new(0.0, 0.0, torque), true);
+    }
 }
 
 /// A box resting on the ground that slides and turns in the plane.

@@ -201,9 +201,11 @@ pub struct RobotPlant {
     /// Per object contact frame (config order): its ball (`None` for a ground contact frame).
     object_contact_balls: Vec<Option<ColliderHandle>>,
     /// Object colliders with contact pads: the pads are one-sided and touch only while
-    /// enabled ([`OneSidedPads`]).
+    /// enabled ([`ContactHooks`]).
     pub(crate) pads: Vec<PadSet>,
     pub(crate) boxes: Vec<RigidBodyHandle>,
+    /// Planar objects under the task's smooth ground friction ([`crate::objects::SmoothGround`]).
+    pub(crate) smooth_grounds: Vec<crate::objects::SmoothGround>,
     /// Collision shapes that could not be represented (meshes), as (link, kind).
     pub skipped_shapes: Vec<(String, &'static str)>,
 }
@@ -227,16 +229,40 @@ pub(crate) struct PadSet {
 /// where the spoke's body would be. A contact whose normal is more than 60° off the pad's is
 /// dropped and, as for rapier's one-way platforms, stays dropped until the bodies separate,
 /// so an end effector that entered from behind passes through.
-struct OneSidedPads<'a>(&'a [PadSet]);
+///
+/// A contact ball meets such an object only through its pads, not its own shapes: a pad's
+/// face lies the ball's radius inside its affordance, so the ball touches it when the frame
+/// is where the plan puts the contact; when the affordance lies on a face of one of the
+/// object's shapes (a door's front, a box's side) the shape is in front of the pad, and the
+/// ball touching it made contact one radius early — the searched door plan's door ran 0.2 rad
+/// ahead of the plan.
+///
+/// The same hook zeroes the engine's friction between the ground and a planar object that
+/// carries the task's smooth ground law ([`crate::objects::SmoothGround`]), which the plant
+/// applies as a force instead.
+struct ContactHooks<'a> {
+    pads: &'a [PadSet],
+    balls: &'a [Option<ColliderHandle>],
+    ground: ColliderHandle,
+    smooth: &'a [crate::objects::SmoothGround],
+}
 
-impl PhysicsHooks for OneSidedPads<'_> {
+impl PhysicsHooks for ContactHooks<'_> {
     fn modify_solver_contacts(&self, ctx: &mut ContactModificationContext) {
+        let (c1, c2) = (ctx.collider1, ctx.collider2);
+        let smooth = |c: ColliderHandle| self.smooth.iter().any(|g| g.collider == c);
+        if (c1 == self.ground && smooth(c2)) || (c2 == self.ground && smooth(c1)) {
+            for c in ctx.solver_contacts.iter_mut() {
+                c.friction = 0.0;
+            }
+            return;
+        }
         const UNKNOWN: u32 = 0;
         const ALLOWED: u32 = 1;
         const FORBIDDEN: u32 = 2;
         // Whether (collider, sub-shape) is a pad, and if so whether it is enabled.
         let pad_of = |c: ColliderHandle, sub: u32| {
-            self.0
+            self.pads
                 .iter()
                 .find(|p| p.collider == c && sub >= p.first)
                 .map(|p| p.enabled.get((sub - p.first) as usize) == Some(&true))
@@ -247,6 +273,14 @@ impl PhysicsHooks for OneSidedPads<'_> {
         } else if let Some(on) = pad_of(ctx.collider2, ctx.manifold.subshape2) {
             (ctx.manifold.local_n2, on)
         } else {
+            // A contact ball against a non-pad shape of an object with pads: dropped.
+            let has_pads = |c: ColliderHandle| self.pads.iter().any(|p| p.collider == c);
+            let is_ball = |c: ColliderHandle| self.balls.contains(&Some(c));
+            if (has_pads(ctx.collider1) && is_ball(ctx.collider2))
+                || (has_pads(ctx.collider2) && is_ball(ctx.collider1))
+            {
+                ctx.solver_contacts.clear();
+            }
             return;
         };
         if !enabled {
@@ -576,6 +610,7 @@ impl RobotPlant {
             object_contact_balls,
             pads: Vec::new(),
             boxes: Vec::new(),
+            smooth_grounds: Vec::new(),
             skipped_shapes,
             config,
         };
@@ -749,6 +784,9 @@ impl RobotPlant {
         for door in &mut self.objects {
             door.apply_spring(&mut self.bodies);
         }
+        for g in &self.smooth_grounds {
+            g.apply(&mut self.bodies);
+        }
         let base = self.handles[0];
         for push in &self.pushes {
             if t >= push.start && t < push.start + push.duration {
@@ -790,7 +828,12 @@ impl RobotPlant {
                 &mut self.impulse_joints,
                 &mut self.multibody_joints,
                 &mut self.ccd,
-                &OneSidedPads(&self.pads),
+                &ContactHooks {
+                    pads: &self.pads,
+                    balls: &self.object_contact_balls,
+                    ground: self.ground,
+                    smooth: &self.smooth_grounds,
+                },
                 &(),
             );
             self.time += h;

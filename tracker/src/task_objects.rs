@@ -8,7 +8,8 @@
 //! `(x, y)`, yawing with it. A revolute object becomes a one-link multibody on a fixed hinge
 //! frame whose z axis is the joint axis (the plant's door joint, [`crate::objects`]); its mass
 //! properties are set so the inertia about the axis is the task's. A planar object becomes a
-//! body that slides and yaws on the ground. Shapes the engine cannot represent (meshes) are
+//! body that slides and yaws on the ground under the task's smooth friction law
+//! ([`PlanarGroundLaw`]). Shapes the engine cannot represent (meshes) are
 //! left out; an object with no shape left, or on a prismatic joint (not simulated yet), is
 //! refused with a clear error.
 //!
@@ -26,6 +27,7 @@ use locoman_compiler::ir::{AffordanceKindIr, GeometryIr, IrData, ObjectIr, Objec
 use locoman_model::nalgebra::{
     Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
 };
+use locoman_model::object::ObjectKind;
 use rapier3d_f64::prelude::*;
 
 /// How a task object moves in the plant.
@@ -46,7 +48,8 @@ pub enum TaskObjectKind {
 
 /// A nonprehensile affordance as a contact surface, in the body frame (revolute: the hinge
 /// frame): a rectangle centred at `centre` with outward unit `normal`, unit `first_side`
-/// (orthogonal to it) and half extents along the first and second side.
+/// (orthogonal to it) and half extents along the first and second side (a surface
+/// affordance's plus a margin, a point's a few cm: see the constants below).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactSurface {
     /// The affordance's catalog name (a plan's `object_contacts` entry).
@@ -60,6 +63,11 @@ pub struct ContactSurface {
 /// Half extent of the pad of a point affordance along each side, m: room for the contact to
 /// roll a few cm on it as the object turns under a tracked end effector.
 const POINT_PAD_HALF_EXTENT: f64 = 0.05;
+/// How far a surface affordance's pad extends past its rectangle on every side, m. The
+/// planner may put the contact on the rectangle's edge (the searched obstacle plan pushes the
+/// 0.4 m box at 0.400 m, its top edge); a contact ball there would meet the pad's edge, whose
+/// normal points away from the face, and the one-sided pad would let it through.
+const SURFACE_PAD_MARGIN: f64 = 0.03;
 /// Thickness of a contact pad behind its face, m.
 const PAD_DEPTH: f64 = 0.02;
 
@@ -79,6 +87,29 @@ pub struct TaskObject {
     pub surface_friction: f64,
     /// The nonprehensile affordances, as pads added to the shapes in the plant.
     pub contact_surfaces: Vec<ContactSurface>,
+    /// A planar object's ground friction as the task models it (`None` for revolute objects).
+    pub ground_law: Option<PlanarGroundLaw>,
+}
+
+/// A planar object's ground friction as the task models it and the planner plans with: the
+/// smooth isotropic Coulomb law at each support point, `F_k = −μ N_k tanh(‖u_k‖/ε) u_k/‖u_k‖`
+/// for the point's sliding velocity `u_k`, with the weight split over the points as the model
+/// splits it ([`locoman_model::object::PlanarBody`]), plus viscous damping on the translation.
+///
+/// Why the plant applies this law instead of the engine's Coulomb friction: with the task's
+/// smoothing (ε = 0.05 m/s by default) the planned box creeps under pushes well below μ m g
+/// (the searched obstacle plan moves its 2 kg box 1.4 cm at 1–4 N, where Coulomb friction
+/// needs 7.8 N to move it at all), so against exact Coulomb friction the box lagged the plan
+/// and the robot's swing foot, planned 5 cm clear of it, hit it. The ground's coefficient
+/// scales with [`ObjectMismatch::friction`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanarGroundLaw {
+    /// Support points, body-frame (x, y), with the normal force each carries, N.
+    pub support: Vec<([f64; 2], f64)>,
+    /// Smoothing velocity ε, m/s.
+    pub smoothing: f64,
+    /// Viscous damping on the translation, N·s/m.
+    pub damping: f64,
 }
 
 /// A task object in a plant: the plant's index of its body.
@@ -97,6 +128,8 @@ pub enum TaskObjectError {
     NoShape(String),
     #[error("object `{0}`: its joint axis has zero length")]
     Axis(String),
+    #[error("object `{0}`: its ground support cannot be simulated: {1}")]
+    Support(String, String),
 }
 
 /// Surface friction used when an object names no affordance.
@@ -168,7 +201,8 @@ fn contact_surfaces(o: &ObjectIr) -> Vec<ContactSurface> {
                     let n = Vector3::from(*normal).try_normalize(1e-9)?;
                     let side = Vector3::from(*first_side);
                     let side = (side - n * n.dot(&side)).try_normalize(1e-9)?;
-                    (Vector3::from(*centre), n, side, *half_extents)
+                    let half_extents = half_extents.map(|h| h + SURFACE_PAD_MARGIN);
+                    (Vector3::from(*centre), n, side, half_extents)
                 }
                 AffordanceKindIr::PrehensilePoint { .. } => return None,
             };
@@ -240,6 +274,36 @@ fn task_object(o: &ObjectIr) -> Result<TaskObject, TaskObjectError> {
             com,
         ),
     };
+    let ground_law = match &o.kind {
+        // No support points: nothing to split the weight over; the engine's Coulomb friction.
+        ObjectKindIr::Planar { support_points, .. } if support_points.is_empty() => None,
+        ObjectKindIr::Planar { support_points, .. } => {
+            // The task's own planar model (the planner's), for its weight split.
+            let model = locoman_compiler::ir::object_model(o)
+                .map_err(|e| TaskObjectError::Support(o.name.clone(), e.to_string()))?;
+            let ObjectKind::Planar(body) = model.kind() else {
+                return Err(TaskObjectError::Support(
+                    o.name.clone(),
+                    "its model is not a planar body".into(),
+                ));
+            };
+            let normals = body
+                .normal_forces(&o.name)
+                .map_err(|e| TaskObjectError::Support(o.name.clone(), e.to_string()))?;
+            if !(d.smoothing > 0.0 && d.smoothing.is_finite()) {
+                return Err(TaskObjectError::Support(
+                    o.name.clone(),
+                    format!("friction smoothing must be positive (got {})", d.smoothing),
+                ));
+            }
+            Some(PlanarGroundLaw {
+                support: support_points.iter().copied().zip(normals).collect(),
+                smoothing: d.smoothing,
+                damping: d.damping,
+            })
+        }
+        ObjectKindIr::Articulated { .. } => None,
+    };
     Ok(TaskObject {
         name: o.name.clone(),
         kind,
@@ -249,12 +313,14 @@ fn task_object(o: &ObjectIr) -> Result<TaskObject, TaskObjectError> {
         com,
         surface_friction,
         contact_surfaces,
+        ground_law,
     })
 }
 
 impl TaskObject {
-    /// The object as simulated under `mismatch`: mass (and inertia with it), spring, damping,
-    /// joint and ground friction scaled.
+    /// The object as simulated under `mismatch`: mass (and inertia and a planar object's
+    /// weight on its support points with it), spring, damping, joint and ground friction
+    /// scaled.
     pub fn with_mismatch(&self, mismatch: &ObjectMismatch) -> Result<TaskObject, PlantError> {
         // Validates the factors (the door spec is only a carrier here).
         let m = mismatch.door(&HingedDoorSpec {
@@ -285,10 +351,18 @@ impl TaskObject {
                 ground_friction: ground_friction * m.friction,
             },
         };
+        // The weight on the support points scales with the mass.
+        let ground_law = self.ground_law.clone().map(|mut law| {
+            for (_, n) in &mut law.support {
+                *n *= m.mass;
+            }
+            law
+        });
         Ok(TaskObject {
             kind,
             mass: self.mass * m.mass,
             inertia: self.inertia * m.mass,
+            ground_law,
             ..self.clone()
         })
     }
@@ -384,6 +458,16 @@ impl RobotPlant {
                 let id = self.add_planar_body(collider, initial, ground_friction)?;
                 let body = self.boxes[id.0];
                 self.register_pads(body, first_pad, object);
+                if let (Some(law), Some(&collider)) =
+                    (&object.ground_law, self.bodies[body].colliders().first())
+                {
+                    self.smooth_grounds.push(crate::objects::SmoothGround {
+                        body,
+                        collider,
+                        mu: ground_friction,
+                        law: law.clone(),
+                    });
+                }
                 Ok(TaskObjectId::Planar(id))
             }
         }

@@ -16,26 +16,13 @@
 
 mod common;
 
-use locoman_compiler::ir::{ProblemIr, compile_document};
-use locoman_dsl::{Document, SourceLoader};
+use locoman_compiler::ir::ProblemIr;
 use locoman_model::nalgebra::Vector3;
 use locoman_planner::plan::Plan;
-use locoman_planner::search::SearchControl;
-use locoman_planner::task::{PlanOptions, plan_task};
 use locoman_tracker::log::TrackingLog;
 use locoman_tracker::plant::Push;
 use locoman_tracker::playback::{TrackOptions, track};
-use locoman_tracker::task_objects::task_objects;
-use std::path::PathBuf;
 use std::sync::OnceLock;
-
-struct Fs;
-
-impl SourceLoader for Fs {
-    fn load(&self, path: &str) -> Result<Vec<u8>, String> {
-        std::fs::read(path).map_err(|e| e.to_string())
-    }
-}
 
 /// The goal: 720° ± 10°.
 const GOAL: f64 = 4.0 * std::f64::consts::PI;
@@ -44,39 +31,7 @@ const GOAL_TOLERANCE: f64 = 10.0 * std::f64::consts::PI / 180.0;
 /// The valve task's IR and its plan, planned once per test binary.
 fn valve_plan() -> &'static (ProblemIr, Plan) {
     static PLAN: OnceLock<(ProblemIr, Plan)> = OnceLock::new();
-    PLAN.get_or_init(|| {
-        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .parent()
-            .expect("workspace root")
-            .join("examples/valve.loco");
-        let path = path.to_string_lossy().into_owned();
-        let doc = Document::load(&path, &Fs).expect("the example loads");
-        let compiled = compile_document(&doc, &Fs);
-        assert!(!compiled.has_errors(), "{:#?}", compiled.diagnostics);
-        let ir = compiled
-            .variant(Some("nonprehensile"))
-            .and_then(|v| v.ir.clone())
-            .expect("an IR for the nonprehensile variant");
-        let options = PlanOptions {
-            task: "valve.loco".into(),
-            seed: Some(1),
-            skip_polish: true,
-            ..PlanOptions::default()
-        };
-        let out = plan_task(&ir, &options, SearchControl::new()).expect("the task sets up");
-        let plan = out
-            .plan
-            .unwrap_or_else(|| panic!("no valve plan: {:?}", out.failure));
-        assert!(plan.solved, "the plan ends in the goal");
-        (ir, plan)
-    })
-}
-
-fn options(ir: &ProblemIr) -> TrackOptions {
-    TrackOptions {
-        objects: task_objects(ir.data()).expect("the valve is simulable"),
-        ..TrackOptions::default()
-    }
+    PLAN.get_or_init(|| common::plan_example("valve.loco", "nonprehensile", 1))
 }
 
 /// The valve angle when the plan ends (the log's sample nearest the plan's duration).
@@ -92,19 +47,9 @@ fn angle_at_plan_end(log: &TrackingLog, plan: &Plan) -> f64 {
 fn report(name: &str, log: &TrackingLog, plan: &Plan) {
     let e = &log.errors;
     eprintln!(
-        "{name}: success {} ({:?}); base RMS {:.4} m (max {:.4}), EE RMS {:.4} m (max {:.4}) \
-         per EE {:?}; valve at the plan's end {:.4} rad ({:.1}°), {:?} rad from the plan's \
+        "{name}: {}; valve at the plan's end {:.4} rad ({:.1}°), {:?} rad from the plan's \
          final angle, valve RMS {:?} rad; final base error {:.4} m; {:.1} s simulated",
-        log.success,
-        log.failure,
-        e.base_position_rms,
-        e.base_position_max,
-        e.ee_position_rms_all,
-        e.ee_position_max,
-        e.ee_position_rms
-            .iter()
-            .map(|x| format!("{x:.4}"))
-            .collect::<Vec<_>>(),
+        common::figures(log),
         angle_at_plan_end(log, plan),
         angle_at_plan_end(log, plan).to_degrees(),
         e.plan_end_object_errors,
@@ -146,7 +91,7 @@ fn check(log: &TrackingLog, plan: &Plan) {
 #[test]
 fn the_planned_valve_turn_is_executed_against_the_task_valve() {
     let (ir, plan) = valve_plan();
-    let log = track(plan, ir.robot_model(), &options(ir)).expect("the plan runs");
+    let log = track(plan, ir.robot_model(), &common::task_options(ir)).expect("the plan runs");
     report("valve", &log, plan);
     check(&log, plan);
 }
@@ -177,7 +122,7 @@ fn the_valve_turn_survives_a_50_n_push_on_the_base_mid_turn() {
             duration: 0.2,
             force: Vector3::new(50.0, 0.0, 0.0),
         }],
-        ..options(ir)
+        ..common::task_options(ir)
     };
     let log = track(plan, ir.robot_model(), &options).expect("the plan runs");
     report(

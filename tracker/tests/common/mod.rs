@@ -61,3 +61,84 @@ pub fn assert_success_and_figures(log: &TrackingLog) {
         log.errors.ee_position_rms_all
     );
 }
+
+struct Fs;
+
+impl locoman_dsl::SourceLoader for Fs {
+    fn load(&self, path: &str) -> Result<Vec<u8>, String> {
+        std::fs::read(path).map_err(|e| e.to_string())
+    }
+}
+
+/// `examples/<file>`, variant `variant`, compiled through the real dsl and compiler and
+/// planned end to end by the planner's bilevel search with `seed`, without long-horizon
+/// polishing (the searched segments chained: a complete, consistent plan in the same format).
+/// The time budget is generous: the search is deterministic for a seed as long as it does not
+/// run out, and a loaded CI machine must not turn a plan into a time-out.
+pub fn plan_example(
+    file: &str,
+    variant: &str,
+    seed: u64,
+) -> (locoman_compiler::ir::ProblemIr, locoman_planner::plan::Plan) {
+    use locoman_planner::search::SearchControl;
+    use locoman_planner::task::{PlanOptions, plan_task};
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace root")
+        .join("examples")
+        .join(file);
+    let path = path.to_string_lossy().into_owned();
+    let doc = locoman_dsl::Document::load(&path, &Fs).expect("the example loads");
+    let compiled = locoman_compiler::ir::compile_document(&doc, &Fs);
+    assert!(!compiled.has_errors(), "{:#?}", compiled.diagnostics);
+    let ir = compiled
+        .variant(Some(variant))
+        .and_then(|v| v.ir.clone())
+        .unwrap_or_else(|| panic!("an IR for {file} variant {variant}"));
+    let options = PlanOptions {
+        task: file.into(),
+        seed: Some(seed),
+        time_budget: Some(PLAN_BUDGET_S),
+        skip_polish: true,
+        ..PlanOptions::default()
+    };
+    let out = plan_task(&ir, &options, SearchControl::new()).expect("the task sets up");
+    let plan = out
+        .plan
+        .unwrap_or_else(|| panic!("no plan for {file} {variant}: {:?}", out.failure));
+    assert!(plan.solved, "the plan ends in the goal");
+    (ir, plan)
+}
+
+/// The search's time budget in [`plan_example`], s.
+pub const PLAN_BUDGET_S: f64 = 300.0;
+
+/// The default tracking options with the compiled task's objects in the plant.
+pub fn task_options(
+    ir: &locoman_compiler::ir::ProblemIr,
+) -> locoman_tracker::playback::TrackOptions {
+    locoman_tracker::playback::TrackOptions {
+        objects: locoman_tracker::task_objects::task_objects(ir.data())
+            .expect("the task's objects are simulable"),
+        ..locoman_tracker::playback::TrackOptions::default()
+    }
+}
+
+/// The figures of a tracking run, for the tests' reports: task success (and why
+/// not), base and end-effector position RMS and maximum, and each end effector's RMS.
+pub fn figures(log: &TrackingLog) -> String {
+    let e = &log.errors;
+    format!(
+        "success {} ({:?}); base RMS {:.4} m (max {:.4}), EE RMS {:.4} m (max {:.4}) per EE {:?}",
+        log.success,
+        log.failure,
+        e.base_position_rms,
+        e.base_position_max,
+        e.ee_position_rms_all,
+        e.ee_position_max,
+        e.ee_position_rms
+            .iter()
+            .map(|x| format!("{x:.4}"))
+            .collect::<Vec<_>>()
+    )
+}
