@@ -51,6 +51,13 @@ fn main() {
         {
             sqp.qp.refine_max_iter = n;
         }
+        // TRACE_SETTLE=T: `SqpSettings::tol_settle`.
+        if let Some(t) = std::env::var("TRACE_SETTLE")
+            .ok()
+            .and_then(|v| v.parse().ok())
+        {
+            sqp.tol_settle = t;
+        }
         let set = first_extensions(&name, &ir, sqp);
         for i in 0..set.jobs.len() {
             let label = set.label(i);

@@ -124,7 +124,9 @@ fn unreachable_affordance_is_infeasible() {
 
 /// Establishing inside the segment: the arm moves freely, then from the switch time (0.7 s)
 /// presses the valve spoke 6 cm away from where the gripper starts; the switch-time equality
-/// puts the gripper on the spoke, and the contact then holds.
+/// puts the gripper on the spoke, and the contact then holds. The gripper arrives at rest on
+/// the spoke (no impact at the switch): over the last interval before it, its velocity
+/// relative to the spoke is zero.
 #[test]
 fn establishing_a_contact_reaches_the_affordance_at_the_switch() {
     let p_g = gripper_at_standing() + nalgebra::Vector3::new(0.04, 0.0, -0.045);
@@ -159,6 +161,10 @@ fn establishing_a_contact_reaches_the_affordance_at_the_switch() {
         let rel = relative_position(&model, &r.trajectory.x[k], GRIPPER, 0);
         assert!(rel.norm() < 1e-5, "node {k}: gripper {rel:?} off the spoke");
     }
+    let before = relative_position(&model, &r.trajectory.x[k_s - 1], GRIPPER, 0);
+    let at = relative_position(&model, &r.trajectory.x[k_s], GRIPPER, 0);
+    let arrival = (at - before).norm() / DT;
+    assert!(arrival <= 1e-3, "gripper arrives at {arrival:.3e} m/s");
     // Before the switch the valve is not touched: it stays at rest.
     let lay = model.layout();
     for k in 0..=k_s {

@@ -261,6 +261,9 @@ impl<'m> SegmentSolver<'m> {
                         if let Some(sw) = landing(&structure, e, k, last_node) {
                             push_aff(TermKind::Touchdown, 0, 1, Some(sw));
                         }
+                        if let Some(aff) = arrival(&structure, e, k, last_node) {
+                            push_aff(TermKind::ContactArrival, aff, 3, None);
+                        }
                     }
                     PhaseKind::Release {
                         affordance,
@@ -273,6 +276,9 @@ impl<'m> SegmentSolver<'m> {
                         }
                         if let Some(sw) = landing(&structure, e, k, last_node) {
                             push_aff(TermKind::Touchdown, 0, 1, Some(sw));
+                        }
+                        if let Some(aff) = arrival(&structure, e, k, last_node) {
+                            push_aff(TermKind::ContactArrival, aff, 3, None);
                         }
                     }
                     PhaseKind::Prehensile {
@@ -1061,7 +1067,7 @@ impl<'m> SegmentSolver<'m> {
                             Some((jx, ju)),
                         );
                     }
-                    TermKind::ContactSticking => {
+                    TermKind::ContactSticking | TermKind::ContactArrival => {
                         let e = item.ee;
                         let (r0, j0) =
                             rel_at(model, x, item.aff, &ev.ee_pos[e], Some(&ev.ee_pos_x[e]));
@@ -1313,7 +1319,7 @@ impl<'m> SegmentSolver<'m> {
                             .expect("touchdown rows carry their swing");
                         value[0] = self.next_pos[item.ee][2] - sw.touchdown_height;
                     }
-                    TermKind::ContactSticking => {
+                    TermKind::ContactSticking | TermKind::ContactArrival => {
                         let e = item.ee;
                         let (r0, _) = rel_at(model, x, item.aff, &ev.ee_pos[e], None);
                         let (r1, _) =
@@ -1619,6 +1625,32 @@ fn landing(s: &OcpStructure, e: usize, k: usize, last_node: bool) -> Option<Swin
             liftoff_height: ground_height,
             touchdown_height: ground_height,
         }),
+        _ => None,
+    }
+}
+
+/// The affordance that end effector `e` establishes a contact on at node `k + 1`, when node
+/// `k` is the last of a contactless phase: its last interval then carries
+/// [`TermKind::ContactArrival`] rows, the sticking rows of the coming contact, so the end
+/// effector is on the affordance and at rest relative to it one node before the switch. An
+/// arm that reached the object at speed would stop within one instant (an impact the
+/// centroidal model does not see, and a tracker cannot follow). A foot landing on the
+/// ground has its own rows ([`landing`]) and the stance's from the next node on.
+fn arrival(s: &OcpStructure, e: usize, k: usize, last_node: bool) -> Option<usize> {
+    if !last_node || k + 1 >= s.intervals() {
+        return None;
+    }
+    match s.phase(e, k + 1).kind {
+        PhaseKind::Prehensile {
+            affordance,
+            establish: true,
+            ..
+        }
+        | PhaseKind::Nonprehensile {
+            affordance,
+            establish: true,
+            ..
+        } => Some(affordance),
         _ => None,
     }
 }

@@ -44,6 +44,9 @@ pub enum TermKind {
     ContactCone,
     /// Being on the affordance when a contact is established.
     ContactEstablish,
+    /// Arriving at rest on the affordance: over the last interval before a contact is
+    /// established, the end effector moves with the affordance (no impact at the switch).
+    ContactArrival,
     /// Contact point inside a surface affordance's rectangle.
     SurfaceBounds,
     /// Clearance off the affordance after breaking a contact.
@@ -64,7 +67,7 @@ pub enum TermKind {
 
 impl TermKind {
     /// Every kind, in reporting order.
-    pub const ALL: [TermKind; 19] = [
+    pub const ALL: [TermKind; 20] = [
         TermKind::Dynamics,
         TermKind::StanceVelocity,
         TermKind::FrictionCone,
@@ -76,6 +79,7 @@ impl TermKind {
         TermKind::ContactSticking,
         TermKind::ContactCone,
         TermKind::ContactEstablish,
+        TermKind::ContactArrival,
         TermKind::SurfaceBounds,
         TermKind::ReleaseClearance,
         TermKind::ObjectRange,
@@ -100,6 +104,7 @@ impl TermKind {
             TermKind::ContactSticking => "contact_sticking",
             TermKind::ContactCone => "contact_cone",
             TermKind::ContactEstablish => "contact_establish",
+            TermKind::ContactArrival => "contact_arrival",
             TermKind::SurfaceBounds => "surface_bounds",
             TermKind::ReleaseClearance => "release_clearance",
             TermKind::ObjectRange => "object_range",
