@@ -9,6 +9,7 @@
 //! and end-effector RMS ≤ 2 cm, with and without a 50 N, 0.2 s push on the base; a door with
 //! twice the modelled damping is run and its outcome reported (docs/tracker.md).
 
+mod common;
 mod door_plan;
 
 use locoman_compiler::ir::ProblemIr;
@@ -42,19 +43,9 @@ fn report(name: &str, log: &TrackingLog) {
     let e = &log.errors;
     let last = log.samples.last().expect("samples");
     eprintln!(
-        "{name}: success {} ({:?}); base RMS {:.4} m (max {:.4}), EE RMS {:.4} m (max {:.4}) \
-         per EE {:?}, door error at the plan's end {:?} rad, after the hold {:.4} rad (plan \
+        "{name}: {}, door error at the plan's end {:?} rad, after the hold {:.4} rad (plan \
          {:.4}), door RMS {:?}, final base error {:.4} m, {:.2} s",
-        log.success,
-        log.failure,
-        e.base_position_rms,
-        e.base_position_max,
-        e.ee_position_rms_all,
-        e.ee_position_max,
-        e.ee_position_rms
-            .iter()
-            .map(|x| format!("{x:.4}"))
-            .collect::<Vec<_>>(),
+        common::figures(log),
         e.plan_end_object_errors,
         last.object_positions[0],
         last.object_positions_ref[0],

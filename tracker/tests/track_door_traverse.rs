@@ -89,16 +89,6 @@ fn check(log: &TrackingLog, ir: &ProblemIr) {
     assert!(log.errors.final_base_error <= 0.05);
 }
 
-/// The whole plan, reported: every segment but the last is what holds (module docs).
-fn report_whole_plan(ir: &ProblemIr, plan: &Plan, pushes: Vec<Push>, name: &str) {
-    let options = TrackOptions {
-        pushes,
-        ..common::task_options(ir)
-    };
-    let log = track(plan, ir.robot_model(), &options).expect("the plan runs");
-    report(&format!("{name}, the whole plan (not asserted)"), &log);
-}
-
 #[test]
 fn the_searched_door_plan_opens_the_door_and_walks_through_it() {
     let (ir, plan) = door_plan();
@@ -110,7 +100,7 @@ fn the_searched_door_plan_opens_the_door_and_walks_through_it() {
     let log = track(plan, ir.robot_model(), &options).expect("the plan runs");
     report(&format!("door traverse, up to {until:.2} s"), &log);
     check(&log, ir);
-    report_whole_plan(ir, plan, Vec::new(), "door traverse");
+    common::report_whole_plan(ir, plan, Vec::new(), "door traverse", report);
 }
 
 #[test]
@@ -157,5 +147,5 @@ fn the_door_traverse_survives_a_50_n_push_on_the_base() {
         &log,
     );
     check(&log, ir);
-    report_whole_plan(ir, plan, vec![push], "door traverse, 50 N forward");
+    common::report_whole_plan(ir, plan, vec![push], "door traverse, 50 N forward", report);
 }

@@ -115,16 +115,6 @@ fn check_first_push(log: &TrackingLog, plan: &Plan, rest: f64) {
     }
 }
 
-/// The whole plan, reported: the first push is all that holds (module docs).
-fn report_whole_plan(ir: &ProblemIr, plan: &Plan, pushes: Vec<Push>, name: &str) {
-    let options = TrackOptions {
-        pushes,
-        ..common::task_options(ir)
-    };
-    let log = track(plan, ir.robot_model(), &options).expect("the plan runs");
-    report(&format!("{name}, the whole plan (not asserted)"), &log);
-}
-
 #[test]
 fn the_first_push_of_the_searched_obstacle_plan_is_executed_against_the_task_box() {
     let (ir, plan) = obstacle_plan();
@@ -141,7 +131,7 @@ fn the_first_push_of_the_searched_obstacle_plan_is_executed_against_the_task_box
         &log,
     );
     check_first_push(&log, plan, rest);
-    report_whole_plan(ir, plan, Vec::new(), "obstacle");
+    common::report_whole_plan(ir, plan, Vec::new(), "obstacle", report);
 }
 
 #[test]
@@ -167,7 +157,7 @@ fn the_first_push_survives_a_50_n_lateral_push_on_the_base() {
         );
         check_first_push(&log, plan, rest);
     }
-    report_whole_plan(
+    common::report_whole_plan(
         ir,
         plan,
         vec![Push {
@@ -176,5 +166,6 @@ fn the_first_push_survives_a_50_n_lateral_push_on_the_base() {
             force: Vector3::new(0.0, 50.0, 0.0),
         }],
         "obstacle, 50 N lateral",
+        report,
     );
 }

@@ -142,3 +142,21 @@ pub fn figures(log: &TrackingLog) -> String {
             .collect::<Vec<_>>()
     )
 }
+
+/// Tracks the whole plan with `pushes` and the task's default options and prints it with
+/// `report` (not asserted: the tests that call it assert the part of the plan that holds).
+pub fn report_whole_plan(
+    ir: &locoman_compiler::ir::ProblemIr,
+    plan: &locoman_planner::plan::Plan,
+    pushes: Vec<locoman_tracker::plant::Push>,
+    name: &str,
+    report: fn(&str, &TrackingLog),
+) {
+    let options = locoman_tracker::playback::TrackOptions {
+        pushes,
+        ..task_options(ir)
+    };
+    let log =
+        locoman_tracker::playback::track(plan, ir.robot_model(), &options).expect("the plan runs");
+    report(&format!("{name}, the whole plan (not asserted)"), &log);
+}
