@@ -256,15 +256,7 @@ impl<'m> SegmentSolver<'m> {
                         push_aff(kind, 0, 1, Some(sw));
                         ground = ground.min(liftoff_height.min(touchdown_height));
                     }
-                    PhaseKind::Free => {
-                        zero.push((lay.wrench(e), lay.contacts[e].dim()));
-                        if let Some(sw) = landing(&structure, e, k, last_node) {
-                            push_aff(TermKind::Touchdown, 0, 1, Some(sw));
-                        }
-                        if let Some(aff) = arrival(&structure, e, k, last_node) {
-                            push_aff(TermKind::ContactArrival, aff, 3, None);
-                        }
-                    }
+                    PhaseKind::Free => zero.push((lay.wrench(e), lay.contacts[e].dim())),
                     PhaseKind::Release {
                         affordance,
                         clearance,
@@ -273,12 +265,6 @@ impl<'m> SegmentSolver<'m> {
                         if last_node {
                             let rows = vec![(2, clearance, f64::INFINITY)];
                             push_ineq(TermKind::ReleaseClearance, affordance, rows);
-                        }
-                        if let Some(sw) = landing(&structure, e, k, last_node) {
-                            push_aff(TermKind::Touchdown, 0, 1, Some(sw));
-                        }
-                        if let Some(aff) = arrival(&structure, e, k, last_node) {
-                            push_aff(TermKind::ContactArrival, aff, 3, None);
                         }
                     }
                     PhaseKind::Prehensile {
@@ -319,6 +305,15 @@ impl<'m> SegmentSolver<'m> {
                         }
                         obj_cones.push((e, affordance, mu));
                         loads.push(ObjectLoad { ee: e, affordance });
+                    }
+                }
+                // A zero-force phase ends by landing on the ground or arriving on an object.
+                if matches!(ph.kind, PhaseKind::Free | PhaseKind::Release { .. }) {
+                    if let Some(sw) = landing(&structure, e, k, last_node) {
+                        push_aff(TermKind::Touchdown, 0, 1, Some(sw));
+                    }
+                    if let Some(aff) = arrival(&structure, e, k, last_node) {
+                        push_aff(TermKind::ContactArrival, aff, 3, None);
                     }
                 }
             }
@@ -1614,11 +1609,9 @@ fn object_range(model: &CentroidalModel) -> Vec<(f64, f64)> {
 /// stance's ground height at `x_{k+1}` (the stance rows hold the foot where it is, so without
 /// it a foot coming off an object would stand in the air). The swing's times are the phase's.
 fn landing(s: &OcpStructure, e: usize, k: usize, last_node: bool) -> Option<Swing> {
-    if !last_node || k + 1 >= s.intervals() {
-        return None;
-    }
-    let (ph, next) = (s.phase(e, k), s.phase(e, k + 1));
-    match next.kind {
+    let next = following(s, e, k, last_node)?;
+    let ph = s.phase(e, k);
+    match next {
         PhaseKind::Stance { ground_height, .. } => Some(Swing {
             start: ph.t0,
             end: ph.t1,
@@ -1637,10 +1630,7 @@ fn landing(s: &OcpStructure, e: usize, k: usize, last_node: bool) -> Option<Swin
 /// centroidal model does not see, and a tracker cannot follow). A foot landing on the
 /// ground has its own rows ([`landing`]) and the stance's from the next node on.
 fn arrival(s: &OcpStructure, e: usize, k: usize, last_node: bool) -> Option<usize> {
-    if !last_node || k + 1 >= s.intervals() {
-        return None;
-    }
-    match s.phase(e, k + 1).kind {
+    match following(s, e, k, last_node)? {
         PhaseKind::Prehensile {
             affordance,
             establish: true,
@@ -1653,6 +1643,12 @@ fn arrival(s: &OcpStructure, e: usize, k: usize, last_node: bool) -> Option<usiz
         } => Some(affordance),
         _ => None,
     }
+}
+
+/// The kind of end effector `e`'s next phase when node `k` is the last of its phase and a
+/// next one starts inside the horizon.
+fn following(s: &OcpStructure, e: usize, k: usize, last_node: bool) -> Option<PhaseKind> {
+    (last_node && k + 1 < s.intervals()).then(|| s.phase(e, k + 1).kind)
 }
 
 /// Object-contact phases must name nonprehensile affordances of the model's object.
