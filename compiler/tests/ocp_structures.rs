@@ -28,6 +28,14 @@ fn ir(path: &str, variant: Option<&str>) -> ProblemIr {
     })
 }
 
+/// `ir` with its segments on the plan's grid (`search_time_step = time_step`, 0.05 s), the
+/// grid the hand-checked phase times below are worked out on.
+fn fine_ir(path: &str, variant: Option<&str>) -> ProblemIr {
+    let mut data = ir(path, variant).data().clone();
+    data.planner.search_time_step = data.planner.time_step;
+    ProblemIr::from_data(data).expect("a valid IR")
+}
+
 /// The structure of `state` + `action` (task notation) from global step `start`.
 fn mode(ir: &ProblemIr, start: usize, state: &str, action: &str) -> ModeStructure {
     let catalog = ir.rules().catalog();
@@ -87,7 +95,7 @@ fn swing(start: f64, end: f64) -> PhaseKind {
 
 #[test]
 fn a_trotting_stance_mode_follows_the_gait() {
-    let ir = ir("examples/door.loco", None);
+    let ir = fine_ir("examples/door.loco", None);
     let m = mode(&ir, 0, "open", "keep");
     assert_eq!(m.contacts.len(), 5);
     let lf = [
@@ -121,7 +129,7 @@ fn a_trotting_stance_mode_follows_the_gait() {
 
 #[test]
 fn a_gripper_establishing_the_door_surface_approaches_then_pushes() {
-    let ir = ir("examples/door.loco", None);
+    let ir = fine_ir("examples/door.loco", None);
     let m = mode(&ir, 0, "open", "gripper=front");
     let pushing = PhaseKind::Nonprehensile {
         affordance: 1,
@@ -143,7 +151,7 @@ fn a_gripper_establishing_the_door_surface_approaches_then_pushes() {
 
 #[test]
 fn a_grasp_is_held_then_released() {
-    let ir = ir("examples/door.loco", None);
+    let ir = fine_ir("examples/door.loco", None);
     let grasp = |establish| PhaseKind::Prehensile {
         affordance: 0,
         max_force: 150.0,
@@ -173,7 +181,7 @@ fn a_grasp_is_held_then_released() {
 
 #[test]
 fn a_foot_that_pushes_leaves_the_gait_and_the_others_stand() {
-    let ir = ir("examples/door.loco", None);
+    let ir = fine_ir("examples/door.loco", None);
     let m = mode(&ir, 0, "open", "LF_FOOT=front");
     let pushing = |establish| PhaseKind::Nonprehensile {
         affordance: 1,
@@ -219,7 +227,7 @@ fn a_foot_that_pushes_leaves_the_gait_and_the_others_stand() {
 
 #[test]
 fn the_full_structure_validates_against_its_layout_and_round_trips() {
-    let ir = ir("examples/door.loco", Some("push_recoil"));
+    let ir = fine_ir("examples/door.loco", Some("push_recoil"));
     let p = OcpProblem::new(&ir).unwrap();
     let m = mode(&ir, 0, "open", "gripper=handle");
     let s = p.structure(
@@ -308,7 +316,7 @@ fn packs_carry_the_structures_and_refuse_tampered_ones() {
         assert_eq!(st.n_pairs as u64, v.table.admitted_pairs());
     }
     let summary = pack.summary();
-    assert_eq!(summary.format_version, 3);
+    assert_eq!(summary.format_version, 4);
     assert_eq!(summary.variants[0].ocp_structures, 5473);
     assert!(summary.to_string().contains("OCP structures 5473 stored"));
 
@@ -326,7 +334,7 @@ fn packs_carry_the_structures_and_refuse_tampered_ones() {
 
 #[test]
 fn the_dump_names_every_term() {
-    let ir = ir("examples/door.loco", None);
+    let ir = fine_ir("examples/door.loco", None);
     let p = OcpProblem::new(&ir).unwrap();
     let catalog = ir.rules().catalog();
     let from = parse_state(catalog, "open").unwrap();
@@ -346,4 +354,21 @@ fn the_dump_names_every_term() {
     ] {
         assert!(text.contains(needle), "missing `{needle}` in:\n{text}");
     }
+}
+
+#[test]
+fn segments_are_on_the_search_grid_and_the_plan_on_the_time_step() {
+    // The dishwasher stands: its segments are on the default 0.1 s search grid.
+    let dishwasher = ir("examples/dishwasher.loco", Some("open"));
+    let planner = &dishwasher.data().planner;
+    assert_eq!((planner.time_step, planner.search_time_step), (0.05, 0.1));
+    let p = OcpProblem::new(&dishwasher).unwrap();
+    assert_eq!((p.grid().intervals, p.grid().dt), (14, 0.1));
+    // 0.4 of the horizon, on the coarse grid.
+    assert_eq!(p.grid().switch_node, 6);
+    // The door trots (0.7 s period, liftoffs 0.35 s apart): a 0.1 s grid would move the
+    // second pair's liftoff, so its segments stay on the 0.05 s time step.
+    let door = ir("examples/door.loco", None);
+    assert_eq!(door.data().planner.search_time_step, 0.05);
+    assert_eq!(OcpProblem::new(&door).unwrap().grid().intervals, 28);
 }

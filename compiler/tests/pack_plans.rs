@@ -27,7 +27,7 @@ fn plan(variant: Option<&str>, tag: u8) -> StoredPlan {
 
 #[test]
 fn plans_round_trip_in_variant_order_and_are_replaced_only_when_asked() {
-    assert_eq!(FORMAT_VERSION, 3);
+    assert_eq!(FORMAT_VERSION, 4);
     let (mut a, _) = door();
     let (mut b, _) = door();
     assert!(a.plans.is_empty() && a.summary().plans.is_empty());
@@ -87,6 +87,10 @@ fn a_plan_that_does_not_match_its_hash_or_a_format_2_pack_is_refused() {
         text.contains("no plans section") && text.contains("compile the task again"),
         "{text}"
     );
+    bytes[8..10].copy_from_slice(&3u16.to_le_bytes());
+    let e = Pack::from_bytes(&bytes).unwrap_err();
+    assert_eq!(e, PackError::OlderFormat { found: 3 });
+    assert!(e.to_string().contains("search_time_step"), "{e}");
 }
 
 #[test]

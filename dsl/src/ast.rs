@@ -460,8 +460,12 @@ pub struct ObjectGoal {
 pub struct PlannerSettings {
     /// Tree-extension OCP horizon T, s (default 1.4).
     pub horizon: Param,
-    /// OCP time step, s (default 0.05).
+    /// OCP time step, s (default 0.05): the grid of the polished plan.
     pub time_step: Param,
+    /// Grid of the tree extensions' segment OCPs, s: a whole multiple of `time_step`. `None`
+    /// when not written: the compiler picks it (the coarsest up to 0.1 s that divides the
+    /// horizon and puts the gait's events where `time_step` puts them).
+    pub search_time_step: Option<Param>,
     /// Random seed (default 0).
     pub seed: Spanned<u64>,
     /// Wall-clock budget for the search, s (default 60).

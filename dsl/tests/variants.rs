@@ -232,3 +232,36 @@ fn patching_a_variant_leaves_the_shared_tree_alone() {
     assert_eq!(before, after);
     assert_eq!(after.object("door").unwrap().mass.value, 20.0);
 }
+
+/// The planner's two grids: `search_time_step` is kept as written (the compiler picks it
+/// when it is not, `locoman_compiler::ocp::default_search_step`); bad grids are errors at the
+/// setting.
+#[test]
+fn the_search_grid_is_a_whole_multiple_of_the_time_step() {
+    let grid = |planner: &str| {
+        let l = lower(
+            &format!("variant g {{\n  task {{\n    planner {{\n{planner}\n    }}\n  }}\n}}\n"),
+            Some("g"),
+        );
+        let p = &l.problem.task.as_ref().expect("a task").planner;
+        (
+            p.time_step.value,
+            p.search_time_step.as_ref().map(|s| s.value),
+            l.codes,
+        )
+    };
+    assert_eq!(grid(""), (0.05, None, vec![]));
+    assert_eq!(
+        grid("search_time_step = 0.05 s"),
+        (0.05, Some(0.05), vec![])
+    );
+    assert_eq!(grid("search_time_step = 0.2 s"), (0.05, Some(0.2), vec![]));
+    for bad in [
+        "search_time_step = 0.07 s",
+        "search_time_step = 0.15 s",
+        "time_step = 0.03 s",
+        "time_step = 0.1 s\nsearch_time_step = 0.05 s",
+    ] {
+        assert_eq!(grid(bad).2, [Code::OutOfRange], "{bad}");
+    }
+}

@@ -23,7 +23,15 @@ fn main() {
             .join("../examples")
             .join(file);
         let text = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let ir = task_common::compile_text(file, &text, *variant);
+        let mut ir = task_common::compile_text(file, &text, *variant);
+        // TRACE_DT=S: the planner's `search_time_step` (the segment grid), to compare grids
+        // (the plan's `time_step` becomes S too where S is finer).
+        if let Some(dt) = std::env::var("TRACE_DT").ok().and_then(|v| v.parse().ok()) {
+            let mut data = ir.data().clone();
+            data.planner.search_time_step = dt;
+            data.planner.time_step = data.planner.time_step.min(dt);
+            ir = locoman_compiler::ir::ProblemIr::from_data(data).expect("valid IR");
+        }
         let name = match variant {
             Some(v) => format!("{file}:{v}"),
             None => file.to_string(),
@@ -86,6 +94,16 @@ fn main() {
                         t.line_search.as_secs_f64() * 1e3,
                         its.join(" ")
                     );
+                    // The violated kinds of a solve that did not converge.
+                    if r.status != locoman_planner::ocp::SqpStatus::Converged {
+                        let kinds: Vec<String> = r
+                            .violation
+                            .iter()
+                            .filter(|(_, v)| *v > SqpSettings::default().tol_feasibility)
+                            .map(|(k, v)| format!("{k:?} {v:.1e}"))
+                            .collect();
+                        println!("    violated: {}", kinds.join(", "));
+                    }
                     sqp_total += r.iterations;
                     qp_total += r.qp_iterations;
                 }

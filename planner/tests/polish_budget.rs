@@ -21,8 +21,11 @@ use locoman_planner::task::{OcpModeSolver, PlanOptions, TaskOutcome, goal_region
 fn searched() -> &'static (ProblemIr, TaskOutcome) {
     static SEARCHED: OnceLock<(ProblemIr, TaskOutcome)> = OnceLock::new();
     SEARCHED.get_or_init(|| {
-        let ir =
-            task_common::compile_text("walk.loco", task_common::walk_task(2.0).as_bytes(), None);
+        let ir = task_common::compile_text(
+            "walk.loco",
+            task_common::walk_task_coarse(2.0).as_bytes(),
+            None,
+        );
         let options = PlanOptions {
             task: "walk.loco".into(),
             skip_polish: true,
@@ -82,8 +85,18 @@ fn assert_sound(report: &PolishReport) {
             assert_eq!(after, r.cost);
             let (_, out) = searched();
             assert_eq!(segs.len(), out.path.len());
+            let (ir, _) = searched();
+            let planner = &ir.data().planner;
             for (s, e) in segs.iter().zip(&out.path) {
-                assert_eq!(s.structure, e.segment.structure, "the schedule is kept");
+                // The schedule is kept, on the plan's finer grid.
+                let searched = &e.segment.structure;
+                assert_eq!(
+                    s.structure.contacts, searched.contacts,
+                    "the schedule is kept"
+                );
+                assert!((searched.dt - planner.search_time_step).abs() < 1e-12);
+                assert!((s.structure.dt - planner.time_step).abs() < 1e-12);
+                assert_eq!(s.result.trajectory.u.len(), s.structure.intervals());
                 assert!(s.result.max_violation() <= tol);
             }
         }

@@ -20,8 +20,11 @@ use locoman_planner::task::{OcpModeSolver, PlanOptions, TaskOutcome, plan_task};
 fn planned() -> &'static (ProblemIr, TaskOutcome) {
     static WALK_PLAN: OnceLock<(ProblemIr, TaskOutcome)> = OnceLock::new();
     WALK_PLAN.get_or_init(|| {
-        let ir =
-            task_common::compile_text("walk.loco", task_common::walk_task(2.0).as_bytes(), None);
+        let ir = task_common::compile_text(
+            "walk.loco",
+            task_common::walk_task_coarse(2.0).as_bytes(),
+            None,
+        );
         let options = PlanOptions {
             task: "walk.loco".into(),
             ..PlanOptions::default()
@@ -61,6 +64,8 @@ fn the_polished_trajectory_is_physically_consistent() {
     let long = report.solve.as_ref().expect("the long OCP was solved");
     let solver = OcpModeSolver::new(ir, Default::default()).unwrap();
     let model = solver.model_for(long.object);
+    // On the plan's grid, which polishing refined the search's coarser one onto.
+    assert!((long.structure.dt - ir.data().planner.time_step).abs() < 1e-12);
     let p = ocp_common::check_physics(model, &long.structure, &long.result);
     ocp_common::assert_physical(model, long.structure.dt, &p);
     ocp_common::assert_grounded(&p);
@@ -130,6 +135,15 @@ fn skipping_polish_keeps_the_searched_trajectory() {
         a.segments, b.segments,
         "polishing keeps the contact schedule"
     );
+    // The search's plan is on its grid, the polished one on the plan's finer grid.
+    let planner = &ir.data().planner;
+    assert!(planner.search_time_step > planner.time_step, "{planner:?}");
+    assert!((a.sample_rate * planner.search_time_step - 1.0).abs() < 1e-9);
+    assert!((b.sample_rate * planner.time_step - 1.0).abs() < 1e-9);
+    let factor = (planner.search_time_step / planner.time_step).round() as usize;
+    assert_eq!(b.samples.len() - 1, factor * (a.samples.len() - 1));
+    let end = |p: &locoman_planner::plan::Plan| p.samples.last().unwrap().t;
+    assert!((end(&a) - end(&b)).abs() < 1e-9);
     assert_eq!(a.stats.cost_before_polish, a.stats.cost_after_polish);
     let moved = a
         .samples

@@ -48,6 +48,8 @@ fn dump_ocp_prints_one_mode_as_text_and_json() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
     assert_eq!(v["modes"].as_array().map(Vec::len), Some(1));
     assert_eq!(v["modes"][0]["structure"]["object"], 0);
+    // The segment grid: the door trots with a 0.7 s period, whose second pair's liftoff at
+    // 0.35 s is not on a 0.1 s grid, so it searches on its 0.05 s time step.
     assert_eq!(v["problem"]["modes"]["grid"]["intervals"], 28);
 
     // A state's admitted actions: keep plus the contacts the rules admit from `open`.
@@ -100,7 +102,7 @@ fn pack_inspect_reports_the_ocp_structures() {
     );
     let o = locoman(&dir, &["pack", "inspect", "door.lpk", "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
-    assert_eq!(v["format_version"], 3);
+    assert_eq!(v["format_version"], 4);
     assert_eq!(
         v["plans"],
         serde_json::json!([]),

@@ -382,7 +382,10 @@ pub struct RulesIr {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlannerIr {
     pub horizon: f64,
+    /// The plan's grid (polishing), s.
     pub time_step: f64,
+    /// The tree extensions' segment grid, s (a whole multiple of `time_step`).
+    pub search_time_step: f64,
     pub seed: u64,
     pub time_budget: f64,
     pub goal_bias: f64,

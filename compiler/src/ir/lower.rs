@@ -206,6 +206,15 @@ fn build(
     let contacts = start_contacts(task, &robot_ir, &objects, diags)?;
     let state = start_state_index(&rule_set, &contacts, task, diags)?;
     let t = &task.planner;
+    let search_time_step = match &t.search_time_step {
+        Some(p) => p.value,
+        None => crate::ocp::default_search_step(
+            t.horizon.value,
+            t.time_step.value,
+            &robot_ir.gaits[gait].kind,
+            robot_ir.end_effectors.len(),
+        ),
+    };
     let data = IrData {
         variant: problem.variant.as_ref().map(|v| v.value.clone()),
         robot: robot_ir,
@@ -226,6 +235,7 @@ fn build(
         planner: PlannerIr {
             horizon: t.horizon.value,
             time_step: t.time_step.value,
+            search_time_step,
             seed: t.seed.value,
             time_budget: t.time_budget.value,
             goal_bias: t.goal_bias.value,

@@ -34,7 +34,7 @@ pub mod weights;
 pub use always_on::{AlwaysOn, CollisionSpec, CollisionTarget, JointLimits, ObjectRange};
 pub use dump::{ModeDump, OcpDump};
 pub use gait::GridGait;
-pub use grid::{SWITCH_FRACTION, TimeGrid};
+pub use grid::{MAX_DEFAULT_SEARCH_TIME_STEP, SWITCH_FRACTION, TimeGrid, default_search_step};
 pub use layout::{LayoutShape, Range, VariableLayout};
 pub use mode::{
     ContactSite, Limb, ModeError, ModeMap, ModeStructure, RELEASE_CLEARANCE, UNBOUNDED_TORQUE,

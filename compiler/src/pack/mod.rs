@@ -18,7 +18,7 @@
 //! [`TABLE_BUDGET_BYTES`], else only the [`RuleSet`], from which loading rebuilds the table;
 //! and (format 2) its OCP data: the shared [`OcpProblem`] and the [`StructureTable`] of every
 //! admitted (state, action) pair in every gait situation, deduplicated per end-effector phase
-//! list; and (format 3) the plans section: at most one plan per variant ([`plans`]). Loading re-validates the IR (robot rebuilt from its URDF text), checks the table
+//! list; and (format 3) the plans section; (format 4) the planner's search grid in the IR: at most one plan per variant ([`plans`]). Loading re-validates the IR (robot rebuilt from its URDF text), checks the table
 //! against the IR's rules ([`RuleTable::verify`]) and the OCP data against what the compiler
 //! makes from the IR ([`StructureTable::verify`]), and the plans against the variants.
 //!
@@ -42,7 +42,7 @@ use crate::rules::{RuleSet, RuleTable};
 /// First bytes of every pack.
 pub const MAGIC: [u8; 8] = *b"LOCOPACK";
 /// The format this compiler writes and the newest it reads.
-pub const FORMAT_VERSION: u16 = 3;
+pub const FORMAT_VERSION: u16 = 4;
 /// Header length in bytes.
 pub const HEADER_LEN: usize = 52;
 /// Largest rule-table bit array stored as such; larger tables are rebuilt on load.
@@ -139,7 +139,8 @@ pub enum PackError {
 fn older_lacks(found: &u16) -> &'static str {
     match found {
         1 => "it has no OCP structures and no plans section",
-        _ => "it has no plans section",
+        2 => "it has no plans section",
+        _ => "its planner settings lack the search grid (`search_time_step`)",
     }
 }
 

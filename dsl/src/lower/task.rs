@@ -11,7 +11,7 @@ use crate::units::Dim;
 
 /// Tree-extension horizon T (the paper's 1.4 s).
 pub const DEFAULT_HORIZON: f64 = 1.4;
-/// OCP time step, s.
+/// OCP time step, s: the grid of the polished plan.
 pub const DEFAULT_TIME_STEP: f64 = 0.05;
 pub const DEFAULT_TIME_BUDGET: f64 = 60.0;
 pub const DEFAULT_GOAL_BIAS: f64 = 0.5;
@@ -348,6 +348,29 @@ fn goal(cx: &mut Cx<'_>, b: &BlockRef<'_>, objects: &[Object]) -> Goal {
     }
 }
 
+/// Whether `a` is a whole multiple (≥ 1) of `b`, to a relative 1e-6.
+fn is_multiple(a: f64, b: f64) -> bool {
+    let n = a / b;
+    n.is_finite() && n.round() >= 1.0 && (n - n.round()).abs() <= 1e-6 * n.max(1.0)
+}
+
+/// An error at `step` when the horizon is not a whole number of it (`key` names the setting).
+fn whole_steps(cx: &mut Cx<'_>, horizon: &Param, step: &Param, key: &str) {
+    if horizon.value > 0.0 && step.value > 0.0 && !is_multiple(horizon.value, step.value) {
+        cx.error(
+            Diagnostic::error(
+                Code::OutOfRange,
+                step.span,
+                format!(
+                    "the horizon ({} s) is not a whole number of `{key}`s",
+                    horizon.value
+                ),
+            )
+            .with_span_label(format!("this is {} s", step.value)),
+        );
+    }
+}
+
 fn planner(cx: &mut Cx<'_>, mut r: Reader<'_>) -> PlannerSettings {
     let horizon = r.quantity_or(cx, "horizon", Dim::TIME, DEFAULT_HORIZON);
     check_bounds(cx, &horizon, "the horizon", Some(0.0), None, true);
@@ -360,6 +383,37 @@ fn planner(cx: &mut Cx<'_>, mut r: Reader<'_>) -> PlannerSettings {
         Some(horizon.value),
         true,
     );
+    whole_steps(cx, &horizon, &time_step, "time_step");
+    let search_time_step = match r.quantity(cx, "search_time_step", &[Dim::TIME]) {
+        Some(p) => {
+            check_bounds(
+                cx,
+                &p,
+                "the search time step",
+                Some(0.0),
+                Some(horizon.value),
+                true,
+            );
+            if p.value > 0.0 && !is_multiple(p.value, time_step.value) {
+                cx.error(
+                    Diagnostic::error(
+                        Code::OutOfRange,
+                        p.span,
+                        format!(
+                            "the search time step must be a whole multiple of the time step ({} s)",
+                            time_step.value
+                        ),
+                    )
+                    .with_span_label(format!("this is {} s", p.value))
+                    .with_help("polishing refines the searched plan onto the time step's grid"),
+                );
+            } else if p.value > 0.0 {
+                whole_steps(cx, &horizon, &p, "search_time_step");
+            }
+            Some(p)
+        }
+        None => None,
+    };
     let seed = r.count(cx, "seed").unwrap_or(Spanned::new(0, r.span()));
     let time_budget = r.quantity_or(cx, "time_budget", Dim::TIME, DEFAULT_TIME_BUDGET);
     check_bounds(cx, &time_budget, "the time budget", Some(0.0), None, true);
@@ -384,6 +438,7 @@ fn planner(cx: &mut Cx<'_>, mut r: Reader<'_>) -> PlannerSettings {
     PlannerSettings {
         horizon,
         time_step,
+        search_time_step,
         seed,
         time_budget,
         goal_bias,

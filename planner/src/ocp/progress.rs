@@ -110,6 +110,14 @@ impl Progress {
         }
     }
 
+    /// A monitor that starts with projection steps, at violation `g`: for a warm start whose
+    /// cost is already where it should be and which only needs to be made feasible.
+    pub fn restoring_from(g: f64) -> Self {
+        let mut p = Progress::new(g);
+        p.start_restoration(g);
+        p
+    }
+
     /// Record how an iteration's QP ended (`solved`: to its tolerances); [`Next::Infeasible`]
     /// once [`UNSOLVED_START`] QPs stopped unsolved before any was solved.
     pub fn qp(&mut self, solved: bool) -> Next {

@@ -50,6 +50,11 @@ pub struct SqpSettings {
     /// problem); on the examples' first extensions this saved a fifth to a half of the
     /// interior-point iterations (docs/benchmarks.md, "Segment solve").
     pub qp_tol_infeasible: f64,
+    /// Whether the solve starts with projection steps (the QP without the cost gradient,
+    /// [`progress`](super::progress)) instead of Gauss–Newton steps: for a warm start that is
+    /// already optimised and only infeasible — polishing's second stage, the polished
+    /// trajectory refined onto the plan's grid. Default false.
+    pub restore_first: bool,
     /// Settings of the structured QP solver. Default [`IpmSettings::default`] (tolerances
     /// 1e-8, 50 iterations: capping them at 25 left the projection QPs of the door's grasp
     /// unsolved and that segment unconverged).
@@ -73,6 +78,7 @@ impl Default for SqpSettings {
             merit_penalty: 100.0,
             reach_guess: true,
             qp_tol_infeasible: 1e-6,
+            restore_first: false,
             qp: IpmSettings::default(),
         }
     }

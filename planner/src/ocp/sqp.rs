@@ -672,7 +672,11 @@ impl<'m> SegmentSolver<'m> {
         // the smallest step in the Hessian's metric onto the linearised constraints) restore
         // feasibility at Newton's rate; when they stall the mode is locally infeasible
         // ([`Progress`]).
-        let mut progress = Progress::new(current.g);
+        let mut progress = if self.settings.restore_first {
+            Progress::restoring_from(current.g)
+        } else {
+            Progress::new(current.g)
+        };
         // The filter's memory: `(cost, violation)` pairs of earlier iterates that a trial point
         // must improve on. Testing against the current point alone lets the iterates cycle
         // (lower cost, then lower violation, then back to the first point, seen on the door's

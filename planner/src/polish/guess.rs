@@ -5,10 +5,18 @@
 //! `N` of segment `k` is node 0 of segment `k + 1` (the search started it there), so nothing is
 //! dropped. A segment that did not carry the long OCP's object gets that object's coordinates
 //! at its start, at rest, for every node (it stayed put in that segment).
+//!
+//! The search solves its segments on the coarse `search_time_step` grid and polishing runs on
+//! the plan's `time_step`, `r` times finer ([`refine`]): each coarse interval's inputs are
+//! held over its `r` fine intervals and its states interpolated linearly between its nodes.
+//! That warm start is close to feasible on the fine grid but not exactly (the fine RK2 steps
+//! differ from the coarse one by `O(dt³)`, and the stance and sticking rows now also hold at
+//! the fine nodes in between); the long solve makes it feasible, and a path whose long solve
+//! finds no feasible iterate keeps its searched, coarse-grid segments.
 
 use locoman_model::nalgebra::DVector;
 
-use crate::ocp::{Layout, SegmentResult, SqpStatus, Trajectory};
+use crate::ocp::{Layout, OcpStructure, SegmentResult, SqpStatus, Trajectory};
 use crate::task::TaskSegment;
 
 /// The long state of node `x` of `seg`: robot rows, then the carried object's rows.
@@ -70,8 +78,69 @@ pub fn join(
     Ok(out)
 }
 
-/// The polished `result` cut back into the path's segments: each keeps its structure, start
-/// step and mode; its trajectory is its slice of the long one (states carrying the long
+/// `tr` on a grid `r` times finer (`dt` the fine step): see the module docs.
+pub fn refine(tr: &Trajectory, r: usize, dt: f64) -> Trajectory {
+    if r <= 1 {
+        return tr.clone();
+    }
+    let n = tr.u.len();
+    let mut x = Vec::with_capacity(n * r + 1);
+    let mut u = Vec::with_capacity(n * r);
+    for k in 0..n {
+        for j in 0..r {
+            let s = j as f64 / r as f64;
+            x.push(&tr.x[k] * (1.0 - s) + &tr.x[k + 1] * s);
+            u.push(tr.u[k].clone());
+        }
+    }
+    if let Some(last) = tr.x.last() {
+        x.push(last.clone());
+    }
+    Trajectory {
+        t: (0..x.len()).map(|k| k as f64 * dt).collect(),
+        x,
+        u,
+    }
+}
+
+/// `seg` back on the segment grid of step `dt` when polishing refined it (its structure's
+/// `dt` is finer), what a replan warm-starts the segment solves with ([`coarsen`]); a segment
+/// already on `dt` is returned as is.
+pub fn coarsen_segment(seg: &TaskSegment, dt: f64) -> TaskSegment {
+    let r = (dt / seg.structure.dt).round() as usize;
+    let tr = &seg.result.trajectory;
+    if r <= 1 || !tr.u.len().is_multiple_of(r) {
+        return seg.clone();
+    }
+    let mut out = seg.clone();
+    out.structure.dt = dt;
+    out.result.trajectory = coarsen(tr, r, dt);
+    out
+}
+
+/// `tr` on a grid `r` times coarser (`dt` the coarse step; `tr.u.len()` a multiple of `r`):
+/// every `r`-th node and the mean input of each `r` fine intervals — the inverse of
+/// [`refine`].
+pub fn coarsen(tr: &Trajectory, r: usize, dt: f64) -> Trajectory {
+    let n = tr.u.len() / r.max(1);
+    let r = r.max(1);
+    Trajectory {
+        t: (0..=n).map(|k| k as f64 * dt).collect(),
+        x: (0..=n).map(|k| tr.x[k * r].clone()).collect(),
+        u: (0..n)
+            .map(|k| {
+                let sum = tr.u[k * r..(k + 1) * r]
+                    .iter()
+                    .fold(DVector::zeros(tr.u[k * r].len()), |a, u| a + u);
+                sum / r as f64
+            })
+            .collect(),
+    }
+}
+
+/// The polished `result` cut back into the path's segments: each keeps its mode and start
+/// step, and its structure on the long OCP's grid (`dt`, `r` times the segment grid's
+/// resolution, see [`refine`]); its trajectory is its slice of the long one (states carrying the long
 /// OCP's object), its start object coordinates are the long trajectory's there, and its
 /// violation is the polished candidate's. Its status is `Converged`: polishing cuts only an
 /// accepted candidate, which is feasible within the tolerance a converged segment
@@ -83,12 +152,13 @@ pub fn split(
     lay: &Layout,
     offsets: &[usize],
     result: &SegmentResult,
+    (factor, dt): (usize, f64),
 ) -> Vec<TaskSegment> {
     let tr = &result.trajectory;
     let mut at = 0;
     segs.iter()
         .map(|seg| {
-            let n = seg.result.trajectory.u.len();
+            let n = seg.result.trajectory.u.len() * factor.max(1);
             let mut objects = seg.objects.clone();
             if let Some(i) = object {
                 let o = offsets[i];
@@ -97,7 +167,7 @@ pub fn split(
             }
             let mut r = seg.result.clone();
             r.trajectory = Trajectory {
-                t: seg.result.trajectory.t.clone(),
+                t: (0..=n).map(|k| k as f64 * dt).collect(),
                 x: tr.x[at..=at + n].to_vec(),
                 u: tr.u[at..at + n].to_vec(),
             };
@@ -109,10 +179,46 @@ pub fn split(
             TaskSegment {
                 start_step: seg.start_step,
                 object,
-                structure: seg.structure.clone(),
+                structure: OcpStructure {
+                    dt,
+                    ..seg.structure.clone()
+                },
                 result: r,
                 objects,
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refining_holds_the_inputs_and_interpolates_the_states() {
+        let v = |a: &[f64]| DVector::from_column_slice(a);
+        let coarse = Trajectory {
+            t: vec![0.0, 0.1, 0.2],
+            x: vec![v(&[0.0, 1.0]), v(&[3.0, 1.0]), v(&[3.0, 4.0])],
+            u: vec![v(&[5.0]), v(&[7.0])],
+        };
+        let fine = refine(&coarse, 3, 0.1 / 3.0);
+        assert_eq!((fine.x.len(), fine.u.len(), fine.t.len()), (7, 6, 7));
+        let u: Vec<f64> = fine.u.iter().map(|u| u[0]).collect();
+        assert_eq!(u, [5.0, 5.0, 5.0, 7.0, 7.0, 7.0]);
+        let x0: Vec<f64> = fine.x.iter().map(|x| x[0]).collect();
+        let x1: Vec<f64> = fine.x.iter().map(|x| x[1]).collect();
+        for (a, b) in x0.iter().zip([0.0, 1.0, 2.0, 3.0, 3.0, 3.0, 3.0]) {
+            assert!((a - b).abs() < 1e-12, "{x0:?}");
+        }
+        for (a, b) in x1.iter().zip([1.0, 1.0, 1.0, 1.0, 2.0, 3.0, 4.0]) {
+            assert!((a - b).abs() < 1e-12, "{x1:?}");
+        }
+        assert!((fine.t[6] - 0.2).abs() < 1e-12);
+        assert_eq!(refine(&coarse, 1, 0.1), coarse);
+        // Coarsening undoes it.
+        let back = coarsen(&fine, 3, 0.1);
+        assert_eq!((back.x, back.u), (coarse.x.clone(), coarse.u.clone()));
+        assert!((back.t[2] - 0.2).abs() < 1e-12);
+    }
 }

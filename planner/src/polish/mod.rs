@@ -46,6 +46,7 @@ use crate::ocp::{
 use crate::search::{Edge, GoalRegion, ModeSolver};
 use crate::task::avoidance::Avoidance;
 use crate::task::collision::SceneCheck;
+use crate::task::settings::refinement;
 use crate::task::{OcpModeSolver, TaskSegment, TaskState};
 
 /// The long OCP of a path, solved.
@@ -218,6 +219,8 @@ struct Watch {
     /// The best feasible iterate: (iteration, cost, violation, trajectory).
     best: Option<(usize, f64, f64, Trajectory)>,
     stopped: Option<String>,
+    /// Whether the first feasible iterate (not above `warm_cost`) ends the solve.
+    until_feasible: bool,
 }
 
 impl Watch {
@@ -232,6 +235,10 @@ impl Watch {
                     it.max_violation,
                     it.trajectory.clone(),
                 ));
+            }
+            if self.until_feasible && self.best.is_some() {
+                self.stopped = Some(format!("feasible at iteration {}", it.iteration));
+                return false;
             }
             let decrease = self.last_feasible - it.cost;
             self.last_feasible = it.cost;
@@ -281,19 +288,137 @@ fn polish(
     };
     let parts: Vec<&OcpStructure> = path.iter().map(|e| &e.segment.structure).collect();
     let structure = schedule::join_structures(&parts, object_target)?;
+    let factor = refinement(&ir.data().planner).map_err(|e| e.to_string())?;
     let segs: Vec<&TaskSegment> = path.iter().map(|e| &e.segment).collect();
-    let warm = guess::join(&segs, object, lay, &offsets)?;
-    let x0 = warm.x[0].clone();
+    let searched = guess::join(&segs, object, lay, &offsets)?;
     let start_objects = segs[0].objects.clone();
     let avoidance = Avoidance::new(ir, model.robot())?;
     let touching = touching(ir, path, object);
     let rows = avoidance
         .terms(model, object, &touching, &start_objects)
         .map_err(|e| format!("collision rows: {e}"))?;
+    let verdict = |s: &Stage| {
+        accept(
+            ir,
+            solver,
+            path,
+            goal,
+            run.sqp,
+            object,
+            &offsets,
+            s.cost_before,
+            &s.result,
+        )
+    };
+    // Stage 1, on the search's grid: where the cost is polished.
+    let coarse = stage(
+        model,
+        structure,
+        rows.clone(),
+        run,
+        &searched,
+        &searched,
+        false,
+    )?;
+    let coarse_verdict = verdict(&coarse);
+    let (kept, verdict) = if factor <= 1 {
+        (coarse, coarse_verdict)
+    } else {
+        // Stage 2, on the plan's grid, from stage 1's candidate when it is usable: restores
+        // feasibility at the finer nodes (see `guess::refine`).
+        let fine_structure = OcpStructure {
+            dt: coarse.structure.dt / factor as f64,
+            ..coarse.structure.clone()
+        };
+        let dt = fine_structure.dt;
+        let from = match coarse_verdict {
+            Ok(()) => &coarse.result.trajectory,
+            Err(_) => &searched,
+        };
+        let fine = stage(
+            model,
+            fine_structure,
+            rows,
+            run,
+            &guess::refine(&searched, factor, dt),
+            &guess::refine(from, factor, dt),
+            true,
+        )?;
+        match (verdict(&fine), coarse_verdict) {
+            // The plan's grid when its candidate passes, else stage 1's when that passes.
+            (Ok(()), _) => (fine, Ok(())),
+            (Err(why), Ok(())) => {
+                let mut c = coarse;
+                c.stopped = format!(
+                    "{}; on the plan's grid: {why} (the search's grid is kept)",
+                    c.stopped
+                );
+                (c, Ok(()))
+            }
+            (Err(why), Err(_)) => (fine, Err(why)),
+        }
+    };
+    let mut report = PolishReport {
+        cost_before: Some(kept.cost_before),
+        violation_before: Some(kept.violation_before),
+        cost_after: Some(kept.result.cost),
+        solve: None,
+        stopped: Some(kept.stopped),
+        segments: None,
+        kept: None,
+        time: Duration::ZERO,
+    };
+    match verdict {
+        Ok(()) => {
+            let fine = (kept.structure.dt - segs[0].structure.dt).abs() > 1e-12;
+            report.segments = Some(guess::split(
+                &segs,
+                object,
+                lay,
+                &offsets,
+                &kept.result,
+                (if fine { factor } else { 1 }, kept.structure.dt),
+            ));
+        }
+        Err(why) => report.kept = Some(why),
+    }
+    report.solve = Some(LongSolve {
+        structure: kept.structure,
+        object,
+        result: kept.result,
+    });
+    report.time = started.elapsed();
+    Ok(report)
+}
+
+/// One long solve of polishing and its candidate.
+struct Stage {
+    structure: OcpStructure,
+    /// Cost and violation of the searched path in this long OCP (what the candidate must
+    /// not exceed in cost).
+    cost_before: f64,
+    violation_before: f64,
+    result: SegmentResult,
+    stopped: String,
+}
+
+/// Solves the long OCP `structure` from `start`; `searched` is the searched path on the same
+/// grid (its cost is the bar). `until_feasible`: the first feasible iterate ends the solve
+/// (stage 2, whose start is already polished).
+fn stage(
+    model: &crate::ocp::CentroidalModel,
+    structure: OcpStructure,
+    rows: Option<crate::ocp::CollisionTerms>,
+    run: &Run<'_>,
+    searched: &Trajectory,
+    start: &Trajectory,
+    until_feasible: bool,
+) -> Result<Stage, String> {
     let sqp = run.sqp;
     let mut long_sqp = SqpSettings {
         max_iter: run.settings.max_iterations,
         qp_tol_infeasible: run.settings.qp_tolerance,
+        restore_first: until_feasible,
         ..sqp.clone()
     };
     let qp = &mut long_sqp.qp;
@@ -305,24 +430,29 @@ fn polish(
     );
     let mut long = SegmentSolver::with_collision(model, structure.clone(), long_sqp, rows)
         .map_err(|e| format!("the long OCP could not be built: {e}"))?;
+    let x0 = searched.x[0].clone();
     let (cost_before, _, violation_before) = long
-        .evaluate(&x0, &warm)
+        .evaluate(&x0, searched)
         .map_err(|e| format!("the concatenated segments cannot be evaluated: {e}"))?;
+    let (start_cost, _, start_violation) = long
+        .evaluate(&x0, start)
+        .map_err(|e| format!("the warm start cannot be evaluated: {e}"))?;
     let mut watch = Watch {
         tol: sqp.tol_feasibility,
         min_decrease: run.settings.min_decrease,
         deadline: run.deadline,
-        last_feasible: if violation_before <= sqp.tol_feasibility {
-            cost_before
+        last_feasible: if start_violation <= sqp.tol_feasibility {
+            start_cost
         } else {
             f64::INFINITY
         },
         warm_cost: cost_before,
         best: None,
         stopped: None,
+        until_feasible,
     };
     let last = long
-        .solve_observed(&x0, Some(&warm), &mut |it| watch.see(it))
+        .solve_observed(&x0, Some(start), &mut |it| watch.see(it))
         .map_err(|e| format!("the long OCP failed: {e}"))?;
     let stopped = watch.stopped.clone().unwrap_or_else(|| match last.status {
         SqpStatus::Converged => format!("converged after {} iterations", last.iterations),
@@ -335,40 +465,13 @@ fn polish(
     });
     let tolerances = (sqp.tol_feasibility, sqp.merit_penalty);
     let result = candidate(&mut long, &x0, tolerances, last, watch.best.take());
-    let mut report = PolishReport {
-        cost_before: Some(cost_before),
-        violation_before: Some(violation_before),
-        cost_after: Some(result.cost),
-        solve: None,
-        stopped: Some(stopped),
-        segments: None,
-        kept: None,
-        time: Duration::ZERO,
-    };
-    let verdict = accept(
-        ir,
-        solver,
-        path,
-        goal,
-        sqp,
-        object,
-        &offsets,
-        cost_before,
-        &result,
-    );
-    match verdict {
-        Ok(()) => {
-            report.segments = Some(guess::split(&segs, object, lay, &offsets, &result));
-        }
-        Err(why) => report.kept = Some(why),
-    }
-    report.solve = Some(LongSolve {
+    Ok(Stage {
         structure,
-        object,
+        cost_before,
+        violation_before,
         result,
-    });
-    report.time = started.elapsed();
-    Ok(report)
+        stopped,
+    })
 }
 
 /// The polished candidate: the solve's last iterate when it is feasible (within `tol`) and
@@ -528,7 +631,27 @@ mod tests {
             warm_cost: 10.0,
             best: None,
             stopped: None,
+            until_feasible: false,
         }
+    }
+
+    #[test]
+    fn on_the_plans_grid_the_first_feasible_iterate_below_the_bar_ends_the_solve() {
+        let mut w = Watch {
+            until_feasible: true,
+            last_feasible: f64::INFINITY,
+            ..watch(1e-3, None)
+        };
+        assert!(see(&mut w, 1, 5.0, 0.3), "an infeasible iterate goes on");
+        assert!(see(&mut w, 2, 12.0, 1e-7), "feasible but above the bar");
+        assert!(!see(&mut w, 3, 9.0, 1e-7));
+        assert_eq!(w.best.as_ref().map(|b| (b.0, b.1)), Some((3, 9.0)));
+        assert!(
+            w.stopped
+                .as_ref()
+                .unwrap()
+                .contains("feasible at iteration 3")
+        );
     }
 
     fn see(w: &mut Watch, iteration: usize, cost: f64, max_violation: f64) -> bool {

@@ -70,7 +70,10 @@ pub fn assemble_plan(
         let tr = &seg.result.trajectory;
         let lay = solver.model_for(seg.object).layout();
         let n = tr.u.len();
+        // `start_step` counts segment-grid steps; a polished segment's nodes are on the
+        // plan's finer grid (its structure's `dt`).
         let t0 = seg.start_step as f64 * dt;
+        let dt = seg.structure.dt;
         let (e, c) = edge.mode.action.to_paper();
         segments.push(Segment {
             t0,
@@ -169,7 +172,7 @@ pub fn assemble_plan(
         object_coordinates: object_coordinate_names(data),
         object_contacts,
         segments,
-        sample_rate: 1.0 / dt,
+        sample_rate: 1.0 / path.first().map_or(dt, |e| e.segment.structure.dt),
         samples,
     }
 }

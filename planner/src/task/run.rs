@@ -90,13 +90,21 @@ pub fn replan_task(
     control: SearchControl<'_>,
     previous: &TaskOutcome,
 ) -> Result<TaskOutcome, TaskError> {
+    // Polished segments are on the plan's grid; the search solves on its own.
+    let dt = ir.data().planner.search_time_step;
+    let segments: Vec<TaskSegment> = previous
+        .path
+        .iter()
+        .map(|e| crate::polish::guess::coarsen_segment(&e.segment, dt))
+        .collect();
     let seed: Vec<SeedStep<'_, TaskSegment>> = previous
         .path
         .iter()
-        .map(|e| SeedStep {
+        .zip(&segments)
+        .map(|(e, segment)| SeedStep {
             action: e.mode.action,
             reference: e.reference.clone(),
-            segment: Some(&e.segment),
+            segment: Some(segment),
         })
         .collect();
     plan_seeded(ir, options, control, &seed)

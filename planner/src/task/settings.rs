@@ -32,20 +32,34 @@ pub fn search_settings(p: &PlannerIr) -> Result<SearchSettings, TaskError> {
     Ok(s)
 }
 
-/// The OCP grid: `horizon / time_step` intervals, which must be a whole number.
+/// The segment OCP grid: `horizon / search_time_step` intervals, which must be a whole
+/// number (the compiler's `TimeGrid` is the same grid).
 pub fn grid_intervals(p: &PlannerIr) -> Result<usize, TaskError> {
-    let n = p.horizon / p.time_step;
-    if !(p.time_step.is_finite() && p.time_step > 0.0 && n.is_finite()) {
+    let step = p.search_time_step;
+    let n = p.horizon / step;
+    if !(step.is_finite() && step > 0.0 && n.is_finite()) {
         return Err(TaskError::Settings(format!(
-            "time_step must be positive, got {}",
-            p.time_step
+            "search_time_step must be positive, got {step}"
         )));
     }
     if (n - n.round()).abs() > 1e-6 || n.round() < 1.0 {
         return Err(TaskError::Settings(format!(
-            "horizon {} s is not a whole number of time steps of {} s",
-            p.horizon, p.time_step
+            "horizon {} s is not a whole number of search time steps of {step} s",
+            p.horizon
         )));
     }
     Ok(n.round() as usize)
+}
+
+/// How many plan-grid steps (`time_step`) one segment-grid step (`search_time_step`) spans:
+/// polishing refines the searched plan by this factor.
+pub fn refinement(p: &PlannerIr) -> Result<usize, TaskError> {
+    let r = p.search_time_step / p.time_step;
+    if !(r.is_finite() && r.round() >= 1.0 && (r - r.round()).abs() <= 1e-6 * r) {
+        return Err(TaskError::Settings(format!(
+            "search_time_step {} s is not a whole multiple of time_step {} s",
+            p.search_time_step, p.time_step
+        )));
+    }
+    Ok(r.round() as usize)
 }

@@ -143,7 +143,7 @@ impl OcpModeSolver {
     pub fn new(ir: &ProblemIr, sqp: SqpSettings) -> Result<Self, TaskError> {
         let data = ir.data();
         let intervals = grid_intervals(&data.planner)?;
-        let dt = data.planner.time_step;
+        let dt = data.planner.search_time_step;
         let ees: Vec<(&str, ContactKind)> = data
             .robot
             .end_effectors

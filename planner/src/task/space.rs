@@ -51,7 +51,7 @@ pub const PLANAR_YAW_RATE: f64 = 0.5;
 pub fn base_speed_limits(ir: &ProblemIr) -> (f64, f64) {
     let data = ir.data();
     let kind = &data.robot.gaits[data.gait].kind;
-    let grid = GridGait::new(kind, data.planner.time_step, data.n_end_effectors());
+    let grid = GridGait::new(kind, data.planner.search_time_step, data.n_end_effectors());
     let (GaitKindIr::Periodic { period, .. }, true) = (kind, grid.period > 0) else {
         return (STANDING_SPEED, STANDING_YAW_RATE);
     };

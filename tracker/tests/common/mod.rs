@@ -72,7 +72,8 @@ impl locoman_dsl::SourceLoader for Fs {
 
 /// `examples/<file>`, variant `variant`, compiled through the real dsl and compiler and
 /// planned end to end by the planner's bilevel search with `seed`, without long-horizon
-/// polishing (the searched segments chained: a complete, consistent plan in the same format).
+/// polishing (the searched segments chained: a complete, consistent plan in the same format),
+/// on the plan's grid ([`on_plan_grid`]).
 /// The time budget is generous: the search is deterministic for a seed as long as it does not
 /// run out, and a loaded CI machine must not turn a plan into a time-out.
 pub fn plan_example(
@@ -91,10 +92,12 @@ pub fn plan_example(
     let doc = locoman_dsl::Document::load(&path, &Fs).expect("the example loads");
     let compiled = locoman_compiler::ir::compile_document(&doc, &Fs);
     assert!(!compiled.has_errors(), "{:#?}", compiled.diagnostics);
-    let ir = compiled
-        .variant(Some(variant))
-        .and_then(|v| v.ir.clone())
-        .unwrap_or_else(|| panic!("an IR for {file} variant {variant}"));
+    let ir = on_plan_grid(
+        compiled
+            .variant(Some(variant))
+            .and_then(|v| v.ir.clone())
+            .unwrap_or_else(|| panic!("an IR for {file} variant {variant}")),
+    );
     let options = PlanOptions {
         task: file.into(),
         seed: Some(seed),
@@ -108,6 +111,16 @@ pub fn plan_example(
         .unwrap_or_else(|| panic!("no plan for {file} {variant}: {:?}", out.failure));
     assert!(plan.solved, "the plan ends in the goal");
     (ir, plan)
+}
+
+/// `ir` searched on the plan's grid (`search_time_step = time_step`, 0.05 s): the tracked
+/// plans are unpolished, and a plan's grid is `time_step` (polishing refines the search's
+/// coarser grid onto it). For the valve (a standing task, searched on 0.1 s by default) this
+/// keeps the plan the test was written for; the trotting tasks search on 0.05 s anyway.
+pub fn on_plan_grid(ir: locoman_compiler::ir::ProblemIr) -> locoman_compiler::ir::ProblemIr {
+    let mut data = ir.data().clone();
+    data.planner.search_time_step = data.planner.time_step;
+    locoman_compiler::ir::ProblemIr::from_data(data).expect("a valid IR")
 }
 
 /// The search's time budget in [`plan_example`], s.
