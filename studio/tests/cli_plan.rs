@@ -1,6 +1,7 @@
 //! `locoman plan` end to end: a solved walk writes a valid plan (exit 0), an existing output is
 //! kept without `--force` (exit 2), an unreachable goal within a short budget reports why
-//! (exit 1, nothing written), a missing file is an I/O error (exit 2).
+//! (exit 1, nothing written), a missing file is an I/O error (exit 2); `--no-polish` writes
+//! the searched plan.
 
 use std::path::{Path, PathBuf};
 
@@ -89,6 +90,27 @@ fn a_solved_walk_is_written_once_and_replaced_only_with_force() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(names.len(), 2, "no temporary files left: {names:?}");
+}
+
+#[test]
+fn no_polish_writes_the_searched_plan() {
+    let dir = scratch("walk-no-polish");
+    walk_task(&dir, 1.0);
+    let plan = |args: &[&str]| {
+        let o = locoman(&dir, args);
+        assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+        Plan::from_json(&std::fs::read_to_string(dir.join(args[3])).unwrap()).unwrap()
+    };
+    let searched = plan(&["plan", "walk.loco", "-o", "a.json", "--no-polish"]);
+    let polished = plan(&["plan", "walk.loco", "-o", "b.json"]);
+    assert!(searched.solved);
+    assert_eq!(
+        searched.stats.cost_before_polish,
+        searched.stats.cost_after_polish
+    );
+    assert!(polished.stats.cost_after_polish <= polished.stats.cost_before_polish);
+    // The same schedule either way.
+    assert_eq!(searched.segments, polished.segments);
 }
 
 #[test]

@@ -51,6 +51,10 @@ pub struct PlanArgs {
     /// Replace the output file if it exists.
     #[arg(long)]
     pub force: bool,
+    /// Skip long-horizon polishing: the searched segments chained, on the search's grid
+    /// (`planner.search_time_step`).
+    #[arg(long)]
+    pub no_polish: bool,
     /// Also record the plan, the scene and the planner's progress for Rerun (`.rrd`).
     #[arg(long, value_name = "FILE")]
     pub rrd: Option<PathBuf>,
@@ -213,6 +217,7 @@ pub fn run(args: PlanArgs) -> ExitCode {
         seed: args.seed,
         time_budget: args.time_budget,
         threads: args.threads,
+        skip_polish: args.no_polish,
         ..PlanOptions::default()
     };
     if let Some(rrd) = &args.rrd
