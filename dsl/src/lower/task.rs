@@ -371,6 +371,42 @@ fn whole_steps(cx: &mut Cx<'_>, horizon: &Param, step: &Param, key: &str) {
     }
 }
 
+/// The written `search_time_step`, checked: within the horizon, a whole multiple of the time
+/// step, and a whole divisor of the horizon (`None` when not written: the compiler picks it).
+fn search_step(
+    cx: &mut Cx<'_>,
+    r: &mut Reader<'_>,
+    horizon: &Param,
+    time_step: &Param,
+) -> Option<Param> {
+    let p = r.quantity(cx, "search_time_step", &[Dim::TIME])?;
+    check_bounds(
+        cx,
+        &p,
+        "the search time step",
+        Some(0.0),
+        Some(horizon.value),
+        true,
+    );
+    if p.value > 0.0 && !is_multiple(p.value, time_step.value) {
+        cx.error(
+            Diagnostic::error(
+                Code::OutOfRange,
+                p.span,
+                format!(
+                    "the search time step must be a whole multiple of the time step ({} s)",
+                    time_step.value
+                ),
+            )
+            .with_span_label(format!("this is {} s", p.value))
+            .with_help("polishing refines the searched plan onto the time step's grid"),
+        );
+    } else if p.value > 0.0 {
+        whole_steps(cx, horizon, &p, "search_time_step");
+    }
+    Some(p)
+}
+
 fn planner(cx: &mut Cx<'_>, mut r: Reader<'_>) -> PlannerSettings {
     let horizon = r.quantity_or(cx, "horizon", Dim::TIME, DEFAULT_HORIZON);
     check_bounds(cx, &horizon, "the horizon", Some(0.0), None, true);
@@ -384,36 +420,7 @@ fn planner(cx: &mut Cx<'_>, mut r: Reader<'_>) -> PlannerSettings {
         true,
     );
     whole_steps(cx, &horizon, &time_step, "time_step");
-    let search_time_step = match r.quantity(cx, "search_time_step", &[Dim::TIME]) {
-        Some(p) => {
-            check_bounds(
-                cx,
-                &p,
-                "the search time step",
-                Some(0.0),
-                Some(horizon.value),
-                true,
-            );
-            if p.value > 0.0 && !is_multiple(p.value, time_step.value) {
-                cx.error(
-                    Diagnostic::error(
-                        Code::OutOfRange,
-                        p.span,
-                        format!(
-                            "the search time step must be a whole multiple of the time step ({} s)",
-                            time_step.value
-                        ),
-                    )
-                    .with_span_label(format!("this is {} s", p.value))
-                    .with_help("polishing refines the searched plan onto the time step's grid"),
-                );
-            } else if p.value > 0.0 {
-                whole_steps(cx, &horizon, &p, "search_time_step");
-            }
-            Some(p)
-        }
-        None => None,
-    };
+    let search_time_step = search_step(cx, &mut r, &horizon, &time_step);
     let seed = r.count(cx, "seed").unwrap_or(Spanned::new(0, r.span()));
     let time_budget = r.quantity_or(cx, "time_budget", Dim::TIME, DEFAULT_TIME_BUDGET);
     check_bounds(cx, &time_budget, "the time budget", Some(0.0), None, true);
