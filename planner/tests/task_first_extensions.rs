@@ -29,21 +29,19 @@ fn the_doors_first_extensions_converge_in_few_iterations() {
             r.iterations,
             r.max_violation()
         );
-        // The handle's grasp (5,1) is nearly degenerate from this start: its status flips
-        // with the last bits of the factorisation (converged in 10 iterations with the
-        // Riccati products through `P`, `Infeasible` after 15 with the square-root products,
-        // docs/benchmarks.md "Square-root Riccati"; on the 0.1 s search grid `Infeasible`
-        // after 19, the restoration stalled at a violation of 1e-3). The push through the
-        // door (this task's plan goes through its front surface) does not use it; it must end
-        // with a verdict within the budget, not at the iteration limit.
-        let grasp = set.label(i).contains("(5,1)");
         assert!(
-            r.iterations <= DOOR_ITERATIONS || grasp,
+            r.iterations <= DOOR_ITERATIONS,
             "{}: {} iterations",
             set.label(i),
             r.iterations
         );
-        if grasp {
+        // The handle's grasp (5,1) is nearly degenerate from this start: its status flips
+        // with the last bits of the factorisation (converged in 10 iterations with the
+        // Riccati products through `P`, `Infeasible` after 15 with the square-root products,
+        // docs/benchmarks.md "Square-root Riccati"). The push through the door (this task's
+        // plan goes through its front surface) does not use it; it must end with a verdict
+        // within the budget, not at the iteration limit.
+        if set.label(i).contains("(5,1)") {
             assert!(
                 matches!(r.status, SqpStatus::Converged | SqpStatus::Infeasible),
                 "{}: {:?} {:?}",
