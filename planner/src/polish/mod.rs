@@ -434,9 +434,15 @@ fn stage(
     let (cost_before, _, violation_before) = long
         .evaluate(&x0, searched)
         .map_err(|e| format!("the concatenated segments cannot be evaluated: {e}"))?;
-    let (start_cost, _, start_violation) = long
-        .evaluate(&x0, start)
-        .map_err(|e| format!("the warm start cannot be evaluated: {e}"))?;
+    // Stage 1 starts from the searched path itself: evaluated once.
+    let (start_cost, start_violation) = if std::ptr::eq(start, searched) {
+        (cost_before, violation_before)
+    } else {
+        let (c, _, v) = long
+            .evaluate(&x0, start)
+            .map_err(|e| format!("the warm start cannot be evaluated: {e}"))?;
+        (c, v)
+    };
     let mut watch = Watch {
         tol: sqp.tol_feasibility,
         min_decrease: run.settings.min_decrease,
