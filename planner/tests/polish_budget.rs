@@ -3,7 +3,9 @@
 //! minimum cost decrease no step can meet stop the long solve early; what polishing then
 //! keeps is feasible and not costlier than the searched plan, or the searched plan itself with
 //! the reason. A larger budget never ends costlier than a smaller one (it sees the same
-//! iterates and more), and a settings error keeps the searched plan with its message.
+//! iterates and more), and a settings error keeps the searched plan with its message. The
+//! walk is searched on its own time step, so polishing is one stage, whose anytime rules
+//! these are (the second stage, onto a finer plan grid, is `polish_walk`'s).
 
 #[path = "task_common/mod.rs"]
 mod task_common;
@@ -21,11 +23,8 @@ use locoman_planner::task::{OcpModeSolver, PlanOptions, TaskOutcome, goal_region
 fn searched() -> &'static (ProblemIr, TaskOutcome) {
     static SEARCHED: OnceLock<(ProblemIr, TaskOutcome)> = OnceLock::new();
     SEARCHED.get_or_init(|| {
-        let ir = task_common::compile_text(
-            "walk.loco",
-            task_common::walk_task_coarse(2.0).as_bytes(),
-            None,
-        );
+        let ir =
+            task_common::compile_text("walk.loco", task_common::walk_task(2.0).as_bytes(), None);
         let options = PlanOptions {
             task: "walk.loco".into(),
             skip_polish: true,

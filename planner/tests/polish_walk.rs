@@ -3,7 +3,9 @@
 //! converges, the cost does not increase, the polished trajectory passes the physical
 //! checks of the OCP issue (re-integrated defects, Newton–Euler by an independent evaluation,
 //! cones, still stance feet on the ground, zero swing force, joint limits), and the plan is
-//! assembled from it.
+//! assembled from it. The walk is searched on 0.1 s and planned on 0.05 s, so both stages run
+//! (the second, segment by segment on the plan's grid, is what these checks see); a time
+//! budget that runs out in the first keeps the plan on the search's grid.
 
 #[path = "ocp_common/mod.rs"]
 mod ocp_common;
@@ -151,4 +153,28 @@ fn skipping_polish_keeps_the_searched_trajectory() {
         .zip(&b.samples)
         .any(|(p, q)| p.joint_positions != q.joint_positions);
     assert!(moved, "the polished plan differs from the searched one");
+}
+
+#[test]
+fn an_exhausted_time_budget_keeps_the_plan_on_the_search_grid() {
+    let (ir, _) = planned();
+    let options = PlanOptions {
+        task: "walk.loco".into(),
+        polish: locoman_planner::polish::PolishSettings {
+            time_ratio: Some(1e-9),
+            ..Default::default()
+        },
+        ..PlanOptions::default()
+    };
+    let out = plan_task(ir, &options, SearchControl::new()).unwrap();
+    let report = out.polish.as_ref().expect("polishing ran");
+    let stopped = report.stopped.as_deref().unwrap_or_default();
+    assert!(stopped.contains("before the plan's grid"), "{stopped}");
+    let plan = out.plan.as_ref().unwrap();
+    let search = ir.data().planner.search_time_step;
+    assert!(
+        (plan.sample_rate * search - 1.0).abs() < 1e-9,
+        "{}",
+        plan.sample_rate
+    );
 }

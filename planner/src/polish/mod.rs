@@ -219,8 +219,6 @@ struct Watch {
     /// The best feasible iterate: (iteration, cost, violation, trajectory).
     best: Option<(usize, f64, f64, Trajectory)>,
     stopped: Option<String>,
-    /// Whether the first feasible iterate (not above `warm_cost`) ends the solve.
-    until_feasible: bool,
 }
 
 impl Watch {
@@ -235,10 +233,6 @@ impl Watch {
                     it.max_violation,
                     it.trajectory.clone(),
                 ));
-            }
-            if self.until_feasible && self.best.is_some() {
-                self.stopped = Some(format!("feasible at iteration {}", it.iteration));
-                return false;
             }
             let decrease = self.last_feasible - it.cost;
             self.last_feasible = it.cost;
@@ -311,18 +305,19 @@ fn polish(
         )
     };
     // Stage 1, on the search's grid: where the cost is polished.
-    let coarse = stage(
-        model,
-        structure,
-        rows.clone(),
-        run,
-        &searched,
-        &searched,
-        false,
-    )?;
+    let coarse = stage(model, structure, rows.clone(), run, &searched, &searched)?;
     let coarse_verdict = verdict(&coarse);
+    let out_of_time = run.deadline.is_some_and(|d| Instant::now() >= d);
     let (kept, verdict) = if factor <= 1 {
         (coarse, coarse_verdict)
+    } else if out_of_time {
+        // The time budget bounds both stages: the plan stays on the search's grid.
+        let mut c = coarse;
+        c.stopped = format!(
+            "{}; the time budget ran out before the plan's grid",
+            c.stopped
+        );
+        (c, coarse_verdict)
     } else {
         // Stage 2, on the plan's grid, from stage 1's candidate when it is usable: restores
         // feasibility at the finer nodes (see `guess::refine`).
@@ -335,14 +330,25 @@ fn polish(
             Ok(()) => &coarse.result.trajectory,
             Err(_) => &searched,
         };
-        let fine = stage(
+        let from_segments = guess::split(
+            &segs,
+            object,
+            lay,
+            &offsets,
+            &SegmentResult {
+                trajectory: from.clone(),
+                ..coarse.result.clone()
+            },
+            (1, coarse.structure.dt),
+        );
+        let fine = restore_by_segments(
             model,
             fine_structure,
-            rows,
+            &rows,
             run,
             &guess::refine(&searched, factor, dt),
-            &guess::refine(from, factor, dt),
-            true,
+            &from_segments,
+            factor,
         )?;
         match (verdict(&fine), coarse_verdict) {
             // The plan's grid when its candidate passes, else stage 1's when that passes.
@@ -391,6 +397,103 @@ fn polish(
     Ok(report)
 }
 
+/// Stage 2: the stage-1 candidate (cut into the path's segments, `from`) refined onto the
+/// plan's grid and made feasible there segment by segment, each from where the one before
+/// ended, by projection steps (`SqpSettings::restore_first`; a segment ends at its first
+/// feasible iterate); then judged as one trajectory in the long OCP `structure`. Why not one
+/// long solve: the refined start only needs restoring, and short QPs cost a third per stage
+/// of the long one's (the valve, seed 1: 63–96 against 171 µs per stage and interior-point
+/// iteration). A segment that is not restored fails the stage.
+fn restore_by_segments(
+    model: &crate::ocp::CentroidalModel,
+    structure: OcpStructure,
+    rows: &Option<crate::ocp::CollisionTerms>,
+    run: &Run<'_>,
+    searched: &Trajectory,
+    from: &[TaskSegment],
+    factor: usize,
+) -> Result<Stage, String> {
+    let sqp = SqpSettings {
+        max_iter: run.settings.max_iterations,
+        qp_tol_infeasible: run.settings.qp_tolerance,
+        restore_first: true,
+        ..run.sqp.clone()
+    };
+    let dt = structure.dt;
+    let mut joined = Trajectory {
+        t: Vec::new(),
+        x: Vec::new(),
+        u: Vec::new(),
+    };
+    let (mut iterations, mut qp_iterations) = (0, 0);
+    let mut time = crate::ocp::TimeSplit::default();
+    let mut x0 = searched.x[0].clone();
+    for (k, seg) in from.iter().enumerate() {
+        let fine = OcpStructure {
+            dt,
+            ..seg.structure.clone()
+        };
+        let mut warm = guess::refine(&seg.result.trajectory, factor, dt);
+        warm.x[0].copy_from(&x0);
+        let mut solver = SegmentSolver::with_collision(model, fine, sqp.clone(), rows.clone())
+            .map_err(|e| format!("segment {k} on the plan's grid could not be built: {e}"))?;
+        let r = solver
+            .solve(&x0, Some(&warm))
+            .map_err(|e| format!("segment {k} on the plan's grid failed: {e}"))?;
+        iterations += r.iterations;
+        qp_iterations += r.qp_iterations;
+        time.model += r.time.model;
+        time.qp += r.time.qp;
+        time.line_search += r.time.line_search;
+        time.total += r.time.total;
+        if r.status != SqpStatus::Converged || r.max_violation() > run.sqp.tol_feasibility {
+            return Err(format!(
+                "segment {k} was not made feasible on the plan's grid ({:?}, violation {:.2e})",
+                r.status,
+                r.max_violation()
+            ));
+        }
+        let n = r.trajectory.u.len();
+        let upto = if k + 1 == from.len() { n + 1 } else { n };
+        joined.x.extend(r.trajectory.x[..upto].iter().cloned());
+        joined.u.extend(r.trajectory.u.iter().cloned());
+        x0 = r.trajectory.x[n].clone();
+    }
+    joined.t = (0..joined.x.len()).map(|k| k as f64 * dt).collect();
+    let mut long = SegmentSolver::with_collision(model, structure.clone(), sqp, rows.clone())
+        .map_err(|e| format!("the long OCP could not be built: {e}"))?;
+    let x_init = searched.x[0].clone();
+    let (cost_before, _, violation_before) = long
+        .evaluate(&x_init, searched)
+        .map_err(|e| format!("the concatenated segments cannot be evaluated: {e}"))?;
+    let (cost, g, violation) = long
+        .evaluate(&x_init, &joined)
+        .map_err(|e| format!("the restored trajectory cannot be evaluated: {e}"))?;
+    let result = SegmentResult {
+        status: SqpStatus::Converged,
+        trajectory: joined,
+        cost,
+        merit: cost + run.sqp.merit_penalty * g,
+        violation_norm: g,
+        violation: TermKind::ALL.iter().map(|k| (*k, violation)).collect(),
+        iterations,
+        qp_iterations,
+        time,
+        history: Vec::new(),
+        message: None,
+    };
+    Ok(Stage {
+        structure,
+        cost_before,
+        violation_before,
+        result,
+        stopped: format!(
+            "restored on the plan's grid segment by segment ({} segments, {iterations} SQP iterations)",
+            from.len()
+        ),
+    })
+}
+
 /// One long solve of polishing and its candidate.
 struct Stage {
     structure: OcpStructure,
@@ -403,8 +506,7 @@ struct Stage {
 }
 
 /// Solves the long OCP `structure` from `start`; `searched` is the searched path on the same
-/// grid (its cost is the bar). `until_feasible`: the first feasible iterate ends the solve
-/// (stage 2, whose start is already polished).
+/// grid (its cost is the bar).
 fn stage(
     model: &crate::ocp::CentroidalModel,
     structure: OcpStructure,
@@ -412,13 +514,11 @@ fn stage(
     run: &Run<'_>,
     searched: &Trajectory,
     start: &Trajectory,
-    until_feasible: bool,
 ) -> Result<Stage, String> {
     let sqp = run.sqp;
     let mut long_sqp = SqpSettings {
         max_iter: run.settings.max_iterations,
         qp_tol_infeasible: run.settings.qp_tolerance,
-        restore_first: until_feasible,
         ..sqp.clone()
     };
     let qp = &mut long_sqp.qp;
@@ -455,7 +555,6 @@ fn stage(
         warm_cost: cost_before,
         best: None,
         stopped: None,
-        until_feasible,
     };
     let last = long
         .solve_observed(&x0, Some(start), &mut |it| watch.see(it))
@@ -637,27 +736,7 @@ mod tests {
             warm_cost: 10.0,
             best: None,
             stopped: None,
-            until_feasible: false,
         }
-    }
-
-    #[test]
-    fn on_the_plans_grid_the_first_feasible_iterate_below_the_bar_ends_the_solve() {
-        let mut w = Watch {
-            until_feasible: true,
-            last_feasible: f64::INFINITY,
-            ..watch(1e-3, None)
-        };
-        assert!(see(&mut w, 1, 5.0, 0.3), "an infeasible iterate goes on");
-        assert!(see(&mut w, 2, 12.0, 1e-7), "feasible but above the bar");
-        assert!(!see(&mut w, 3, 9.0, 1e-7));
-        assert_eq!(w.best.as_ref().map(|b| (b.0, b.1)), Some((3, 9.0)));
-        assert!(
-            w.stopped
-                .as_ref()
-                .unwrap()
-                .contains("feasible at iteration 3")
-        );
     }
 
     fn see(w: &mut Watch, iteration: usize, cost: f64, max_violation: f64) -> bool {
