@@ -349,10 +349,11 @@ fn polish(
             &guess::refine(&searched, factor, dt),
             &from_segments,
             factor,
-        )?;
-        match (verdict(&fine), coarse_verdict) {
+        )
+        .and_then(|f| verdict(&f).map(|()| f));
+        match (fine, coarse_verdict) {
             // The plan's grid when its candidate passes, else stage 1's when that passes.
-            (Ok(()), _) => (fine, Ok(())),
+            (Ok(f), _) => (f, Ok(())),
             (Err(why), Ok(())) => {
                 let mut c = coarse;
                 c.stopped = format!(
@@ -361,7 +362,7 @@ fn polish(
                 );
                 (c, Ok(()))
             }
-            (Err(why), Err(_)) => (fine, Err(why)),
+            (Err(why), Err(first)) => (coarse, Err(format!("{first}; on the plan's grid: {why}"))),
         }
     };
     let mut report = PolishReport {
