@@ -8,11 +8,15 @@
 //! plan assembly reads a polished path exactly as it reads a searched one.
 //!
 //! The long OCP is solved by the same [`SegmentSolver`] as every segment, with the collision
-//! rows of the whole path. It carries the one object any segment carried (over the segments
+//! rows of the whole path, on the search's grid (`stage`). When the plan's grid (`time_step`)
+//! is finer, a second stage refines that candidate onto it and restores its feasibility
+//! segment by segment (`restore_by_segments`); its result is judged as one trajectory in the
+//! long OCP on the plan's grid, and stage 1's candidate is kept when it fails
+//! (docs/planner.md, "Long-horizon polishing"). It carries the one object any segment carried (over the segments
 //! that did not carry it, that object starts at rest where they left it); a path whose
 //! segments carry different objects is not polished, because the OCP state holds one object.
 //!
-//! Polishing is anytime ([`settings`]): the warm start is already feasible, so the long solve
+//! The first stage is anytime ([`settings`]): the warm start is already feasible, so the long solve
 //! may stop at any iteration — at its SQP iteration budget, at its optional time budget
 //! relative to the search's time, or once a feasible iterate stops lowering the cost — and its
 //! best feasible iterate (lowest cost among those within the feasibility tolerance) is the
