@@ -4,7 +4,10 @@
 //! comparing solver changes on a busy machine; the times are wall times.
 //!
 //! Run: `cargo run --release -p locoman-planner --example trace_extensions [-- FILTER]`
-//! (FILTER: only cases whose label contains it).
+//! (FILTER: only cases whose label contains it). Environment overrides, to compare settings
+//! side by side: `TRACE_DT` (every task's `search_time_step`), `TRACE_QP_VERBOSE`,
+//! `TRACE_QP_TOL_INFEASIBLE`, `TRACE_REFINE`, `TRACE_SETTLE` (see below). A solve that does
+//! not converge also prints its violated term kinds.
 
 #[path = "../tests/task_common/mod.rs"]
 mod task_common;
