@@ -171,6 +171,13 @@ pub struct UnitError {
 
 /// Parse a unit such as `N*m/rad` into (factor to SI, dimension). `/` applies to the atom
 /// right after it only (`N*m*s/rad` = N·m·s·rad⁻¹).
+/// Whether `a` is a whole multiple (≥ 1) of `b`, to a relative 1e-6: the test of a horizon
+/// against a time step and of one time step against another.
+pub fn is_whole_multiple(a: f64, b: f64) -> bool {
+    let n = a / b;
+    n.is_finite() && n.round() >= 1.0 && (n - n.round()).abs() <= 1e-6 * n.max(1.0)
+}
+
 pub fn parse_unit(text: &str) -> Result<(f64, Dim), UnitError> {
     let mut factor = 1.0;
     let mut dim = Dim::NONE;

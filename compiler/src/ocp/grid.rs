@@ -11,18 +11,14 @@
 
 use serde::{Deserialize, Serialize};
 
+use locoman_dsl::units::is_whole_multiple;
+
 use super::OcpBuildError;
 use super::gait::GridGait;
 use crate::ir::{GaitKindIr, PlannerIr};
 
 /// Coarsest default search grid, s: see [`default_search_step`].
 pub const MAX_DEFAULT_SEARCH_TIME_STEP: f64 = 0.1;
-
-/// Whether `a` is a whole multiple (≥ 1) of `b`, to a relative 1e-6.
-fn is_multiple(a: f64, b: f64) -> bool {
-    let n = a / b;
-    n.is_finite() && n.round() >= 1.0 && (n - n.round()).abs() <= 1e-6 * n.max(1.0)
-}
 
 /// Whether `gait` has the same event times (period, swing, liftoffs) rounded onto a grid of
 /// `coarse` as onto one of `fine`.
@@ -63,7 +59,9 @@ pub fn default_search_step(
     (1..=most)
         .rev()
         .map(|k| k as f64 * time_step)
-        .find(|&s| is_multiple(horizon, s) && same_events(gait, s, time_step, n_end_effectors))
+        .find(|&s| {
+            is_whole_multiple(horizon, s) && same_events(gait, s, time_step, n_end_effectors)
+        })
         .unwrap_or(time_step)
 }
 
@@ -98,8 +96,7 @@ impl TimeGrid {
                 p.horizon
             )));
         }
-        let r = step / p.time_step;
-        if !(r.is_finite() && r.round() >= 1.0 && (r - r.round()).abs() <= 1e-6 * r) {
+        if !is_whole_multiple(step, p.time_step) {
             return Err(OcpBuildError::Grid(format!(
                 "search_time_step {step} s is not a whole multiple of time_step {} s",
                 p.time_step

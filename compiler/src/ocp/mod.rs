@@ -36,6 +36,8 @@ pub use dump::{ModeDump, OcpDump};
 pub use gait::GridGait;
 pub use grid::{MAX_DEFAULT_SEARCH_TIME_STEP, SWITCH_FRACTION, TimeGrid, default_search_step};
 pub use layout::{LayoutShape, Range, VariableLayout};
+/// Whether one time (a horizon, a step) is a whole multiple of another.
+pub use locoman_dsl::units::is_whole_multiple;
 pub use mode::{
     ContactSite, Limb, ModeError, ModeMap, ModeStructure, RELEASE_CLEARANCE, UNBOUNDED_TORQUE,
 };

@@ -7,7 +7,7 @@ use crate::diagnostic::{Code, Diagnostic};
 use crate::eval::Value;
 use crate::reader::{BlockRef, Cx, Reader, check_bounds, to_interval, to_param, type_error};
 use crate::span::{Span, Spanned};
-use crate::units::Dim;
+use crate::units::{Dim, is_whole_multiple};
 
 /// Tree-extension horizon T (the paper's 1.4 s).
 pub const DEFAULT_HORIZON: f64 = 1.4;
@@ -348,15 +348,9 @@ fn goal(cx: &mut Cx<'_>, b: &BlockRef<'_>, objects: &[Object]) -> Goal {
     }
 }
 
-/// Whether `a` is a whole multiple (≥ 1) of `b`, to a relative 1e-6.
-fn is_multiple(a: f64, b: f64) -> bool {
-    let n = a / b;
-    n.is_finite() && n.round() >= 1.0 && (n - n.round()).abs() <= 1e-6 * n.max(1.0)
-}
-
 /// An error at `step` when the horizon is not a whole number of it (`key` names the setting).
 fn whole_steps(cx: &mut Cx<'_>, horizon: &Param, step: &Param, key: &str) {
-    if horizon.value > 0.0 && step.value > 0.0 && !is_multiple(horizon.value, step.value) {
+    if horizon.value > 0.0 && step.value > 0.0 && !is_whole_multiple(horizon.value, step.value) {
         cx.error(
             Diagnostic::error(
                 Code::OutOfRange,
@@ -388,7 +382,7 @@ fn search_step(
         Some(horizon.value),
         true,
     );
-    if p.value > 0.0 && !is_multiple(p.value, time_step.value) {
+    if p.value > 0.0 && !is_whole_multiple(p.value, time_step.value) {
         cx.error(
             Diagnostic::error(
                 Code::OutOfRange,

@@ -54,12 +54,11 @@ pub fn grid_intervals(p: &PlannerIr) -> Result<usize, TaskError> {
 /// How many plan-grid steps (`time_step`) one segment-grid step (`search_time_step`) spans:
 /// polishing refines the searched plan by this factor.
 pub fn refinement(p: &PlannerIr) -> Result<usize, TaskError> {
-    let r = p.search_time_step / p.time_step;
-    if !(r.is_finite() && r.round() >= 1.0 && (r - r.round()).abs() <= 1e-6 * r) {
+    if !locoman_compiler::ocp::is_whole_multiple(p.search_time_step, p.time_step) {
         return Err(TaskError::Settings(format!(
             "search_time_step {} s is not a whole multiple of time_step {} s",
             p.search_time_step, p.time_step
         )));
     }
-    Ok(r.round() as usize)
+    Ok((p.search_time_step / p.time_step).round() as usize)
 }
