@@ -32,23 +32,12 @@ pub fn search_settings(p: &PlannerIr) -> Result<SearchSettings, TaskError> {
     Ok(s)
 }
 
-/// The segment OCP grid: `horizon / search_time_step` intervals, which must be a whole
-/// number (the compiler's `TimeGrid` is the same grid).
+/// The segment OCP grid: `horizon / search_time_step` intervals, the compiler's
+/// [`TimeGrid`](locoman_compiler::ocp::TimeGrid) (which checks both grids).
 pub fn grid_intervals(p: &PlannerIr) -> Result<usize, TaskError> {
-    let step = p.search_time_step;
-    let n = p.horizon / step;
-    if !(step.is_finite() && step > 0.0 && n.is_finite()) {
-        return Err(TaskError::Settings(format!(
-            "search_time_step must be positive, got {step}"
-        )));
-    }
-    if (n - n.round()).abs() > 1e-6 || n.round() < 1.0 {
-        return Err(TaskError::Settings(format!(
-            "horizon {} s is not a whole number of search time steps of {step} s",
-            p.horizon
-        )));
-    }
-    Ok(n.round() as usize)
+    locoman_compiler::ocp::TimeGrid::new(p)
+        .map(|g| g.intervals)
+        .map_err(|e| TaskError::Settings(e.to_string()))
 }
 
 /// How many plan-grid steps (`time_step`) one segment-grid step (`search_time_step`) spans:
