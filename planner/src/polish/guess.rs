@@ -11,8 +11,8 @@
 //! held over its `r` fine intervals and its states interpolated linearly between its nodes.
 //! That warm start is close to feasible on the fine grid but not exactly (the fine RK2 steps
 //! differ from the coarse one by `O(dt³)`, and the stance and sticking rows now also hold at
-//! the fine nodes in between); the long solve makes it feasible, and a path whose long solve
-//! finds no feasible iterate keeps its searched, coarse-grid segments.
+//! the fine nodes in between); polishing's second stage restores it segment by segment, and
+//! when that fails the first stage's coarse-grid candidate is kept.
 
 use locoman_model::nalgebra::DVector;
 
