@@ -169,15 +169,15 @@ pub struct UnitError {
     pub suggestion: Option<&'static str>,
 }
 
-/// Parse a unit such as `N*m/rad` into (factor to SI, dimension). `/` applies to the atom
-/// right after it only (`N*m*s/rad` = N·m·s·rad⁻¹).
 /// Whether `a` is a whole multiple (≥ 1) of `b`, to a relative 1e-6: the test of a horizon
-/// against a time step and of one time step against another.
+/// against a time step, and of a grid node's time against the plan's grid.
 pub fn is_whole_multiple(a: f64, b: f64) -> bool {
     let n = a / b;
     n.is_finite() && n.round() >= 1.0 && (n - n.round()).abs() <= 1e-6 * n.max(1.0)
 }
 
+/// Parse a unit such as `N*m/rad` into (factor to SI, dimension). `/` applies to the atom
+/// right after it only (`N*m*s/rad` = N·m·s·rad⁻¹).
 pub fn parse_unit(text: &str) -> Result<(f64, Dim), UnitError> {
     let mut factor = 1.0;
     let mut dim = Dim::NONE;

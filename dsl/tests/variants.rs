@@ -237,7 +237,7 @@ fn patching_a_variant_leaves_the_shared_tree_alone() {
 /// when it is not, `locoman_compiler::ocp::default_search_step`); bad grids are errors at the
 /// setting.
 #[test]
-fn the_search_grid_is_a_whole_multiple_of_the_time_step() {
+fn the_search_grid_divides_the_horizon_and_is_no_finer_than_the_time_step() {
     let grid = |planner: &str| {
         let l = lower(
             &format!("variant g {{\n  task {{\n    planner {{\n{planner}\n    }}\n  }}\n}}\n"),
@@ -256,9 +256,18 @@ fn the_search_grid_is_a_whole_multiple_of_the_time_step() {
         (0.05, Some(0.05), vec![])
     );
     assert_eq!(grid("search_time_step = 0.2 s"), (0.05, Some(0.2), vec![]));
+    // Not a whole multiple of 0.05 s, but 16 and 20 steps of the 1.4 s horizon.
+    assert_eq!(
+        grid("search_time_step = 0.0875 s"),
+        (0.05, Some(0.0875), vec![])
+    );
+    assert_eq!(
+        grid("search_time_step = 0.07 s"),
+        (0.05, Some(0.07), vec![])
+    );
     for bad in [
-        "search_time_step = 0.07 s",
         "search_time_step = 0.15 s",
+        "search_time_step = 0.04 s",
         "time_step = 0.03 s",
         "time_step = 0.1 s\nsearch_time_step = 0.05 s",
     ] {

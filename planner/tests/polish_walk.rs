@@ -178,3 +178,57 @@ fn an_exhausted_time_budget_keeps_the_plan_on_the_search_grid() {
         plan.sample_rate
     );
 }
+
+/// A `search_time_step` that is no whole multiple of `time_step` (0.07 s against 0.05 s, 20
+/// steps of the 1.4 s horizon): the trot's 0.28 s swings are on the search grid, not on the
+/// plan's, so the second stage rounds the searched schedule onto 0.05 s
+/// (`schedule::on_grid`) and carries the trajectory onto it by interpolation
+/// (`guess::regrid`); the plan ends on the plan's grid, with the searched segments.
+#[test]
+fn a_search_grid_that_is_no_multiple_of_the_plans_is_polished_onto_it() {
+    let text = task_common::walk_task(1.0).replace(
+        "time_step = 0.05 s",
+        "time_step = 0.05 s\n    search_time_step = 0.07 s",
+    );
+    let ir = task_common::compile_text("walk.loco", text.as_bytes(), None);
+    assert_eq!(ir.data().planner.search_time_step, 0.07);
+    let polished = |skip_polish| {
+        let options = PlanOptions {
+            task: "walk.loco".into(),
+            skip_polish,
+            ..PlanOptions::default()
+        };
+        plan_task(&ir, &options, SearchControl::new()).expect("the task sets up")
+    };
+    let (raw, out) = (polished(true), polished(false));
+    let report = out.polish.as_ref().expect("polishing ran");
+    let stopped = report.stopped.as_deref().unwrap_or_default();
+    assert!(report.kept.is_none(), "{report:?}");
+    assert!(!stopped.contains("grid is kept"), "{stopped}");
+    let (a, b) = (raw.plan.unwrap(), out.plan.unwrap());
+    assert!(
+        (a.sample_rate * 0.07 - 1.0).abs() < 1e-9,
+        "{}",
+        a.sample_rate
+    );
+    assert!(
+        (b.sample_rate * 0.05 - 1.0).abs() < 1e-9,
+        "{}",
+        b.sample_rate
+    );
+    assert_eq!(a.segments, b.segments, "polishing keeps the segments");
+    let end = |p: &locoman_planner::plan::Plan| p.samples.last().unwrap().t;
+    assert!((end(&a) - end(&b)).abs() < 1e-9);
+    assert_eq!(a.samples.len() - 1, 20 * a.segments.len());
+    assert_eq!(b.samples.len() - 1, 28 * a.segments.len());
+    // Every polished segment's schedule is on the plan's grid.
+    for e in &out.path {
+        let s = &e.segment.structure;
+        assert!((s.dt - 0.05).abs() < 1e-12);
+        for p in s.contacts.iter().flatten() {
+            for t in [p.t0, p.t1] {
+                assert!(((t / 0.05) - (t / 0.05).round()).abs() < 1e-9, "{p:?}");
+            }
+        }
+    }
+}

@@ -384,7 +384,7 @@ pub struct PlannerIr {
     pub horizon: f64,
     /// The plan's grid (polishing), s.
     pub time_step: f64,
-    /// The tree extensions' segment grid, s (a whole multiple of `time_step`).
+    /// The tree extensions' segment grid, s (at least `time_step`; both divide the horizon).
     pub search_time_step: f64,
     pub seed: u64,
     pub time_budget: f64,

@@ -2,12 +2,16 @@
 //! establishing and breaking actions.
 //!
 //! The segment grid is the planner's `search_time_step`: tree extensions are solved on it, and
-//! polishing refines the searched plan onto `time_step`, of which it is a whole multiple (the
-//! contact schedule, on the coarse grid, is then on the fine one too).
+//! polishing carries the searched plan onto `time_step`'s grid (both divide the horizon; the
+//! search step is at least the time step but need not be a whole multiple of it — a 0.7 s trot
+//! with 0.35 s swings lifts off and touches down every 0.35 s, which 0.0875 s and 0.05 s both
+//! hold, 0.1 s not).
 //!
 //! Choice: the switch time is [`SWITCH_FRACTION`] of the horizon, rounded onto the grid with
 //! at least one interval on each side — early enough that the contact carries the object for
-//! most of the segment, late enough for the limb to travel to the affordance.
+//! most of the segment, late enough for the limb to travel to the affordance. Where some of
+//! the segment grid's nodes are not on the plan's grid, the switch goes to the nearest node
+//! that is on both (the plan's contact schedule then switches where the searched one did).
 
 use serde::{Deserialize, Serialize};
 
@@ -37,36 +41,71 @@ fn same_events(gait: &GaitKindIr, coarse: f64, fine: f64, n_end_effectors: usize
         })
 }
 
-/// The default search grid: the coarsest whole multiple of `time_step` up to
-/// [`MAX_DEFAULT_SEARCH_TIME_STEP`] that divides the horizon and on which the gait has the same
-/// event times as on `time_step`'s grid; `time_step` itself when none does. Why the gait
-/// condition: polishing keeps the searched contact schedule, so a gait rounded differently on
-/// the coarse grid would reach the plan — the 0.7 s trot of `examples/robots/locobot.loco` was
-/// rounded to swings 0.4 s apart with no four-foot stance on every second switch, and the
-/// walk planned on it fell in the tracker where the 0.05 s one tracks to 7 mm.
+/// The default search grid: the coarsest `horizon / n` up to [`MAX_DEFAULT_SEARCH_TIME_STEP`]
+/// and no finer than `time_step` on which the gait has the same event times as on
+/// `time_step`'s grid; `time_step` itself when none does. Why the gait condition: polishing
+/// keeps the searched contact schedule, so a gait rounded differently on the coarse grid would
+/// reach the plan — the 0.7 s trot of `examples/robots/locobot.loco` was rounded on 0.1 s to
+/// swings 0.4 s apart with no four-foot stance on every second switch, and the walk planned on
+/// it fell in the tracker where the 0.05 s one tracks to 7 mm (its 0.28 s swings, 0.3 s on
+/// 0.05 s, keep it there). Why not only whole multiples of `time_step`: a 0.7 s trot with
+/// 0.35 s swings has its events on 0.0875 s (16 intervals in 1.4 s), where the examples'
+/// first tree extensions took 0.55× the time they take on 0.05 s (docs/benchmarks.md, "A
+/// search grid that follows the gait").
 pub fn default_search_step(
     horizon: f64,
     time_step: f64,
     gait: &GaitKindIr,
     n_end_effectors: usize,
 ) -> f64 {
-    if !(time_step > 0.0 && horizon > 0.0 && time_step.is_finite()) {
+    if !(time_step > 0.0 && horizon > 0.0 && time_step.is_finite() && horizon.is_finite()) {
         return time_step;
     }
-    let most = (MAX_DEFAULT_SEARCH_TIME_STEP / time_step + 1e-9)
-        .floor()
-        .clamp(1.0, 1e3) as u32;
-    (1..=most)
-        .rev()
-        .map(|k| k as f64 * time_step)
+    let first = (horizon / MAX_DEFAULT_SEARCH_TIME_STEP - 1e-9)
+        .ceil()
+        .max(1.0) as u64;
+    let last = (horizon / time_step + 1e-9).floor().min(1e5) as u64;
+    (first..=last)
+        .map(|n| tidy(horizon / n as f64, time_step))
         .find(|&s| {
-            is_whole_multiple(horizon, s) && same_events(gait, s, time_step, n_end_effectors)
+            s >= time_step * (1.0 - 1e-9) && same_events(gait, s, time_step, n_end_effectors)
         })
         .unwrap_or(time_step)
 }
 
+/// `s` without the quotient's rounding noise (1.4 / 14 is 0.09999999999999999): a whole
+/// multiple of `time_step` is that multiple, and the result is rounded to 12 significant
+/// digits (3 · 0.1 is 0.30000000000000004), so the value the IR, a pack and a plan carry is
+/// the one a user would write.
+fn tidy(s: f64, time_step: f64) -> f64 {
+    let m = if is_whole_multiple(s, time_step) {
+        (s / time_step).round() * time_step
+    } else {
+        s
+    };
+    let scale = 10f64.powi(11 - m.abs().log10().floor() as i32);
+    (m * scale).round() / scale
+}
+
 /// Switch time of an establishing or breaking action, as a fraction of the horizon.
 pub const SWITCH_FRACTION: f64 = 0.4;
+
+/// The switch node of a grid of `intervals` steps of `step`: the node nearest
+/// [`SWITCH_FRACTION`] of the horizon, with at least one interval on each side, among those
+/// whose time is also on the plan's grid (`time_step`) when there are such nodes (the earlier
+/// one on a tie).
+fn switch_node(intervals: usize, step: f64, time_step: f64) -> usize {
+    let (lo, hi) = (1, intervals.saturating_sub(1).max(1));
+    let ideal = SWITCH_FRACTION * intervals as f64;
+    let nearest = (ideal.round() as usize).clamp(lo, hi);
+    (lo..=hi)
+        .filter(|&k| is_whole_multiple(k as f64 * step, time_step))
+        .min_by(|&a, &b| {
+            let (da, db) = ((a as f64 - ideal).abs(), (b as f64 - ideal).abs());
+            da.total_cmp(&db).then(a.cmp(&b))
+        })
+        .unwrap_or(nearest)
+}
 
 /// The grid of a segment.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -81,7 +120,7 @@ pub struct TimeGrid {
 
 impl TimeGrid {
     /// The segment grid of the task's planner settings: `horizon / search_time_step`
-    /// intervals, which must be a whole number, as must `search_time_step / time_step`.
+    /// intervals, which must be a whole number; `search_time_step` is at least `time_step`.
     pub fn new(p: &PlannerIr) -> Result<TimeGrid, OcpBuildError> {
         let step = p.search_time_step;
         let n = p.horizon / step;
@@ -96,15 +135,14 @@ impl TimeGrid {
                 p.horizon
             )));
         }
-        if !is_whole_multiple(step, p.time_step) {
+        if !(p.time_step > 0.0 && step >= p.time_step * (1.0 - 1e-9)) {
             return Err(OcpBuildError::Grid(format!(
-                "search_time_step {step} s is not a whole multiple of time_step {} s",
+                "search_time_step {step} s is finer than time_step {} s",
                 p.time_step
             )));
         }
         let intervals = n.round() as usize;
-        let switch_node = ((SWITCH_FRACTION * intervals as f64).round() as usize)
-            .clamp(1, intervals.saturating_sub(1).max(1));
+        let switch_node = switch_node(intervals, step, p.time_step);
         Ok(TimeGrid {
             dt: step,
             intervals,
@@ -139,15 +177,52 @@ mod tests {
     fn the_default_search_grid_is_coarse_where_the_gait_keeps_its_events() {
         let close = |a: f64, b: f64| assert!((a - b).abs() < 1e-12, "{a} vs {b}");
         let stand = GaitKindIr::Standing;
-        close(default_search_step(1.4, 0.05, &stand, 5), 0.1);
+        assert_eq!(default_search_step(1.4, 0.05, &stand, 5), 0.1);
         close(default_search_step(1.4, 0.1, &stand, 5), 0.1);
+        assert_eq!(default_search_step(0.9, 0.3, &stand, 5), 0.3);
         close(default_search_step(1.4, 0.02, &stand, 5), 0.1);
-        // 1.5 s: 0.09 s does not divide it, 0.06 s does.
-        close(default_search_step(1.5, 0.03, &stand, 5), 0.06);
+        // 1.5 s in 15 steps of 0.1 s, though 0.1 s is no whole multiple of 0.03 s.
+        close(default_search_step(1.5, 0.03, &stand, 5), 0.1);
+        // 1.3 s: 13 steps of 0.1 s; 0.9 s on 0.4 s: no coarser divisor, the time step.
+        close(default_search_step(1.3, 0.05, &stand, 5), 0.1);
+        close(default_search_step(0.8, 0.4, &stand, 5), 0.4);
         // A 0.8 s trot with 0.3 s swings: liftoffs at 0 and 0.4 s on both grids.
         close(default_search_step(1.6, 0.05, &trot(0.8, 0.625), 5), 0.1);
-        // A 0.7 s trot: its second pair lifts off at 0.35 s, which 0.1 s rounds to 0.4 s.
+        // A 0.7 s trot: its second pair lifts off at 0.35 s, which 0.1 s rounds to 0.4 s;
+        // with 0.35 s swings (OCS2's trot) both events are on 16 steps of 0.0875 s …
+        assert_eq!(default_search_step(1.4, 0.05, &trot(0.7, 0.5), 5), 0.0875);
+        // … but swings of 0.28 s (0.3 s on 0.05 s) and liftoffs 0.35 s apart share no grid
+        // coarser than 0.05 s.
         close(default_search_step(1.4, 0.05, &trot(0.7, 0.6), 5), 0.05);
-        close(default_search_step(1.4, 0.05, &trot(0.7, 0.5), 5), 0.05);
+    }
+
+    fn planner(horizon: f64, time_step: f64, search_time_step: f64) -> PlannerIr {
+        PlannerIr {
+            horizon,
+            time_step,
+            search_time_step,
+            seed: 0,
+            time_budget: 60.0,
+            goal_bias: 0.5,
+            heuristic_weight: 3.0,
+            switch_cost: 1.0,
+            max_extensions: 100,
+        }
+    }
+
+    #[test]
+    fn the_switch_is_on_both_grids() {
+        let grid = |h, t, s| TimeGrid::new(&planner(h, t, s)).expect("a valid grid");
+        // Every node of 0.1 s is on 0.05 s: the node nearest 40 % (5.6 → 6).
+        let g = grid(1.4, 0.05, 0.1);
+        assert_eq!((g.intervals, g.switch_node), (14, 6));
+        assert_eq!(grid(1.4, 0.05, 0.05).switch_node, 11);
+        // On 0.0875 s only nodes 4, 8 and 12 are on 0.05 s: 8 (0.7 s) is nearest 6.4.
+        let g = grid(1.4, 0.05, 0.0875);
+        assert_eq!((g.intervals, g.switch_node), (16, 8));
+        assert!((g.switch_time() - 0.7).abs() < 1e-12);
+        // A search grid finer than the plan's, or not dividing the horizon, is refused.
+        assert!(TimeGrid::new(&planner(1.4, 0.1, 0.05)).is_err());
+        assert!(TimeGrid::new(&planner(1.4, 0.05, 0.15)).is_err());
     }
 }

@@ -365,8 +365,8 @@ fn whole_steps(cx: &mut Cx<'_>, horizon: &Param, step: &Param, key: &str) {
     }
 }
 
-/// The written `search_time_step`, checked: within the horizon, a whole multiple of the time
-/// step, and a whole divisor of the horizon (`None` when not written: the compiler picks it).
+/// The written `search_time_step`, checked: within the horizon, at least the time step, and
+/// a whole divisor of the horizon (`None` when not written: the compiler picks it).
 fn search_step(
     cx: &mut Cx<'_>,
     r: &mut Reader<'_>,
@@ -382,18 +382,18 @@ fn search_step(
         Some(horizon.value),
         true,
     );
-    if p.value > 0.0 && !is_whole_multiple(p.value, time_step.value) {
+    if p.value > 0.0 && p.value < time_step.value * (1.0 - 1e-9) {
         cx.error(
             Diagnostic::error(
                 Code::OutOfRange,
                 p.span,
                 format!(
-                    "the search time step must be a whole multiple of the time step ({} s)",
+                    "the search time step must be at least the time step ({} s)",
                     time_step.value
                 ),
             )
             .with_span_label(format!("this is {} s", p.value))
-            .with_help("polishing refines the searched plan onto the time step's grid"),
+            .with_help("polishing carries the searched plan onto the finer time step's grid"),
         );
     } else if p.value > 0.0 {
         whole_steps(cx, horizon, &p, "search_time_step");

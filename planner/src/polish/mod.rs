@@ -50,7 +50,6 @@ use crate::ocp::{
 use crate::search::{Edge, GoalRegion, ModeSolver};
 use crate::task::avoidance::Avoidance;
 use crate::task::collision::SceneCheck;
-use crate::task::settings::refinement;
 use crate::task::{OcpModeSolver, TaskSegment, TaskState};
 
 /// The long OCP of a path, solved.
@@ -286,7 +285,7 @@ fn polish(
     };
     let parts: Vec<&OcpStructure> = path.iter().map(|e| &e.segment.structure).collect();
     let structure = schedule::join_structures(&parts, object_target)?;
-    let factor = refinement(&ir.data().planner).map_err(|e| e.to_string())?;
+    let plan_dt = ir.data().planner.time_step;
     let segs: Vec<&TaskSegment> = path.iter().map(|e| &e.segment).collect();
     let searched = guess::join(&segs, object, lay, &offsets)?;
     let start_objects = segs[0].objects.clone();
@@ -312,7 +311,7 @@ fn polish(
     let coarse = stage(model, structure, rows.clone(), run, &searched, &searched)?;
     let coarse_verdict = verdict(&coarse);
     let out_of_time = run.deadline.is_some_and(|d| Instant::now() >= d);
-    let (kept, verdict) = if factor <= 1 {
+    let (kept, verdict) = if (coarse.structure.dt - plan_dt).abs() <= 1e-12 {
         (coarse, coarse_verdict)
     } else if out_of_time {
         // The time budget bounds both stages: the plan stays on the search's grid.
@@ -324,11 +323,8 @@ fn polish(
         (c, coarse_verdict)
     } else {
         // Stage 2, on the plan's grid, from stage 1's candidate when it is usable: restores
-        // feasibility at the finer nodes (see `guess::refine`).
-        let fine_structure = OcpStructure {
-            dt: coarse.structure.dt / factor as f64,
-            ..coarse.structure.clone()
-        };
+        // feasibility at the finer nodes (see `guess::regrid`).
+        let fine_structure = schedule::on_grid(&coarse.structure, plan_dt);
         let dt = fine_structure.dt;
         let from = match coarse_verdict {
             Ok(()) => &coarse.result.trajectory,
@@ -343,16 +339,15 @@ fn polish(
                 trajectory: from.clone(),
                 ..coarse.result.clone()
             },
-            (1, coarse.structure.dt),
+            coarse.structure.dt,
         );
         let fine = restore_by_segments(
             model,
             fine_structure,
             &rows,
             run,
-            &guess::refine(&searched, factor, dt),
+            &guess::regrid(&searched, coarse.structure.dt, dt),
             &from_segments,
-            factor,
         )
         .and_then(|f| verdict(&f).map(|()| f));
         match (fine, coarse_verdict) {
@@ -381,14 +376,13 @@ fn polish(
     };
     match verdict {
         Ok(()) => {
-            let fine = (kept.structure.dt - segs[0].structure.dt).abs() > 1e-12;
             report.segments = Some(guess::split(
                 &segs,
                 object,
                 lay,
                 &offsets,
                 &kept.result,
-                (if fine { factor } else { 1 }, kept.structure.dt),
+                kept.structure.dt,
             ));
         }
         Err(why) => report.kept = Some(why),
@@ -416,7 +410,6 @@ fn restore_by_segments(
     run: &Run<'_>,
     searched: &Trajectory,
     from: &[TaskSegment],
-    factor: usize,
 ) -> Result<Stage, String> {
     let sqp = SqpSettings {
         max_iter: run.settings.max_iterations,
@@ -434,11 +427,8 @@ fn restore_by_segments(
     let mut time = crate::ocp::TimeSplit::default();
     let mut x0 = searched.x[0].clone();
     for (k, seg) in from.iter().enumerate() {
-        let fine = OcpStructure {
-            dt,
-            ..seg.structure.clone()
-        };
-        let mut warm = guess::refine(&seg.result.trajectory, factor, dt);
+        let fine = schedule::on_grid(&seg.structure, dt);
+        let mut warm = guess::regrid(&seg.result.trajectory, seg.structure.dt, dt);
         warm.x[0].copy_from(&x0);
         let mut solver = SegmentSolver::with_collision(model, fine, sqp.clone(), rows.clone())
             .map_err(|e| format!("segment {k} on the plan's grid could not be built: {e}"))?;

@@ -118,6 +118,54 @@ pub fn join_structures(
     Ok(joined)
 }
 
+/// `s` on the grid of step `dt` (polishing's second stage, on the plan's grid): every event
+/// off the grid rounded to its nearest node (a swing's `[start, end]` with it), phases that
+/// rounding empties dropped. The default grids put every event on both grids, so this only
+/// changes a schedule searched on a `search_time_step` the user wrote whose gait events
+/// (0.28 s swings on 0.07 s, say) are not on the plan's `time_step`.
+pub fn on_grid(s: &OcpStructure, dt: f64) -> OcpStructure {
+    // A time already on the grid (to round-off) is kept as it is: on-grid schedules pass
+    // through unchanged, bit for bit.
+    let snap = |t: f64| {
+        let k = (t / dt).round();
+        if (t / dt - k).abs() < 1e-6 { t } else { k * dt }
+    };
+    let contacts = s
+        .contacts
+        .iter()
+        .map(|phases| {
+            let mut out: Vec<Phase> = Vec::with_capacity(phases.len());
+            for p in phases {
+                let kind = match p.kind {
+                    PhaseKind::Swing {
+                        liftoff_height,
+                        touchdown_height,
+                        start,
+                        end,
+                    } => PhaseKind::Swing {
+                        liftoff_height,
+                        touchdown_height,
+                        start: snap(start),
+                        end: snap(end),
+                    },
+                    other => other,
+                };
+                let (t0, t1) = (snap(p.t0), snap(p.t1));
+                if t1 > t0 + 0.5 * dt {
+                    out.push(Phase { t0, t1, kind });
+                }
+            }
+            out
+        })
+        .collect();
+    OcpStructure {
+        dt,
+        horizon: snap(s.horizon),
+        contacts,
+        ..s.clone()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -205,6 +253,38 @@ mod tests {
             ]
         );
         assert_eq!(j.object_target, vec![0.3]);
+    }
+
+    #[test]
+    fn a_schedule_off_the_finer_grid_is_rounded_onto_it() {
+        // A 0.28 s swing searched on 0.07 s, carried onto 0.05 s: touchdown at 0.3 s.
+        let mut s = structure(
+            vec![ph(0.0, 0.28, swing(0.0, 0.28)), ph(0.28, 1.0, stance())],
+            0.0,
+        );
+        s.dt = 0.07;
+        let fine = on_grid(&s, 0.05);
+        assert_eq!(fine.dt, 0.05);
+        let p = &fine.contacts[0];
+        assert_eq!(p.len(), 2);
+        assert!((p[0].t1 - 0.3).abs() < 1e-12 && (p[1].t0 - 0.3).abs() < 1e-12);
+        match p[0].kind {
+            PhaseKind::Swing { end, .. } => assert!((end - 0.3).abs() < 1e-12),
+            other => panic!("{other:?}"),
+        }
+        let on = |t: f64| ((t / 0.05) - (t / 0.05).round()).abs() < 1e-9;
+        assert!(p.iter().all(|q| on(q.t0) && on(q.t1)), "{p:?}");
+        // A phase shorter than half a fine step disappears.
+        let s = structure(
+            vec![
+                ph(0.0, 0.7, stance()),
+                ph(0.7, 0.71, swing(0.7, 0.71)),
+                ph(0.71, 1.0, stance()),
+            ],
+            0.0,
+        );
+        let fine = on_grid(&s, 0.05);
+        assert_eq!(fine.contacts[0].len(), 2);
     }
 
     #[test]

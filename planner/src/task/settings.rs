@@ -39,15 +39,3 @@ pub fn grid_intervals(p: &PlannerIr) -> Result<usize, TaskError> {
         .map(|g| g.intervals)
         .map_err(|e| TaskError::Settings(e.to_string()))
 }
-
-/// How many plan-grid steps (`time_step`) one segment-grid step (`search_time_step`) spans:
-/// polishing refines the searched plan by this factor.
-pub fn refinement(p: &PlannerIr) -> Result<usize, TaskError> {
-    if !locoman_compiler::ocp::is_whole_multiple(p.search_time_step, p.time_step) {
-        return Err(TaskError::Settings(format!(
-            "search_time_step {} s is not a whole multiple of time_step {} s",
-            p.search_time_step, p.time_step
-        )));
-    }
-    Ok((p.search_time_step / p.time_step).round() as usize)
-}
