@@ -366,9 +366,13 @@ fn segments_are_on_the_search_grid_and_the_plan_on_the_time_step() {
     assert_eq!((p.grid().intervals, p.grid().dt), (14, 0.1));
     // 0.4 of the horizon, on the coarse grid.
     assert_eq!(p.grid().switch_node, 6);
-    // The door trots (0.7 s period, liftoffs 0.35 s apart): a 0.1 s grid would move the
-    // second pair's liftoff, so its segments stay on the 0.05 s time step.
+    // The door trots (0.7 s period, liftoffs 0.35 s apart, 0.28 s swings that 0.05 s rounds
+    // to 0.3 s): a 0.1 s grid would move the second pair's liftoff; on 0.07 s every event,
+    // rounded onto 0.05 s, is where 0.05 s puts it.
     let door = ir("examples/door.loco", None);
-    assert_eq!(door.data().planner.search_time_step, 0.05);
-    assert_eq!(OcpProblem::new(&door).unwrap().grid().intervals, 28);
+    assert_eq!(door.data().planner.search_time_step, 0.07);
+    let g = *OcpProblem::new(&door).unwrap().grid();
+    assert_eq!(g.intervals, 20);
+    // Nodes 5, 10 and 15 are on the 0.05 s grid too; 10 (0.7 s) is the nearest to 40 %.
+    assert_eq!(g.switch_node, 10);
 }

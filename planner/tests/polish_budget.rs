@@ -4,7 +4,7 @@
 //! keeps is feasible and not costlier than the searched plan, or the searched plan itself with
 //! the reason. A larger budget never ends costlier than a smaller one (it sees the same
 //! iterates and more), and a settings error keeps the searched plan with its message. The
-//! walk is searched on its own time step, so polishing is one stage, whose anytime rules
+//! walk is searched on its own time step (`search_time_step = time_step`), so polishing is one stage, whose anytime rules
 //! these are (the second stage, onto a finer plan grid, is `polish_walk`'s).
 
 #[path = "task_common/mod.rs"]
@@ -23,8 +23,11 @@ use locoman_planner::task::{OcpModeSolver, PlanOptions, TaskOutcome, goal_region
 fn searched() -> &'static (ProblemIr, TaskOutcome) {
     static SEARCHED: OnceLock<(ProblemIr, TaskOutcome)> = OnceLock::new();
     SEARCHED.get_or_init(|| {
-        let ir =
-            task_common::compile_text("walk.loco", task_common::walk_task(2.0).as_bytes(), None);
+        let ir = task_common::compile_text(
+            "walk.loco",
+            task_common::walk_task_on_plan_grid(2.0).as_bytes(),
+            None,
+        );
         let options = PlanOptions {
             task: "walk.loco".into(),
             skip_polish: true,
@@ -87,10 +90,12 @@ fn assert_sound(report: &PolishReport) {
             let (ir, _) = searched();
             let planner = &ir.data().planner;
             for (s, e) in segs.iter().zip(&out.path) {
-                // The schedule is kept, on the plan's finer grid.
+                // The schedule is kept, rounded onto the plan's finer grid.
                 let searched = &e.segment.structure;
+                let on_plan_grid =
+                    locoman_planner::polish::schedule::on_grid(searched, planner.time_step);
                 assert_eq!(
-                    s.structure.contacts, searched.contacts,
+                    s.structure.contacts, on_plan_grid.contacts,
                     "the schedule is kept"
                 );
                 assert!((searched.dt - planner.search_time_step).abs() < 1e-12);

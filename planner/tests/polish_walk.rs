@@ -180,8 +180,8 @@ fn an_exhausted_time_budget_keeps_the_plan_on_the_search_grid() {
 }
 
 /// A `search_time_step` that is no whole multiple of `time_step` (0.07 s against 0.05 s, 20
-/// steps of the 1.4 s horizon): the trot's 0.28 s swings are on the search grid, not on the
-/// plan's, so the second stage rounds the searched schedule onto 0.05 s
+/// steps of the 1.4 s horizon; the default for this trot, written out here): the trot's
+/// 0.28 s swings are on the search grid, not on the plan's, so the second stage rounds the searched schedule onto 0.05 s
 /// (`schedule::on_grid`) and carries the trajectory onto it by interpolation
 /// (`guess::regrid`); the plan ends on the plan's grid, with the searched segments.
 #[test]

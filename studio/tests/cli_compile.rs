@@ -49,8 +49,8 @@ fn dump_ocp_prints_one_mode_as_text_and_json() {
     assert_eq!(v["modes"].as_array().map(Vec::len), Some(1));
     assert_eq!(v["modes"][0]["structure"]["object"], 0);
     // The segment grid: the door trots with a 0.7 s period, whose second pair's liftoff at
-    // 0.35 s is not on a 0.1 s grid, so it searches on its 0.05 s time step.
-    assert_eq!(v["problem"]["modes"]["grid"]["intervals"], 28);
+    // 0.35 s is not on a 0.1 s grid; it searches on 0.07 s (docs/language.md).
+    assert_eq!(v["problem"]["modes"]["grid"]["intervals"], 20);
 
     // A state's admitted actions: keep plus the contacts the rules admit from `open`.
     let o = locoman(

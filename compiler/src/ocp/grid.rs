@@ -24,33 +24,35 @@ use crate::ir::{GaitKindIr, PlannerIr};
 /// Coarsest default search grid, s: see [`default_search_step`].
 pub const MAX_DEFAULT_SEARCH_TIME_STEP: f64 = 0.1;
 
-/// Whether `gait` has the same event times (period, swing, liftoffs) rounded onto a grid of
-/// `coarse` as onto one of `fine`.
+/// Whether `gait` on a grid of `coarse`, its events rounded onto a grid of `fine` (as
+/// polishing rounds the searched schedule onto the plan's grid), has the event times it has
+/// on `fine` itself: the same period, and every foot's liftoff and touchdown on the same fine
+/// node.
 fn same_events(gait: &GaitKindIr, coarse: f64, fine: f64, n_end_effectors: usize) -> bool {
     let (a, b) = (
         GridGait::new(gait, coarse, n_end_effectors),
         GridGait::new(gait, fine, n_end_effectors),
     );
-    let same = |i: usize, j: usize| (i as f64 * coarse - j as f64 * fine).abs() < 1e-9;
-    same(a.period, b.period)
-        && same(a.swing, b.swing)
+    let onto_fine = |steps: usize| (steps as f64 * coarse / fine).round() as usize;
+    (a.period as f64 * coarse - b.period as f64 * fine).abs() < 1e-9
         && a.offsets.iter().zip(&b.offsets).all(|(x, y)| match (x, y) {
-            (Some(i), Some(j)) => same(*i, *j),
+            (Some(i), Some(j)) => onto_fine(*i) == *j && onto_fine(i + a.swing) == j + b.swing,
             (None, None) => true,
             _ => false,
         })
 }
 
 /// The default search grid: the coarsest `horizon / n` up to [`MAX_DEFAULT_SEARCH_TIME_STEP`]
-/// and no finer than `time_step` on which the gait has the same event times as on
-/// `time_step`'s grid; `time_step` itself when none does. Why the gait condition: polishing
-/// keeps the searched contact schedule, so a gait rounded differently on the coarse grid would
-/// reach the plan — the 0.7 s trot of `examples/robots/locobot.loco` was rounded on 0.1 s to
-/// swings 0.4 s apart with no four-foot stance on every second switch, and the walk planned on
-/// it fell in the tracker where the 0.05 s one tracks to 7 mm (its 0.28 s swings, 0.3 s on
-/// 0.05 s, keep it there). Why not only whole multiples of `time_step`: a 0.7 s trot with
-/// 0.35 s swings has its events on 0.0875 s (16 intervals in 1.4 s), where the examples'
-/// first tree extensions took 0.55× the time they take on 0.05 s (docs/benchmarks.md, "A
+/// and no finer than `time_step` on which the gait, its events rounded onto `time_step`'s
+/// grid, has the events it has there; `time_step` itself when none does. Why the gait
+/// condition: polishing keeps the searched contact schedule (rounded onto the plan's grid),
+/// so a gait rounded differently on the coarse grid would reach the plan — the 0.7 s trot of
+/// `examples/robots/locobot.loco` was rounded on 0.1 s to swings 0.4 s apart with no
+/// four-foot stance on every second switch, and the walk planned on it fell in the tracker
+/// where the 0.05 s one tracks to 7 mm. Why not only whole multiples of `time_step`: that
+/// trot's liftoffs (every 0.35 s) and 0.28 s swings are on 0.07 s (20 steps of 1.4 s), its
+/// touchdowns rounded onto 0.05 s where 0.05 s puts them (0.3 s after liftoff), and the
+/// examples' first tree extensions on it are faster than on 0.05 s (docs/benchmarks.md, "A
 /// search grid that follows the gait").
 pub fn default_search_step(
     horizon: f64,
@@ -191,9 +193,12 @@ mod tests {
         // A 0.7 s trot: its second pair lifts off at 0.35 s, which 0.1 s rounds to 0.4 s;
         // with 0.35 s swings (OCS2's trot) both events are on 16 steps of 0.0875 s …
         assert_eq!(default_search_step(1.4, 0.05, &trot(0.7, 0.5), 5), 0.0875);
-        // … but swings of 0.28 s (0.3 s on 0.05 s) and liftoffs 0.35 s apart share no grid
-        // coarser than 0.05 s.
-        close(default_search_step(1.4, 0.05, &trot(0.7, 0.6), 5), 0.05);
+        // … with 0.28 s swings (0.3 s on 0.05 s) 0.0875 s touches down at 0.2625 s, which
+        // 0.05 s rounds to 0.25 s; 0.07 s at 0.28 s, rounded to 0.3 s.
+        assert_eq!(default_search_step(1.4, 0.05, &trot(0.7, 0.6), 5), 0.07);
+        // A 0.8 s trot with 0.25 s swings on a 1.6 s horizon: 0.1 s touches down at 0.2 s
+        // or 0.3 s where 0.05 s puts 0.25 s; 0.08 s at 0.24 s, rounded to 0.25 s.
+        assert_eq!(default_search_step(1.6, 0.05, &trot(0.8, 0.6875), 5), 0.08);
     }
 
     fn planner(horizon: f64, time_step: f64, search_time_step: f64) -> PlannerIr {

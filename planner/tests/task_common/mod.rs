@@ -39,12 +39,21 @@ pub fn loader_with(name: &str, task: &[u8]) -> MemoryLoader {
 /// `|y| ≤ 0.1 m`, trotting, seed 7, T = 1.4 s on a 0.05 s grid.
 /// [`walk_task`] searched on a 0.1 s grid (`search_time_step`), twice its 0.05 s time step,
 /// so polishing runs both of its stages. The trot's second pair then lifts off at 0.4 s
-/// instead of 0.35 s (why the default keeps trotting tasks on 0.05 s); the polishing tests
-/// check the mechanics, not the gait.
+/// instead of 0.35 s (why the default does not put trotting tasks on 0.1 s); the polishing
+/// tests check the mechanics, not the gait.
 pub fn walk_task_coarse(goal_x_m: f64) -> String {
     walk_task(goal_x_m).replace(
         "time_step = 0.05 s",
         "time_step = 0.05 s\n    search_time_step = 0.1 s",
+    )
+}
+
+/// [`walk_task`] searched on its 0.05 s time step (the default would be 0.07 s), so polishing
+/// is one stage.
+pub fn walk_task_on_plan_grid(goal_x_m: f64) -> String {
+    walk_task(goal_x_m).replace(
+        "time_step = 0.05 s",
+        "time_step = 0.05 s\n    search_time_step = 0.05 s",
     )
 }
 

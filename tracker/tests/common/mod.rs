@@ -115,8 +115,9 @@ pub fn plan_example(
 
 /// `ir` searched on the plan's grid (`search_time_step = time_step`, 0.05 s): the tracked
 /// plans are unpolished, and a plan's grid is `time_step` (polishing refines the search's
-/// coarser grid onto it). For the valve (a standing task, searched on 0.1 s by default) this
-/// keeps the plan the test was written for; the trotting tasks search on 0.05 s anyway.
+/// coarser grid onto it). The door and obstacle tests plan with it: the plans they were
+/// written for were searched on 0.05 s (the trotting tasks' default is 0.07 s now, the
+/// standing valve's 0.1 s).
 pub fn on_plan_grid(ir: locoman_compiler::ir::ProblemIr) -> locoman_compiler::ir::ProblemIr {
     let mut data = ir.data().clone();
     data.planner.search_time_step = data.planner.time_step;
