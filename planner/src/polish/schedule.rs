@@ -15,8 +15,8 @@
 
 use crate::ocp::{OcpStructure, Phase, PhaseKind};
 
-/// `kind` moved `dt` seconds later (only a swing carries times).
-fn shifted(kind: PhaseKind, dt: f64) -> PhaseKind {
+/// `kind` with its times mapped by `f` (only a swing carries times).
+fn retimed(kind: PhaseKind, f: impl Fn(f64) -> f64) -> PhaseKind {
     match kind {
         PhaseKind::Swing {
             liftoff_height,
@@ -26,11 +26,16 @@ fn shifted(kind: PhaseKind, dt: f64) -> PhaseKind {
         } => PhaseKind::Swing {
             liftoff_height,
             touchdown_height,
-            start: start + dt,
-            end: end + dt,
+            start: f(start),
+            end: f(end),
         },
         other => other,
     }
+}
+
+/// `kind` moved `dt` seconds later.
+fn shifted(kind: PhaseKind, dt: f64) -> PhaseKind {
+    retimed(kind, |t| t + dt)
 }
 
 /// Whether two kinds are the same phase continued (swing times compared to a grid tolerance).
@@ -137,20 +142,7 @@ pub fn on_grid(s: &OcpStructure, dt: f64) -> OcpStructure {
         .map(|phases| {
             let mut out: Vec<Phase> = Vec::with_capacity(phases.len());
             for p in phases {
-                let kind = match p.kind {
-                    PhaseKind::Swing {
-                        liftoff_height,
-                        touchdown_height,
-                        start,
-                        end,
-                    } => PhaseKind::Swing {
-                        liftoff_height,
-                        touchdown_height,
-                        start: snap(start),
-                        end: snap(end),
-                    },
-                    other => other,
-                };
+                let kind = retimed(p.kind, snap);
                 let (t0, t1) = (snap(p.t0), snap(p.t1));
                 if t1 > t0 + 0.5 * dt {
                     out.push(Phase { t0, t1, kind });
