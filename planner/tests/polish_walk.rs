@@ -232,3 +232,29 @@ fn a_search_grid_that_is_no_multiple_of_the_plans_is_polished_onto_it() {
         }
     }
 }
+
+/// The polished plan ends slower than the searched one: the long OCP's terminal momentum
+/// is pulled to rest (`OcpStructure::terminal_at_rest`), a tree extension's to its mean
+/// velocity, so the walk the search ends striding is brought towards a stop.
+#[test]
+fn the_polished_plan_ends_slower_than_the_searched_one() {
+    let (ir, out) = planned();
+    let options = PlanOptions {
+        task: "walk.loco".into(),
+        skip_polish: true,
+        ..PlanOptions::default()
+    };
+    let raw = plan_task(ir, &options, SearchControl::new()).unwrap();
+    let end_speed = |p: &locoman_planner::plan::Plan| {
+        let h = &p.samples.last().unwrap().centroidal_momentum;
+        (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt()
+    };
+    let (searched, polished) = (
+        end_speed(&raw.plan.unwrap()),
+        end_speed(out.plan.as_ref().unwrap()),
+    );
+    eprintln!("final linear momentum: searched {searched:.3}, polished {polished:.3}");
+    // Measured: 20.0 → 11.9 kg·m/s; polished to the last segment's mean velocity instead,
+    // 20.0 → 21.0.
+    assert!(polished < 0.75 * searched, "{searched} → {polished}");
+}

@@ -82,6 +82,13 @@ pub struct OcpStructure {
     /// given as `None` is free.
     #[serde(default)]
     pub workspace: WorkspaceIr,
+    /// Whether the segment ends the plan at rest: the terminal momentum cost pulls the
+    /// centroidal momentum to zero instead of to the segment's mean velocity (the reference
+    /// a tree extension ends on, so the next segment continues the motion). Polishing's long
+    /// OCP sets it: a plan that ends moving (the door's, 0.49 m/s forward and sinking at
+    /// 0.16 m/s) leaves the tracker a stop it cannot make.
+    #[serde(default)]
+    pub terminal_at_rest: bool,
 }
 
 impl OcpStructure {
@@ -108,6 +115,7 @@ impl OcpStructure {
             joint_limits: true,
             object_target: Vec::new(),
             workspace: WorkspaceIr::default(),
+            terminal_at_rest: false,
         }
     }
 

@@ -574,11 +574,14 @@ impl<'m> SegmentSolver<'m> {
                     &mut self.quad,
                 );
             }
-            for i in 0..6 {
+            // At rest when the segment ends the plan (`terminal_at_rest`), else moving on at
+            // the segment's mean velocity.
+            let h_end = if s.terminal_at_rest { [0.0; 6] } else { h_ref };
+            for (i, h) in h_end.iter().enumerate() {
                 self.quad.add_x(
                     Layout::H_LIN + i,
                     w.terminal_momentum,
-                    x[Layout::H_LIN + i] - h_ref[i],
+                    x[Layout::H_LIN + i] - h,
                 );
             }
         }

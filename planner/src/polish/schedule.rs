@@ -11,7 +11,9 @@
 //!
 //! The reference of the long OCP is the last segment's `r̃` (base and object): its stage
 //! reference interpolates from the start to the path's final target over the whole horizon,
-//! so polishing trades the segments' intermediate targets for the goal.
+//! so polishing trades the segments' intermediate targets for the goal; and the plan ends at
+//! rest (`OcpStructure::terminal_at_rest`: the terminal momentum pulled to zero, not to the
+//! last segment's mean velocity).
 
 use crate::ocp::{OcpStructure, Phase, PhaseKind};
 
@@ -120,6 +122,7 @@ pub fn join_structures(
     joined.horizon = snap(t0);
     joined.contacts = contacts;
     joined.object_target = object_target;
+    joined.terminal_at_rest = true;
     Ok(joined)
 }
 
@@ -211,6 +214,8 @@ mod tests {
             2.0,
         );
         let j = join_structures(&[&a, &b], vec![]).unwrap();
+        // The joined OCP ends the plan: at rest, unlike a tree extension.
+        assert!(j.terminal_at_rest && !a.terminal_at_rest && !b.terminal_at_rest);
         assert!((j.horizon - 2.0).abs() < 1e-12);
         assert_eq!(j.contacts[0].len(), 3);
         let s = j.contacts[0][1];
