@@ -464,7 +464,8 @@ pub struct PlannerSettings {
     pub time_step: Param,
     /// Grid of the tree extensions' segment OCPs, s: at least `time_step`, dividing the
     /// horizon. `None` when not written: the compiler picks it (the coarsest up to 0.1 s that
-    /// divides the horizon and puts the gait's events where `time_step` puts them).
+    /// divides the horizon and puts the gait's events, rounded onto `time_step`, where
+    /// `time_step` puts them).
     pub search_time_step: Option<Param>,
     /// Random seed (default 0).
     pub seed: Spanned<u64>,

@@ -185,7 +185,7 @@ mod tests {
         close(default_search_step(1.4, 0.02, &stand, 5), 0.1);
         // 1.5 s in 15 steps of 0.1 s, though 0.1 s is no whole multiple of 0.03 s.
         close(default_search_step(1.5, 0.03, &stand, 5), 0.1);
-        // 1.3 s: 13 steps of 0.1 s; 0.9 s on 0.4 s: no coarser divisor, the time step.
+        // 1.3 s: 13 steps of 0.1 s; 0.8 s on 0.4 s: no coarser divisor, the time step.
         close(default_search_step(1.3, 0.05, &stand, 5), 0.1);
         close(default_search_step(0.8, 0.4, &stand, 5), 0.4);
         // A 0.8 s trot with 0.3 s swings: liftoffs at 0 and 0.4 s on both grids.
