@@ -122,15 +122,20 @@ fn the_long_schedule_is_the_searched_one_joined() {
     }
 }
 
-#[test]
-fn skipping_polish_keeps_the_searched_trajectory() {
-    let (ir, out) = planned();
+/// The same walk planned with polishing skipped: the searched plan.
+fn searched(ir: &ProblemIr) -> TaskOutcome {
     let options = PlanOptions {
         task: "walk.loco".into(),
         skip_polish: true,
         ..PlanOptions::default()
     };
-    let raw = plan_task(ir, &options, SearchControl::new()).unwrap();
+    plan_task(ir, &options, SearchControl::new()).unwrap()
+}
+
+#[test]
+fn skipping_polish_keeps_the_searched_trajectory() {
+    let (ir, out) = planned();
+    let raw = searched(ir);
     assert!(raw.polish.is_none());
     let (a, b) = (raw.plan.unwrap(), out.plan.clone().unwrap());
     assert_eq!(
@@ -239,12 +244,7 @@ fn a_search_grid_that_is_no_multiple_of_the_plans_is_polished_onto_it() {
 #[test]
 fn the_polished_plan_ends_slower_than_the_searched_one() {
     let (ir, out) = planned();
-    let options = PlanOptions {
-        task: "walk.loco".into(),
-        skip_polish: true,
-        ..PlanOptions::default()
-    };
-    let raw = plan_task(ir, &options, SearchControl::new()).unwrap();
+    let raw = searched(ir);
     let end_speed = |p: &locoman_planner::plan::Plan| {
         let h = &p.samples.last().unwrap().centroidal_momentum;
         (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt()
