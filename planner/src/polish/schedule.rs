@@ -128,10 +128,10 @@ pub fn join_structures(
 
 /// `s` on the grid of step `dt` (polishing's second stage, on the plan's grid): every event
 /// off the grid rounded to its nearest node (a swing's `[start, end]` with it), phases that
-/// rounding empties dropped. The default search grid puts switches and liftoffs on both grids
-/// and touchdowns where this rounding puts them on the plan's grid where `time_step` itself
-/// would (the example trot's 0.28 s swings on 0.07 s end at 0.3 s on 0.05 s); a
-/// `search_time_step` the user wrote may round them elsewhere.
+/// rounding empties dropped. With the default search grid, switches and liftoffs are already
+/// on both grids, and a touchdown off the plan's grid rounds to where `time_step`'s own gait
+/// puts it (the example trot's 0.28 s swings on 0.07 s end at 0.3 s on 0.05 s); with a
+/// `search_time_step` the user wrote, it may round elsewhere.
 pub fn on_grid(s: &OcpStructure, dt: f64) -> OcpStructure {
     // A time already on the grid (to round-off) is kept as it is: on-grid schedules pass
     // through unchanged, bit for bit.
