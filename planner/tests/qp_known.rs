@@ -217,6 +217,55 @@ fn conflicting_equality_and_bound_are_primal_infeasible() {
     );
 }
 
+/// The same infeasible QP with the certificate test out of reach (`tol_infeas` 1e-300):
+/// the stall rule reports it — the residuals stop falling while the duals grow — well before
+/// the iteration limit; with the rule out of reach too (`stall_iter` above the limit) the
+/// solve runs to the limit instead and ends unsolved.
+#[test]
+fn a_stalled_infeasible_qp_is_reported_without_a_certificate() {
+    let mut dims = plain(1, 1, 3);
+    dims[1].n_eq = 1;
+    dims[1].u_bounded = vec![0];
+    let mut qp = OcpQp::new(&dims).unwrap();
+    for k in 0..3 {
+        qp.stages[k].r = dmatrix![1.0];
+        let d = qp.stages[k].dynamics.as_mut().unwrap();
+        d.a = dmatrix![1.0];
+        d.b = dmatrix![1.0];
+    }
+    qp.stages[1].eq.cu = dmatrix![1.0];
+    qp.stages[1].eq.rhs = dvector![2.0];
+    qp.stages[1].u_bounds.lb = vec![-1.0];
+    qp.stages[1].u_bounds.ub = vec![1.0];
+    let no_certificate = IpmSettings {
+        tol_infeas: 1e-300,
+        ..Default::default()
+    };
+    let mut ipm = IpmSolver::new(&qp, no_certificate.clone()).unwrap();
+    let stalled = ipm.solve(&qp).unwrap().clone();
+    assert_eq!(stalled.status, QpStatus::PrimalInfeasible);
+    assert!(
+        stalled.info.iterations < no_certificate.max_iter / 2,
+        "after {} iterations",
+        stalled.info.iterations
+    );
+    let neither = IpmSettings {
+        stall_iter: no_certificate.max_iter + 1,
+        ..no_certificate
+    };
+    let mut ipm = IpmSolver::new(&qp, neither).unwrap();
+    let ran_on = ipm.solve(&qp).unwrap().clone();
+    assert_ne!(ran_on.status, QpStatus::PrimalInfeasible);
+    assert_ne!(ran_on.status, QpStatus::Solved);
+    assert!(
+        ran_on.info.iterations > stalled.info.iterations,
+        "{:?} after {} against {} iterations",
+        ran_on.status,
+        ran_on.info.iterations,
+        stalled.info.iterations
+    );
+}
+
 /// A bound on the fixed x0 that x0 violates: infeasible before any iteration.
 #[test]
 fn violated_bound_on_the_initial_state_is_primal_infeasible() {
@@ -313,6 +362,17 @@ fn settings_are_validated() {
         bad.validate(),
         Err(QpError::Settings {
             field: "tol_feas",
+            ..
+        })
+    ));
+    let bad = IpmSettings {
+        stall_iter: 0,
+        ..Default::default()
+    };
+    assert!(matches!(
+        bad.validate(),
+        Err(QpError::Settings {
+            field: "stall_iter",
             ..
         })
     ));

@@ -19,14 +19,15 @@
 //!
 //! Starting point (CVXOPT's): the solution of the QP with the slacks penalised quadratically,
 //! shifted into the cone interior. Termination: relative primal/dual residuals and gap
-//! (`Solved`), a Farkas certificate (`PrimalInfeasible`), a recession direction
-//! (`DualInfeasible`); otherwise the best iterate is returned (`AlmostSolved` within 100× of
-//! the tolerances, else `MaxIterations`/`NumericalError`).
+//! (`Solved`), a Farkas certificate or the stall of a QP without a feasible point
+//! (`PrimalInfeasible`, [`IpmSettings::stall_iter`](super::IpmSettings::stall_iter)), a
+//! recession direction (`DualInfeasible`); otherwise the best iterate is returned
+//! (`AlmostSolved` within 100× of the tolerances, else `MaxIterations`/`NumericalError`).
 //!
 //! Invariants: every buffer is allocated when the solver is built for a structure (and again
-//! only if a solve sees different sizes); inside the iterations nothing allocates except the
-//! packing buffer matrixmultiply takes in each GEMM call. A solve never panics on a validated
-//! QP and never reports NaN as a result.
+//! only if a solve sees different sizes; the stall test's history at the first solve); inside
+//! the iterations nothing allocates except the packing buffer matrixmultiply takes in each
+//! GEMM call. A solve never panics on a validated QP and never reports NaN as a result.
 
 use std::time::Instant;
 
@@ -44,6 +45,13 @@ const FACTOR_RETRIES: usize = 3;
 
 /// Growth of the static regularisation per retry (1e-8 → 1e-5 → 1e-2 → 10 by default).
 const FACTOR_REG_GROWTH: f64 = 1e3;
+
+/// A solve stalls when none of its primal residual, dual residual and gap has come below
+/// this fraction of its lowest value [`IpmSettings::stall_iter`] iterations before …
+const STALL_DECREASE: f64 = 0.5;
+/// … and a stall with the duals' norm grown by this factor over those iterations is the
+/// signature of a QP without a feasible point ([`IpmSettings::stall_iter`]).
+const STALL_DUAL_GROWTH: f64 = 10.0;
 
 /// Relative residual of a refined Newton solve above which the direction is garbage and the
 /// iterations stop ([`IpmSolver`]'s `iterate`). Healthy solves end near 1e-10, stalling ones
@@ -208,6 +216,9 @@ pub struct IpmSolver {
     refine_steps: usize,
     reg_pivots: usize,
     best_merit: f64,
+    /// Per iteration of the current solve: the lowest primal residual, dual residual and gap
+    /// so far, and the duals' norm (the stall test of [`IpmSettings::stall_iter`]).
+    lows: Vec<[f64; 4]>,
 }
 
 impl IpmSolver {
@@ -236,6 +247,7 @@ impl IpmSolver {
             refine_steps: 0,
             reg_pivots: 0,
             best_merit: f64::INFINITY,
+            lows: Vec::new(),
         };
         s.allocate(qp, layout);
         Ok(s)
@@ -1265,6 +1277,9 @@ impl IpmSolver {
         let degree = self.degree() as f64;
         let mut status = QpStatus::MaxIterations;
         let mut iter = 0;
+        let mut lows = std::mem::take(&mut self.lows);
+        lows.clear();
+        lows.reserve(set.max_iter + 1);
         loop {
             let r = self.residuals(qp);
             self.record(&r);
@@ -1298,6 +1313,30 @@ impl IpmSolver {
             if merit < self.best_merit {
                 self.best_merit = merit;
                 self.save_best();
+            }
+            let low = match lows.last() {
+                Some(l) => [
+                    l[0].min(r.primal),
+                    l[1].min(r.dual),
+                    l[2].min(r.gap),
+                    r.dual_norm,
+                ],
+                None => [r.primal, r.dual, r.gap, r.dual_norm],
+            };
+            lows.push(low);
+            if lows.len() > set.stall_iter && {
+                let before = lows[lows.len() - 1 - set.stall_iter];
+                (0..3).all(|i| low[i] > STALL_DECREASE * before[i])
+                    && low[3] >= STALL_DUAL_GROWTH * before[3]
+            } {
+                if set.verbose {
+                    eprintln!(
+                        "ipm: residuals and gap not halved in {} iterations, duals growing",
+                        set.stall_iter
+                    );
+                }
+                status = QpStatus::PrimalInfeasible;
+                break;
             }
             if r.farkas_value > 0.0
                 && r.farkas_residual <= set.tol_infeas * r.farkas_value
@@ -1424,6 +1463,7 @@ impl IpmSolver {
                 break;
             }
         }
+        self.lows = lows;
         status
     }
 

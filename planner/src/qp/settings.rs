@@ -8,6 +8,16 @@ use super::QpError;
 pub struct IpmSettings {
     /// Iteration limit. Default 50 (the method typically needs 8–20).
     pub max_iter: usize,
+    /// Report [`QpStatus::PrimalInfeasible`](super::QpStatus::PrimalInfeasible) when in this
+    /// many iterations none of the primal residual, the dual residual and the gap has halved
+    /// its lowest value while the duals' norm grew tenfold. Default 5. Why: a QP without a
+    /// feasible point that the certificate test does not catch (its relative residual
+    /// shrinks only slowly towards `tol_infeas`) runs to the iteration limit or to a broken
+    /// Newton direction with exactly this signature: on the door's search
+    /// (`examples/door.loco`, `push_no_recoil`) most modes that end `Infeasible` ran three
+    /// such QPs of 50 iterations each, at the start of their solve (docs/benchmarks.md,
+    /// "Stalled QPs").
+    pub stall_iter: usize,
     /// Primal and dual feasibility tolerance, relative to `max(1, ‖z‖∞, ‖s‖∞)` resp.
     /// `max(1, ‖Hz‖∞, ‖g‖∞)`. Default 1e-8.
     pub tol_feas: f64,
@@ -50,6 +60,7 @@ impl Default for IpmSettings {
     fn default() -> Self {
         IpmSettings {
             max_iter: 50,
+            stall_iter: 5,
             tol_feas: 1e-8,
             tol_gap_abs: 1e-8,
             tol_gap_rel: 1e-8,
@@ -108,6 +119,12 @@ impl IpmSettings {
             return Err(QpError::Settings {
                 field: "step_fraction",
                 reason: format!("must lie in (0, 1), got {}", self.step_fraction),
+            });
+        }
+        if self.stall_iter == 0 {
+            return Err(QpError::Settings {
+                field: "stall_iter",
+                reason: "must be ≥ 1".into(),
             });
         }
         if self.max_iter == 0 {
