@@ -190,9 +190,8 @@ fn terminal_state_equality_is_met_exactly() {
     }
 }
 
-/// An equality forcing u0 = 2 against the box |u0| ≤ 1.
-#[test]
-fn conflicting_equality_and_bound_are_primal_infeasible() {
+/// An equality forcing u0 = 2 against the box |u0| ≤ 1 (on stage 1 of three): infeasible.
+fn equality_against_bound() -> OcpQp {
     let mut dims = plain(1, 1, 3);
     dims[1].n_eq = 1;
     dims[1].u_bounded = vec![0];
@@ -207,6 +206,13 @@ fn conflicting_equality_and_bound_are_primal_infeasible() {
     qp.stages[1].eq.rhs = dvector![2.0];
     qp.stages[1].u_bounds.lb = vec![-1.0];
     qp.stages[1].u_bounds.ub = vec![1.0];
+    qp
+}
+
+/// An equality forcing u0 = 2 against the box |u0| ≤ 1.
+#[test]
+fn conflicting_equality_and_bound_are_primal_infeasible() {
+    let qp = equality_against_bound();
     let (ipm, cl) = solve_both(&qp);
     assert_eq!(cl.status, QpStatus::PrimalInfeasible);
     assert_eq!(
@@ -223,20 +229,7 @@ fn conflicting_equality_and_bound_are_primal_infeasible() {
 /// solve runs to the limit instead and ends unsolved.
 #[test]
 fn a_stalled_infeasible_qp_is_reported_without_a_certificate() {
-    let mut dims = plain(1, 1, 3);
-    dims[1].n_eq = 1;
-    dims[1].u_bounded = vec![0];
-    let mut qp = OcpQp::new(&dims).unwrap();
-    for k in 0..3 {
-        qp.stages[k].r = dmatrix![1.0];
-        let d = qp.stages[k].dynamics.as_mut().unwrap();
-        d.a = dmatrix![1.0];
-        d.b = dmatrix![1.0];
-    }
-    qp.stages[1].eq.cu = dmatrix![1.0];
-    qp.stages[1].eq.rhs = dvector![2.0];
-    qp.stages[1].u_bounds.lb = vec![-1.0];
-    qp.stages[1].u_bounds.ub = vec![1.0];
+    let qp = equality_against_bound();
     let no_certificate = IpmSettings {
         tol_infeas: 1e-300,
         ..Default::default()
@@ -343,38 +336,27 @@ fn bad_input_is_an_error_naming_the_stage() {
 #[test]
 fn settings_are_validated() {
     assert!(IpmSettings::default().validate().is_ok());
-    let bad = IpmSettings {
-        step_fraction: 1.0,
-        ..Default::default()
-    };
-    assert!(matches!(
-        bad.validate(),
-        Err(QpError::Settings {
-            field: "step_fraction",
-            ..
-        })
+    let rejected = |bad: IpmSettings, field: &str| matches!(bad.validate(), Err(QpError::Settings { field: f, .. }) if f == field);
+    assert!(rejected(
+        IpmSettings {
+            step_fraction: 1.0,
+            ..Default::default()
+        },
+        "step_fraction"
     ));
-    let bad = IpmSettings {
-        tol_feas: f64::NAN,
-        ..Default::default()
-    };
-    assert!(matches!(
-        bad.validate(),
-        Err(QpError::Settings {
-            field: "tol_feas",
-            ..
-        })
+    assert!(rejected(
+        IpmSettings {
+            tol_feas: f64::NAN,
+            ..Default::default()
+        },
+        "tol_feas"
     ));
-    let bad = IpmSettings {
-        stall_iter: 0,
-        ..Default::default()
-    };
-    assert!(matches!(
-        bad.validate(),
-        Err(QpError::Settings {
-            field: "stall_iter",
-            ..
-        })
+    assert!(rejected(
+        IpmSettings {
+            stall_iter: 0,
+            ..Default::default()
+        },
+        "stall_iter"
     ));
     let qp = OcpQp::new(&plain(1, 1, 1)).unwrap();
     assert!(
