@@ -1327,6 +1327,7 @@ impl IpmSolver {
             if lows.len() > set.stall_iter && {
                 let before = lows[lows.len() - 1 - set.stall_iter];
                 (0..3).all(|i| low[i] > STALL_DECREASE * before[i])
+                    && before[3] > 0.0
                     && low[3] >= STALL_DUAL_GROWTH * before[3]
             } {
                 if set.verbose {
